@@ -1,0 +1,140 @@
+"""TOML configuration into frozen dataclasses, rejecting unknown keys.
+
+One loader serves every file a user passes in (GA configs, layouts, robot
+models): :func:`build` walks a dataclass's fields, checks each value's type,
+rejects keys the dataclass does not have ("partially to catch typos", as
+neat-python puts it), and raises :class:`cga.errors.InputError` naming the file
+and the dotted key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import types
+import typing
+from pathlib import Path
+from typing import Any, TypeVar
+
+from cga.errors import InputError
+from cga.programfile import read_text_file
+
+__all__ = ["build", "load_toml", "to_toml"]
+
+T = TypeVar("T")
+
+
+def load_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML file, turning every failure into an :class:`InputError`."""
+    text = read_text_file(path)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        msg = str(exc)
+        line = ""
+        if "(at line " in msg:
+            line = "line " + msg.split("(at line ", 1)[1].split(",", 1)[0]
+            msg = msg.split(" (at line", 1)[0]
+        raise InputError(str(path), line, f"not valid TOML: {msg}") from None
+    except RecursionError:
+        raise InputError(str(path), "", "not valid TOML: nested too deeply") from None
+
+
+def _type_name(tp: Any) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _convert(value: Any, tp: Any, path: str, key: str) -> Any:
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = typing.get_args(tp)
+        if value is None and type(None) in args:
+            return None
+        errors = []
+        for arg in args:
+            if arg is type(None):
+                continue
+            try:
+                return _convert(value, arg, path, key)
+            except InputError as exc:
+                errors.append(exc.message)
+        raise InputError(path, f"key {key!r}", errors[0] if errors else "wrong type")
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if not isinstance(value, list):
+            raise InputError(path, f"key {key!r}", f"expected a list, got {type(value).__name__}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(v, args[0], path, f"{key}[{i}]") for i, v in enumerate(value))
+        if len(value) != len(args):
+            raise InputError(path, f"key {key!r}", f"expected a list of {len(args)} values, got {len(value)}")
+        return tuple(_convert(v, a, path, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise InputError(path, f"key {key!r}", f"expected a table, got {type(value).__name__}")
+        return build(tp, value, path, prefix=key + ".")
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InputError(path, f"key {key!r}", f"expected a number, got {type(value).__name__}")
+        if not math.isfinite(value):
+            raise InputError(path, f"key {key!r}", "expected a finite number")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InputError(path, f"key {key!r}", f"expected an integer, got {type(value).__name__}")
+        return value
+    if tp is bool or tp is str:
+        if not isinstance(value, tp):
+            raise InputError(path, f"key {key!r}", f"expected {_type_name(tp)}, got {type(value).__name__}")
+        return value
+    raise TypeError(f"unsupported config type {tp!r}")  # pragma: no cover - programming error
+
+
+def build(cls: type[T], data: dict[str, Any], path: str = "<config>", prefix: str = "") -> T:
+    """Make ``cls`` (a frozen dataclass) from a mapping.
+
+    Missing keys take the dataclass defaults; unknown keys and wrong types raise
+    :class:`InputError`; so does the dataclass's own ``__post_init__`` check,
+    which raises ``ValueError`` with a message.
+    """
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    for name in data:
+        if name not in fields:
+            known = ", ".join(sorted(fields))
+            raise InputError(path, f"key {prefix + name!r}", f"unknown key (known: {known})")
+    kwargs = {name: _convert(value, hints[name], path, prefix + name) for name, value in data.items()}
+    try:
+        return cls(**kwargs)
+    except ValueError as exc:
+        raise InputError(path, f"key {prefix.rstrip('.') or cls.__name__!r}", str(exc)) from None
+    except TypeError as exc:
+        raise InputError(path, f"key {prefix.rstrip('.') or cls.__name__!r}", str(exc)) from None
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} to TOML")
+
+
+def to_toml(obj: Any, table: str = "") -> str:
+    """Write a dataclass (with nested dataclass tables) as TOML that :func:`build` reads back."""
+    plain, nested = [], []
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if dataclasses.is_dataclass(value):
+            nested.append((f.name, value))
+        elif value is not None:
+            plain.append(f"{f.name} = {_toml_value(value)}")
+    out = ([f"[{table}]"] if table and plain else []) + plain
+    for name, value in nested:
+        out.append("")
+        out.append(to_toml(value, f"{table}.{name}" if table else name).rstrip("\n"))
+    return "\n".join(out) + "\n"

@@ -1,0 +1,56 @@
+"""Evaluators: score a whole population in one arena (the GA's only view of physics).
+
+An evaluator is a callable ``(population (n, 7, 7) int16, keys (n,) uint64) ->
+Scores``.  ``reference`` runs :func:`cga.executor.run_program` on each program;
+``fast`` runs the compiled kernel of :mod:`cga.fast`, which differential tests
+hold equal to the reference.  Both are picklable, so they can be sent to worker
+processes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cga.executor import run_program
+from cga.ga import Evaluate, Scores
+from cga.program import Program
+from cga.world.arena import Arena
+from cga.world.robot import RobotModel
+
+__all__ = ["EVALUATORS", "ReferenceEvaluator", "make_evaluator"]
+
+#: Names accepted by ``--evaluator`` and the ``evaluator`` config key.
+EVALUATORS = ("fast", "reference")
+
+
+class ReferenceEvaluator:
+    """Scores a population with the readable reference executor."""
+
+    def __init__(self, arena: Arena, robot: RobotModel | None = None) -> None:
+        self.arena = arena
+        self.robot = robot or RobotModel()
+
+    def __call__(self, population: np.ndarray, keys: np.ndarray) -> Scores:
+        results = [
+            run_program(Program.from_array(p), self.arena, self.robot, int(k))
+            for p, k in zip(population, keys)
+        ]
+        ttl = [np.nan if r.time_to_light is None else r.time_to_light for r in results]
+        return Scores(
+            np.array([r.fitness for r in results]),
+            np.array([r.min_distance for r in results]),
+            np.array(ttl, dtype=np.float64),
+            np.array([r.x for r in results]),
+            np.array([r.y for r in results]),
+        )
+
+
+def make_evaluator(name: str, arena: Arena, robot: RobotModel | None = None) -> Evaluate:
+    """The evaluator called ``name`` (one of :data:`EVALUATORS`)."""
+    if name == "reference":
+        return ReferenceEvaluator(arena, robot)
+    if name == "fast":
+        from cga.fast import FastEvaluator
+
+        return FastEvaluator(arena, robot)
+    raise ValueError(f"unknown evaluator {name!r} (choose from {', '.join(EVALUATORS)})")

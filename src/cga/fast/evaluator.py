@@ -1,0 +1,302 @@
+"""The compiled evaluator (numba).  The reference :mod:`cga.executor` is the spec.
+
+:func:`_run` mirrors :func:`cga.executor.run_program` and
+:class:`cga.world.simulation.Simulation` statement for statement (same order of
+time charges, flushes and sensor reads), calling the compiled copies of the
+world's own functions.  It supports every instruction and any rectangle layout;
+there is no feature it lacks and so nothing it silently falls back on.
+
+Compilation happens once per process and is cached on disk by numba
+(``cache=True``); :func:`warm_up` triggers it and reports the seconds it took.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from cga.evaluation import Evaluation, Event, fitness
+from cga.fast.kernels import L, M
+from cga.ga import Scores
+from cga.isa import decode_table
+from cga.program import Program
+from cga.world.arena import Arena
+from cga.world.motion import candidate_capacity
+from cga.world.robot import RobotModel
+
+__all__ = ["FastEvaluator", "run_program_fast", "warm_up", "OUT_FIELDS"]
+
+#: Layout of the per-program result vector.
+OUT_FIELDS = ("x", "y", "th", "clock", "min_distance", "time_to_light", "halted",
+              "contacts", "branches", "instructions", "random_draws", "events", "overflow")
+_N_OUT = len(OUT_FIELDS)
+
+_OP_NULL, _OP_WAIT, _OP_WAIT_RANDOM, _OP_MOTOR, _OP_IF_LIGHT, _OP_IF_BUMPED, _OP_IF_BR, _OP_IF_BL, _OP_JUMP = range(9)
+# numba resolves plain globals only: bind the compiled world functions by name.
+_wheel_motion = M.wheel_motion
+_first_contact = M.first_contact
+_approach = M.approach
+_pose_at = M.pose_at
+_bumper_pressed = M.bumper_pressed
+_sensor_readings = L.sensor_readings
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+
+
+@njit(cache=True)
+def _splitmix(state):  # type: ignore[no-untyped-def]
+    state = state + _GOLDEN
+    z = state
+    z = (z ^ (z >> np.uint64(30))) * _M1
+    z = (z ^ (z >> np.uint64(27))) * _M2
+    return state, z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True)
+def _flush(x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  # type: ignore[no-untyped-def]
+           rects, buf, width, height, speed, track, radius):
+    dt = clock - moved_to
+    if dt <= 0.0:
+        return x, y, th, moved_to, min_d, ttl, contacts, n_ev
+    v, w = _wheel_motion(ml, mr, speed, track)
+    tc = _first_contact(x, y, th, v, w, dt, width, height, rects, buf)
+    dmin, t_in = _approach(x, y, th, v, w, tc, radius)
+    if dmin < min_d:
+        min_d = dmin
+    if ttl < 0.0 and t_in >= 0.0:
+        ttl = moved_to + t_in
+    x, y, th = _pose_at(x, y, th, v, w, tc)
+    kind = 1 if tc < dt else 0
+    contacts += kind
+    if n_ev < ev.shape[0]:
+        ev[n_ev, 0] = clock
+        ev[n_ev, 1] = kind
+        ev[n_ev, 2] = x
+        ev[n_ev, 3] = y
+        ev[n_ev, 4] = th
+        ev[n_ev, 5] = ml
+        ev[n_ev, 6] = mr
+    n_ev += 1
+    return x, y, th, clock, min_d, ttl, contacts, n_ev
+
+
+@njit(cache=True)
+def _run(prog, table, rects, start, params, field, key, ev, out):  # type: ignore[no-untyped-def]
+    """Evaluate one program; results into ``out``, events into ``ev`` (may have 0 rows)."""
+    width, height, speed, track, beam, reach = params[0], params[1], params[2], params[3], params[4], params[5]
+    turn_ticks, cost, timer, radius = params[6], params[7], params[8], params[9]
+    buf = np.empty(8 * (rects.shape[0] + 1))
+    x, y, th = start[0], start[1], start[2]
+    ml = 0
+    mr = 0
+    clock = 0.0
+    moved_to = 0.0
+    min_d = math.sqrt(x * x + y * y)
+    ttl = 0.0 if min_d <= radius else -1.0
+    contacts = 0
+    branches = 0
+    n_ev = 0
+    executed = 0
+    draws = 0
+    state = np.uint64(key)
+    gene = 0
+    while gene < 7 and clock < timer:
+        rep = prog[gene, 0]
+        next_gene = gene + 1
+        passes = 0
+        while (rep == 0 or passes < rep) and clock < timer:
+            clock = min(clock + cost, timer)
+            jumped = False
+            for j in range(1, 7):
+                code = prog[gene, j]
+                op = table[code, 0]
+                if op == _OP_NULL or clock >= timer:
+                    continue
+                clock = min(clock + cost, timer)
+                executed += 1
+                if op == _OP_WAIT:
+                    clock = min(clock + table[code, 1], timer)
+                elif op == _OP_WAIT_RANDOM:
+                    state, z = _splitmix(state)
+                    draws += 1
+                    r = int(((z >> np.uint64(11)) * (1.0 / 9007199254740992.0)) * (table[code, 1] + 1))
+                    clock = min(clock + r, timer)
+                elif op == _OP_MOTOR:
+                    mode = table[code, 2]
+                    if (ml if table[code, 1] == 0 else mr) != mode:
+                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                            rects, buf, width, height, speed, track, radius)
+                        if table[code, 1] == 0:
+                            ml = mode
+                        else:
+                            mr = mode
+                elif op == _OP_JUMP:
+                    next_gene = table[code, 3]
+                    jumped = True
+                else:
+                    taken = False
+                    need_light = True
+                    if op != _OP_IF_LIGHT:
+                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                            rects, buf, width, height, speed, track, radius)
+                        pressed = _bumper_pressed(x, y, th, reach, width, height, rects)
+                        need_light = pressed and op != _OP_IF_BUMPED
+                        taken = pressed
+                    if need_light:
+                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                            rects, buf, width, height, speed, track, radius)
+                        s1, s3 = _sensor_readings(x, y, th, beam, width, height, field)
+                        if op == _OP_IF_LIGHT:
+                            if s1 != s3:
+                                left = -1 if s1 > s3 else 1
+                                for motor, mode in ((0, left), (1, -left)):
+                                    if (ml if motor == 0 else mr) != mode:
+                                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+                                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                            rects, buf, width, height, speed, track, radius)
+                                        if motor == 0:
+                                            ml = mode
+                                        else:
+                                            mr = mode
+                                clock = min(clock + turn_ticks, timer)
+                            for motor in (0, 1):
+                                if (ml if motor == 0 else mr) != 1:
+                                    x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+                                        x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                        rects, buf, width, height, speed, track, radius)
+                                    if motor == 0:
+                                        ml = 1
+                                    else:
+                                        mr = 1
+                            taken = s1 < s3
+                        elif op == _OP_IF_BR:
+                            taken = s1 < s3
+                        else:
+                            taken = s1 > s3
+                    next_gene = table[code, 3] if taken else table[code, 4]
+                    jumped = True
+                if jumped:
+                    branches += 1
+                    if n_ev < ev.shape[0]:
+                        ev[n_ev, 0] = clock
+                        ev[n_ev, 1] = 2
+                        ev[n_ev, 2] = x
+                        ev[n_ev, 3] = y
+                        ev[n_ev, 4] = th
+                        ev[n_ev, 5] = gene
+                        ev[n_ev, 6] = next_gene
+                    n_ev += 1
+                    break
+            if jumped:
+                break
+            passes += 1
+        gene = next_gene
+    halted = clock < timer
+    x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+        x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+        rects, buf, width, height, speed, track, radius)
+    out[0] = x
+    out[1] = y
+    out[2] = th
+    out[3] = clock
+    out[4] = min_d
+    out[5] = ttl
+    out[6] = 1.0 if halted else 0.0
+    out[7] = contacts
+    out[8] = branches
+    out[9] = executed
+    out[10] = draws
+    out[11] = min(n_ev, ev.shape[0])
+    out[12] = 1.0 if n_ev > ev.shape[0] else 0.0
+
+
+@njit(cache=True)
+def _run_batch(pop, table, rects, start, params, field, keys, out):  # type: ignore[no-untyped-def]
+    ev = np.empty((0, 7))
+    for i in range(pop.shape[0]):
+        _run(pop[i], table, rects, start, params, field, keys[i], ev, out[i])
+
+
+class FastEvaluator:
+    """Scores populations with the compiled kernel.
+
+    Args:
+        arena: where programs run.
+        robot: physical constants.
+    """
+
+    def __init__(self, arena: Arena, robot: RobotModel | None = None) -> None:
+        self.arena = arena
+        self.robot = robot or RobotModel()
+        r = self.robot
+        self._table = decode_table()
+        self._rects = np.asarray(arena.rects, dtype=np.float64).reshape(-1, 4)
+        self._start = np.array([arena.start[0], arena.start[1], math.radians(arena.start[2])])
+        speed, track, beam, reach = r.as_tuple()
+        self._params = np.array([arena.width, arena.height, speed, track, beam, reach,
+                                 r.beam_angle_deg / r.spin_deg_per_tick, r.opcode_ticks,
+                                 r.timer_ticks, r.success_radius])
+        self._field = np.array(r.light.as_tuple())
+        assert candidate_capacity(len(arena.rects)) == 8 * (len(arena.rects) + 1)
+
+    def raw(self, population: np.ndarray, keys: np.ndarray) -> np.ndarray:
+        """``(n, len(OUT_FIELDS))`` result vectors for a ``(n, 7, 7)`` population."""
+        pop = np.ascontiguousarray(population, dtype=np.int16)
+        out = np.zeros((len(pop), _N_OUT))
+        _run_batch(pop, self._table, self._rects, self._start, self._params, self._field,
+                   np.ascontiguousarray(keys, dtype=np.uint64), out)
+        return out
+
+    def __call__(self, population: np.ndarray, keys: np.ndarray) -> Scores:
+        out = self.raw(population, keys)
+        x, y = out[:, 0], out[:, 1]
+        ttl = np.where(out[:, 5] >= 0.0, out[:, 5], np.nan)
+        return Scores(fitness(x, y), out[:, 4].copy(), ttl, x.copy(), y.copy())
+
+    def run(self, program: Program, key: int = 0, record: bool = False,
+            max_events: int = 200_000) -> Evaluation:
+        """Evaluate one program, with its events if asked (same record as the reference)."""
+        ev = np.zeros((max_events if record else 0, 7))
+        out = np.zeros(_N_OUT)
+        _run(program.to_array(), self._table, self._rects, self._start, self._params,
+             self._field, np.uint64(key), ev, out)
+        if record and out[12]:
+            raise RuntimeError(f"more than {max_events} events; raise max_events")
+        events = None
+        if record:
+            events = tuple(Event(float(e[0]), int(e[1]), float(e[2]), float(e[3]), float(e[4]),
+                                 int(e[5]), int(e[6])) for e in ev[: int(out[11])])
+        halted = bool(out[6])
+        ttl = float(out[5])
+        return Evaluation(
+            x=float(out[0]), y=float(out[1]), heading_deg=math.degrees(out[2]) % 360.0,
+            time_ticks=float(out[3]), fitness=fitness(float(out[0]), float(out[1])),
+            min_distance=float(out[4]), time_to_light=ttl if ttl >= 0.0 else None,
+            reached=ttl >= 0.0, halted=halted, timed_out=not halted,
+            contacts=int(out[7]), branches=int(out[8]), instructions=int(out[9]),
+            random_draws=int(out[10]), events=events,
+        )
+
+
+def run_program_fast(program: Program, arena: Arena, robot: RobotModel | None = None,
+                     key: int = 0, record: bool = False) -> Evaluation:
+    """Same signature and record as :func:`cga.executor.run_program`."""
+    return FastEvaluator(arena, robot).run(program, key, record)
+
+
+def warm_up() -> float:
+    """Compile (or load from the cache) every kernel; seconds it took."""
+    from cga.world.arena import load_layout
+
+    t0 = time.perf_counter()
+    ev = FastEvaluator(load_layout(1))
+    ev(np.zeros((1, 7, 7), dtype=np.int16), np.zeros(1, dtype=np.uint64))
+    ev.run(Program.from_array(np.zeros((7, 7), dtype=np.int16)), record=True, max_events=4)
+    return time.perf_counter() - t0

@@ -1,0 +1,39 @@
+"""Numba versions of the world's pure functions, compiled from the same source.
+
+:func:`compile_module` re-creates each named function of a module with a
+globals table in which its helpers are the compiled ones, then compiles it with
+``numba.njit(cache=True)``.  No line of geometry or light is written twice.
+"""
+
+from __future__ import annotations
+
+import types
+from typing import Any
+
+from numba import njit
+
+from cga.world import light, motion
+
+__all__ = ["compile_module", "M", "L"]
+
+
+def compile_module(module: types.ModuleType, names: tuple[str, ...]) -> types.SimpleNamespace:
+    """Compile ``names`` of ``module``; helpers see each other's compiled versions."""
+    table: dict[str, Any] = dict(vars(module))
+    out = {}
+    for name in names:
+        f = getattr(module, name)
+        clone = types.FunctionType(f.__code__, table, f.__name__, f.__defaults__, f.__closure__)
+        clone.__module__ = module.__name__
+        clone.__qualname__ = f.__qualname__
+        out[name] = njit(cache=True)(clone)
+    table.update(out)
+    return types.SimpleNamespace(**out)
+
+
+M = compile_module(
+    motion,
+    ("wheel_motion", "pose_at", "_in_obstacles", "is_blocked", "_insert", "_crossings",
+     "first_contact", "bumper_pressed", "approach"),
+)
+L = compile_module(light, ("near_wall", "far_wall", "beam_hit", "beam_reading", "sensor_readings"))

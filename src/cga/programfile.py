@@ -1,0 +1,238 @@
+"""Program files: the paper's Scheme format, a versioned JSON format, and text.
+
+* Scheme (``.scm``), exactly as Figure 1 prints a chromosome: a list of 7 lists,
+  each a 2-bit string and six 9-bit strings.  ``;`` comment lines may carry the
+  stamp (format version, seed, generation, fitness); Figure 1's own text
+  round-trips byte for byte.
+* JSON (``.json``)::
+
+      {"format": "cga-program", "version": 1,
+       "genes": [{"repeat": "11", "codes": ["000000101", ...]}, ...],
+       "meta": {"seed": 1, "generation": 350, "fitness": 179912.5}}
+
+* Assembler text (any other suffix, usually ``.txt``): see :mod:`cga.assembly`.
+
+Every reader raises :class:`cga.errors.InputError` naming the file and the line
+(or JSON key) that is wrong.  Files are parsed, never evaluated.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+from cga.assembly import parse_text, to_text
+from cga.errors import InputError
+from cga.isa import CODE_BITS, format_bits
+from cga.program import GENE_LENGTH, N_GENES, REPEAT_BITS, Gene, Program
+
+__all__ = [
+    "FORMAT_VERSION",
+    "MAX_FILE_BYTES",
+    "to_scheme",
+    "parse_scheme",
+    "to_json",
+    "parse_json",
+    "read_text_file",
+    "load_program",
+    "stamp_words",
+]
+
+FORMAT_VERSION = 1
+#: Program files are small; anything larger is refused before it is parsed.
+MAX_FILE_BYTES = 1 << 20
+
+Meta = dict[str, Any]
+
+
+def stamp_words(meta: Meta | None) -> str:
+    """``seed 3, generation 350, fitness 179912.5`` from whatever ``meta`` holds."""
+    if not meta:
+        return ""
+    return ", ".join(f"{k} {v}" for k, v in meta.items())
+
+
+# ------------------------------------------------------------------ Scheme
+def to_scheme(program: Program, meta: Meta | None = None) -> str:
+    """Figure 1's format; with ``meta``, a ``;`` stamp line comes first."""
+    rows = []
+    for gene in program.genes:
+        words = [format_bits(gene.repeat, REPEAT_BITS)] + [format_bits(c) for c in gene.codes]
+        rows.append("(" + " ".join(f'"{w}"' for w in words) + ")")
+    head = f"; cga-program format {FORMAT_VERSION}, {stamp_words(meta)}\n" if meta else ""
+    return head + "(" + "\n".join(rows) + ")\n"
+
+
+_TOKEN_RE = re.compile(r'\s+|;[^\n]*|\(|\)|"[^"\n]*"|[^\s()";]+|"')
+
+
+def parse_scheme(text: str, path: str = "<scheme>") -> Program:
+    """Read Figure 1's format.
+
+    Raises:
+        InputError: naming ``path`` and the line of the first problem.
+    """
+    tokens: list[tuple[str, int]] = []
+    line = 1
+    for m in _TOKEN_RE.finditer(text):
+        tok = m.group(0)
+        if tok[0] in " \t\r\n\f\v" or tok[0] == ";":
+            line += tok.count("\n")
+            continue
+        if tok == '"' or (tok[0] not in '()"'):
+            raise InputError(path, f"line {line}", f"unexpected {tok[:20]!r} (expected '(' ')' or a quoted bit string)")
+        tokens.append((tok, line))
+    pos = 0
+
+    def expect(what: str) -> int:
+        nonlocal pos
+        if pos >= len(tokens):
+            raise InputError(path, f"line {line}", f"file ends where {what!r} was expected")
+        tok, ln = tokens[pos]
+        if tok != what:
+            raise InputError(path, f"line {ln}", f"expected {what!r}, got {tok[:20]!r}")
+        pos += 1
+        return ln
+
+    genes: list[Gene] = []
+    expect("(")
+    while pos < len(tokens) and tokens[pos][0] == "(":
+        ln = expect("(")
+        words: list[tuple[str, int]] = []
+        while pos < len(tokens) and tokens[pos][0].startswith('"'):
+            words.append((tokens[pos][0][1:-1], tokens[pos][1]))
+            pos += 1
+        expect(")")
+        if len(words) != 1 + GENE_LENGTH:
+            raise InputError(path, f"line {ln}", f"a gene is 1 loop count and {GENE_LENGTH} instructions, got {len(words)} strings")
+        (rep, rln), *codes = words
+        if len(rep) != REPEAT_BITS or set(rep) - {"0", "1"}:
+            raise InputError(path, f"line {rln}", f"loop count must be 2 binary digits, got {rep[:20]!r}")
+        values = []
+        for word, wln in codes:
+            if len(word) != CODE_BITS or set(word) - {"0", "1"}:
+                raise InputError(path, f"line {wln}", f"instruction must be 9 binary digits, got {word[:20]!r}")
+            values.append(int(word, 2))
+        genes.append(Gene(int(rep, 2), tuple(values)))
+        if len(genes) > N_GENES:
+            raise InputError(path, f"line {ln}", f"a program has {N_GENES} genes, this one has more")
+    expect(")")
+    if pos != len(tokens):
+        raise InputError(path, f"line {tokens[pos][1]}", "text after the end of the program")
+    if len(genes) != N_GENES:
+        raise InputError(path, f"line {line}", f"a program has {N_GENES} genes, this one has {len(genes)}")
+    return Program(tuple(genes))
+
+
+# ------------------------------------------------------------------ JSON
+def to_json(program: Program, meta: Meta | None = None) -> str:
+    """The versioned JSON format, one gene a line."""
+    genes = [
+        {"repeat": format_bits(g.repeat, REPEAT_BITS), "codes": [format_bits(c) for c in g.codes]}
+        for g in program.genes
+    ]
+    body = ",\n    ".join(json.dumps(g) for g in genes)
+    meta_text = json.dumps(meta or {}, sort_keys=True, allow_nan=False)
+    return (
+        f'{{"format": "cga-program", "version": {FORMAT_VERSION},\n'
+        f' "genes": [\n    {body}\n ],\n "meta": {meta_text}}}\n'
+    )
+
+
+def _bits(value: Any, width: int, path: str, key: str) -> int:
+    if not isinstance(value, str) or len(value) != width or set(value) - {"0", "1"}:
+        raise InputError(path, f"key {key!r}", f"expected a string of {width} binary digits, got {str(value)[:30]!r}")
+    return int(value, 2)
+
+
+def _reject_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a number JSON allows")
+
+
+def parse_json(text: str, path: str = "<json>") -> Program:
+    """Read the JSON format, rejecting unknown keys and other format versions."""
+    try:
+        data = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exc:
+        raise InputError(path, f"line {exc.lineno}", f"not valid JSON: {exc.msg}") from None
+    except (ValueError, RecursionError) as exc:
+        raise InputError(path, "", f"not valid JSON: {str(exc)[:80]}") from None
+    if not isinstance(data, dict):
+        raise InputError(path, "", "expected a JSON object at the top")
+    unknown = set(data) - {"format", "version", "genes", "meta"}
+    if unknown:
+        raise InputError(path, f"key {sorted(unknown)[0]!r}", "unknown key")
+    if data.get("format") != "cga-program":
+        raise InputError(path, "key 'format'", "expected \"cga-program\"")
+    if data.get("version") != FORMAT_VERSION:
+        raise InputError(path, "key 'version'", f"format version {str(data.get('version'))[:20]} is not supported (expected {FORMAT_VERSION})")
+    meta = data.get("meta", {})
+    if not isinstance(meta, dict):
+        raise InputError(path, "key 'meta'", "expected an object")
+    for k, v in meta.items():
+        if isinstance(v, float) and not math.isfinite(v):
+            raise InputError(path, f"key 'meta.{k}'", "not a finite number")
+    genes = data.get("genes")
+    if not isinstance(genes, list) or len(genes) != N_GENES:
+        raise InputError(path, "key 'genes'", f"expected a list of {N_GENES} genes")
+    out = []
+    for i, gene in enumerate(genes):
+        key = f"genes[{i}]"
+        if not isinstance(gene, dict) or set(gene) != {"repeat", "codes"}:
+            raise InputError(path, f"key {key!r}", "expected an object with exactly 'repeat' and 'codes'")
+        codes = gene["codes"]
+        if not isinstance(codes, list) or len(codes) != GENE_LENGTH:
+            raise InputError(path, f"key '{key}.codes'", f"expected a list of {GENE_LENGTH} codes")
+        out.append(
+            Gene(
+                _bits(gene["repeat"], REPEAT_BITS, path, f"{key}.repeat"),
+                tuple(_bits(c, CODE_BITS, path, f"{key}.codes[{j}]") for j, c in enumerate(codes)),
+            )
+        )
+    return Program(tuple(out))
+
+
+# ------------------------------------------------------------------ files
+def read_text_file(path: str | Path, limit: int = MAX_FILE_BYTES) -> str:
+    """Read a user's text file as UTF-8 (a BOM is allowed), refusing huge or binary files."""
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            raw = fh.read(limit + 1)
+    except OSError as exc:
+        raise InputError(str(path), "", exc.strerror or "cannot be read") from None
+    if len(raw) > limit:
+        raise InputError(str(path), "", f"larger than {limit} bytes; not a file of this kind")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise InputError(str(path), f"line {line}", "not UTF-8 text") from None
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise InputError(str(path), f"line {line}", "contains a NUL byte; not a text file")
+    return text
+
+
+def load_program(path: str | Path) -> Program:
+    """Read a program file; the suffix picks the format (.scm, .json, else text)."""
+    text = read_text_file(path)
+    suffix = Path(path).suffix.lower()
+    name = str(path)
+    if suffix == ".scm":
+        return parse_scheme(text, name)
+    if suffix == ".json":
+        return parse_json(text, name)
+    return parse_text(text, name)
+
+
+def save_formats(program: Program, meta: Meta | None = None) -> dict[str, str]:
+    """The three renderings of a program, by file suffix."""
+    return {
+        ".scm": to_scheme(program, meta),
+        ".json": to_json(program, meta),
+        ".txt": to_text(program, stamp_words(meta)),
+    }

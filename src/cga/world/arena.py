@@ -1,0 +1,149 @@
+"""The arena: walls, obstacles, start pose and light (§III.A, §III.B).
+
+=================  ==========================================================
+what               value (paper section)
+=================  ==========================================================
+size               300 x 300 units = 8 x 8 ft (§III.A, §III.B)
+light              the corner (0, 0), luminosity 100 % (§III.A, §IV.B)
+start              (285, 285), heading 225 deg: facing the light (§III.B)
+obstacles          five 1 x 1 ft squares = 37.5 units (§III.A); layouts are data
+robot              a point (§III.B)
+=================  ==========================================================
+
+Layouts are TOML files: the three configurations ship in ``cga/world/layouts``
+and a user can pass their own::
+
+    name = "my layout"
+    description = "optional words"
+    [[obstacles]]
+    center = [150.0, 150.0]   # units
+    size = 37.5               # side of the square, units (default 1 ft)
+
+Unknown keys are rejected; obstacles must lie inside the arena and must not
+cover the start or the light.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+from cga.config import build, load_toml
+from cga.errors import InputError
+
+__all__ = [
+    "ARENA_SIZE",
+    "START",
+    "LIGHT",
+    "OBSTACLE_SIZE",
+    "Obstacle",
+    "Layout",
+    "Arena",
+    "BUILTIN_LAYOUTS",
+    "load_layout",
+]
+
+#: Side of the square arena, units (§III.B).
+ARENA_SIZE = 300.0
+#: Start pose (x, y, heading in degrees) of every individual (§III.B).
+START = (285.0, 285.0, 225.0)
+#: Position of the light source (§IV.B).
+LIGHT = (0.0, 0.0)
+#: Side of one obstacle: 1 ft of the 8 ft arena, units (§III.A).
+OBSTACLE_SIZE = 37.5
+#: Names of the layouts that ship with the package.
+BUILTIN_LAYOUTS = ("config1", "config2", "config3")
+
+
+@dataclass(frozen=True, slots=True)
+class Obstacle:
+    """A square obstacle given by its centre and side, units."""
+
+    center: tuple[float, float]
+    size: float = OBSTACLE_SIZE
+
+    def __post_init__(self) -> None:
+        if not self.size > 0:
+            raise ValueError("obstacle size must be positive")
+
+    @property
+    def rect(self) -> tuple[float, float, float, float]:
+        """``(x0, y0, x1, y1)``, the lower-left and upper-right corners."""
+        h = self.size / 2.0
+        return (self.center[0] - h, self.center[1] - h, self.center[0] + h, self.center[1] + h)
+
+
+@dataclass(frozen=True, slots=True)
+class Layout:
+    """A layout file's content."""
+
+    name: str
+    obstacles: tuple[Obstacle, ...]
+    description: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Arena:
+    """The world the robot moves in.
+
+    Attributes:
+        name: shown in reports.
+        rects: the obstacles as ``(x0, y0, x1, y1)`` tuples, units.
+        width: units along x.
+        height: units along y.
+        start: start pose ``(x, y, heading_deg)``.
+    """
+
+    name: str
+    rects: tuple[tuple[float, float, float, float], ...]
+    width: float = ARENA_SIZE
+    height: float = ARENA_SIZE
+    start: tuple[float, float, float] = START
+
+    def __post_init__(self) -> None:
+        for i, (x0, y0, x1, y1) in enumerate(self.rects):
+            if not (0 <= x0 < x1 <= self.width and 0 <= y0 < y1 <= self.height):
+                raise ValueError(f"obstacle {i} {self.rects[i]} does not lie inside the {self.width:g} x {self.height:g} arena")
+            for px, py, what in ((self.start[0], self.start[1], "start"), (*LIGHT, "light")):
+                if x0 < px < x1 and y0 < py < y1:
+                    raise ValueError(f"obstacle {i} covers the {what} at ({px:g}, {py:g})")
+        if not all(math.isfinite(v) for v in self.start):
+            raise ValueError("the start pose must be finite")
+
+    @classmethod
+    def from_layout(cls, layout: Layout) -> Arena:
+        """Build the arena of a layout."""
+        return cls(layout.name, tuple(o.rect for o in layout.obstacles))
+
+    @property
+    def light(self) -> tuple[float, float]:
+        """The light's position, units."""
+        return LIGHT
+
+
+def load_layout(name_or_path: str | int | Path) -> Arena:
+    """An arena from a built-in layout (``1``, ``"config2"``) or a TOML file.
+
+    Raises:
+        InputError: for a missing or bad file, naming the key that is wrong.
+    """
+    text = str(name_or_path)
+    builtin = {"1": "config1", "2": "config2", "3": "config3"}.get(text, text)
+    if builtin in BUILTIN_LAYOUTS:
+        ref = resources.files("cga.world") / "layouts" / f"{builtin}.toml"
+        with resources.as_file(ref) as p:
+            data = load_toml(p)
+        source = f"{builtin}.toml"
+    else:
+        path = Path(text)
+        if not path.exists():
+            raise InputError(text, "", f"no such layout file (built-in layouts: 1, 2, 3)")
+        data = load_toml(path)
+        source = text
+    layout = build(Layout, data, source)
+    try:
+        return Arena.from_layout(layout)
+    except ValueError as exc:
+        raise InputError(source, "key 'obstacles'", str(exc)) from None

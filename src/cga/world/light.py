@@ -1,0 +1,98 @@
+"""The light field and the two light sensors (§III.A, §III.B).
+
+§III.B: "the corners had been given fixed luminosity values.  Along the walls,
+luminosity was assumed to decrease linearly with distance; when closer to the
+light, however, the change was less.  For the inner points of the experiment
+area, the intersection point of the beam line coming from the left and right
+light sensors of the robot with each wall was computed. [...] the luminosity of
+the point of the beam projection on the wall could be computed.  Then, the
+luminosity decreased linearly with the distance from the wall."
+
+Pure functions of floats (shared with the compiled evaluator).  ``field`` is the
+tuple of :meth:`cga.world.robot.LightField.as_tuple`.  Obstacles cast no shadow:
+the paper's model has none.
+
+=======  ========  =================================================
+sensor   input     beam
+=======  ========  =================================================
+S1       1         heading + beam angle (left, counter-clockwise)
+S3       3         heading - beam angle (right)
+bumper   2         see :func:`cga.world.motion.bumper_pressed`
+=======  ========  =================================================
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["near_wall", "far_wall", "beam_hit", "beam_reading", "sensor_readings"]
+
+
+def near_wall(d: float, size: float, field) -> float:  # type: ignore[no-untyped-def]
+    """Percent on a wall that meets the light, ``d`` units from the light."""
+    light_corner, knee, knee_value, near_corner = field[0], field[1], field[2], field[3]
+    if d <= knee:
+        return light_corner + (knee_value - light_corner) * d / knee
+    return knee_value + (near_corner - knee_value) * (d - knee) / (size - knee)
+
+
+def far_wall(d: float, size: float, field) -> float:  # type: ignore[no-untyped-def]
+    """Percent on a far wall, ``d`` units from its corner nearer the light."""
+    return field[3] + (field[4] - field[3]) * d / size
+
+
+def beam_hit(x: float, y: float, beam: float, width: float, height: float) -> tuple[float, float, float]:
+    """Where a beam from (x, y) at angle ``beam`` meets the wall, and how far it ran.
+
+    Returns ``(hx, hy, length)``, units.
+    """
+    c = math.cos(beam)
+    s = math.sin(beam)
+    sx = math.inf
+    sy = math.inf
+    if c > 0.0:
+        sx = (width - x) / c
+    elif c < 0.0:
+        sx = -x / c
+    if s > 0.0:
+        sy = (height - y) / s
+    elif s < 0.0:
+        sy = -y / s
+    length = sx if sx < sy else sy
+    if length < 0.0:
+        length = 0.0
+    return x + length * c, y + length * s, length
+
+
+def beam_reading(x: float, y: float, beam: float, width: float, height: float, field) -> int:  # type: ignore[no-untyped-def]
+    """A light sensor's reading, whole percent 0..100, for a beam at angle ``beam``."""
+    hx, hy, length = beam_hit(x, y, beam, width, height)
+    # Which wall: the one the hit point lies on (the nearer line wins at a corner).
+    dl = abs(hx)
+    dr = abs(width - hx)
+    db = abs(hy)
+    dt = abs(height - hy)
+    m = min(dl, dr, db, dt)
+    if m == dl:
+        lum = near_wall(hy, height, field)
+    elif m == db:
+        lum = near_wall(hx, width, field)
+    elif m == dr:
+        lum = far_wall(hy, height, field)
+    else:
+        lum = far_wall(hx, width, field)
+    value = lum - field[5] * length
+    if value < 0.0:
+        value = 0.0
+    if value > 100.0:
+        value = 100.0
+    return int(math.floor(value + 0.5))
+
+
+def sensor_readings(x: float, y: float, th: float, beam_angle: float, width: float,  # type: ignore[no-untyped-def]
+                    height: float, field) -> tuple[int, int]:
+    """``(S1, S3)``: the left and right light sensors, percent (beam angle in radians)."""
+    return (
+        beam_reading(x, y, th + beam_angle, width, height, field),
+        beam_reading(x, y, th - beam_angle, width, height, field),
+    )

@@ -1,0 +1,259 @@
+"""Closed-form motion of a differential-drive point robot, with contact (§III.B, §IV.A).
+
+Pure functions of plain floats, written so that the reference executor calls them
+as Python and the fast evaluator compiles the very same source with numba.  No
+time stepping: a motion with constant motor states is a straight segment, an arc
+or a spin in place, and is solved exactly.
+
+Conventions:
+
+* Pose ``(x, y, th)``: units, units, radians counter-clockwise from +x.
+* ``v``: forward speed of the robot's centre, units per tick; ``w``: turn rate,
+  radians per tick.  With wheel speeds ``vl``, ``vr``: ``v = (vl + vr) / 2`` and
+  ``w = (vr - vl) / track``.
+* ``rects``: the obstacles, indexable as ``rects[i][0..3] = x0, y0, x1, y1``
+  (a tuple of tuples in Python, an ``(n, 4)`` array in compiled code).
+
+Contact (§III.B: "the coordinates were adjusted to the point that the robot
+encountered the obstacle"): the motion stops at the first moment the robot would
+enter an obstacle or leave the arena, and the robot stays there (heading too)
+for the rest of that motion.  The robot may touch and slide along a boundary.
+Touching obstacles act as one solid: a point on a shared edge is inside.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = [
+    "EPS",
+    "wheel_motion",
+    "pose_at",
+    "is_blocked",
+    "first_contact",
+    "bumper_pressed",
+    "approach",
+    "candidate_capacity",
+]
+
+#: Geometric tolerance, units: a point closer than this to a boundary is on it.
+EPS = 1e-9
+_TWO_PI = 2.0 * math.pi
+
+
+def wheel_motion(left: int, right: int, wheel_speed: float, track: float) -> tuple[float, float]:
+    """``(v, w)`` for motor signs ``left``, ``right`` in {-1, 0, 1}."""
+    vl = left * wheel_speed
+    vr = right * wheel_speed
+    return 0.5 * (vl + vr), (vr - vl) / track
+
+
+def pose_at(x: float, y: float, th: float, v: float, w: float, t: float) -> tuple[float, float, float]:
+    """The pose after ``t`` ticks of constant ``(v, w)``, with no obstacles."""
+    if w == 0.0:
+        return x + v * t * math.cos(th), y + v * t * math.sin(th), th
+    th1 = th + w * t
+    r = v / w
+    return x + r * (math.sin(th1) - math.sin(th)), y - r * (math.cos(th1) - math.cos(th)), th1
+
+
+def _in_obstacles(x: float, y: float, rects) -> bool:  # type: ignore[no-untyped-def]
+    """True if a small square around the point is covered by the union of obstacles."""
+    for dx in (-EPS, EPS):
+        for dy in (-EPS, EPS):
+            px = x + dx
+            py = y + dy
+            covered = False
+            for i in range(len(rects)):
+                r = rects[i]
+                if r[0] <= px <= r[2] and r[1] <= py <= r[3]:
+                    covered = True
+                    break
+            if not covered:
+                return False
+    return True
+
+
+def is_blocked(x: float, y: float, width: float, height: float, rects) -> bool:  # type: ignore[no-untyped-def]
+    """True if the point is outside the arena or inside an obstacle (by more than EPS)."""
+    if x < -EPS or x > width + EPS or y < -EPS or y > height + EPS:
+        return True
+    return _in_obstacles(x, y, rects)
+
+
+def candidate_capacity(n_rects: int) -> int:
+    """Size of the crossing-time buffer that :func:`first_contact` needs."""
+    return 8 * (n_rects + 1)
+
+
+def _insert(buf, n: int, t: float, horizon: float) -> int:  # type: ignore[no-untyped-def]
+    """Insert ``t`` into the sorted ``buf[:n]`` if it lies in (0, horizon); return the new n."""
+    if not (0.0 < t < horizon):
+        return n
+    k = n
+    while k > 0 and buf[k - 1] > t:
+        buf[k] = buf[k - 1]
+        k -= 1
+    buf[k] = t
+    return n + 1
+
+
+def _crossings(buf, n: int, c: float, vertical: bool, x: float, y: float, th: float,  # type: ignore[no-untyped-def]
+               v: float, w: float, horizon: float) -> int:
+    """Add the times in (0, horizon) when the path crosses the line x = c (or y = c)."""
+    if w == 0.0:
+        d = v * (math.cos(th) if vertical else math.sin(th))
+        p = x if vertical else y
+        if d != 0.0:
+            n = _insert(buf, n, (c - p) / d, horizon)
+        return n
+    r = v / w
+    period = _TWO_PI / abs(w)
+    if vertical:
+        cx = x - r * math.sin(th)
+        k = (c - cx) / r
+        if -1.0 <= k <= 1.0:
+            a = math.asin(k)
+            n = _insert(buf, n, ((a - th) / w) % period, horizon)
+            n = _insert(buf, n, ((math.pi - a - th) / w) % period, horizon)
+    else:
+        cy = y + r * math.cos(th)
+        k = (cy - c) / r
+        if -1.0 <= k <= 1.0:
+            a = math.acos(k)
+            n = _insert(buf, n, ((a - th) / w) % period, horizon)
+            n = _insert(buf, n, ((-a - th) / w) % period, horizon)
+    return n
+
+
+def first_contact(x: float, y: float, th: float, v: float, w: float, duration: float,  # type: ignore[no-untyped-def]
+                  width: float, height: float, rects, buf) -> float:
+    """Time in ``[0, duration]`` at which the motion is stopped by contact.
+
+    Returns ``duration`` when nothing stops it.  ``buf`` is scratch space of
+    :func:`candidate_capacity` floats.
+
+    Method: collect every time the path crosses a wall line or the edge line of
+    an obstacle near the path; between two such times the robot stays in one cell
+    of the grid those lines make, so it is blocked for the whole interval or for
+    none of it.  The first blocked interval starts at the contact time.  An arc
+    repeats after one revolution, so only the first revolution is searched.
+    """
+    if duration <= 0.0 or v == 0.0:
+        return duration
+    if w == 0.0:
+        horizon = duration
+        ex = x + v * duration * math.cos(th)
+        ey = y + v * duration * math.sin(th)
+        bx0, bx1 = min(x, ex), max(x, ex)
+        by0, by1 = min(y, ey), max(y, ey)
+    else:
+        horizon = min(duration, _TWO_PI / abs(w))
+        r = v / w
+        cx = x - r * math.sin(th)
+        cy = y + r * math.cos(th)
+        ar = abs(r)
+        bx0, bx1, by0, by1 = cx - ar, cx + ar, cy - ar, cy + ar
+    # The path stays inside its bounding box: if the box is free, nothing stops it.
+    near = bx0 < EPS or by0 < EPS or bx1 > width - EPS or by1 > height - EPS
+    if not near:
+        for i in range(len(rects)):
+            rc = rects[i]
+            if not (rc[2] < bx0 - EPS or rc[0] > bx1 + EPS or rc[3] < by0 - EPS or rc[1] > by1 + EPS):
+                near = True
+                break
+        if not near:
+            return duration
+    n = 0
+    n = _crossings(buf, n, 0.0, True, x, y, th, v, w, horizon)
+    n = _crossings(buf, n, width, True, x, y, th, v, w, horizon)
+    n = _crossings(buf, n, 0.0, False, x, y, th, v, w, horizon)
+    n = _crossings(buf, n, height, False, x, y, th, v, w, horizon)
+    for i in range(len(rects)):
+        rc = rects[i]
+        if rc[2] < bx0 - EPS or rc[0] > bx1 + EPS or rc[3] < by0 - EPS or rc[1] > by1 + EPS:
+            continue
+        n = _crossings(buf, n, rc[0], True, x, y, th, v, w, horizon)
+        n = _crossings(buf, n, rc[2], True, x, y, th, v, w, horizon)
+        n = _crossings(buf, n, rc[1], False, x, y, th, v, w, horizon)
+        n = _crossings(buf, n, rc[3], False, x, y, th, v, w, horizon)
+    prev = 0.0
+    for k in range(n + 1):
+        t = buf[k] if k < n else horizon
+        if t <= prev:
+            continue
+        px, py, _ = pose_at(x, y, th, v, w, 0.5 * (prev + t))
+        if is_blocked(px, py, width, height, rects):
+            return prev
+        prev = t
+    return duration
+
+
+def bumper_pressed(x: float, y: float, th: float, reach: float,  # type: ignore[no-untyped-def]
+                   width: float, height: float, rects) -> bool:
+    """The front bump sensor: pressed when the point ``reach`` units ahead is blocked."""
+    return is_blocked(x + reach * math.cos(th), y + reach * math.sin(th), width, height, rects)
+
+
+def approach(x: float, y: float, th: float, v: float, w: float, duration: float,
+             radius: float) -> tuple[float, float]:
+    """How close the motion comes to the light at the origin.
+
+    Returns:
+        ``(min_distance, t_within)``: the least distance to (0, 0) over
+        ``[0, duration]``, and the first time the distance is at most ``radius``
+        (-1.0 if never).  Units and ticks.
+    """
+    d0 = math.sqrt(x * x + y * y)
+    if d0 <= radius:
+        t_in = 0.0
+    else:
+        t_in = -1.0
+    if v == 0.0 or duration <= 0.0:
+        return d0, t_in
+    if w == 0.0:
+        ux = v * math.cos(th)
+        uy = v * math.sin(th)
+        a = ux * ux + uy * uy
+        b = x * ux + y * uy
+        ts = -b / a
+        if ts < 0.0:
+            ts = 0.0
+        if ts > duration:
+            ts = duration
+        px = x + ux * ts
+        py = y + uy * ts
+        dmin = math.sqrt(px * px + py * py)
+        if t_in < 0.0:
+            c = x * x + y * y - radius * radius
+            disc = b * b - a * c
+            if disc >= 0.0:
+                t1 = (-b - math.sqrt(disc)) / a
+                if 0.0 <= t1 <= duration:
+                    t_in = t1
+        return min(dmin, d0), t_in
+    r = v / w
+    period = _TWO_PI / abs(w)
+    cx = x - r * math.sin(th)
+    cy = y + r * math.cos(th)
+    rho = math.sqrt(cx * cx + cy * cy)
+    ex, ey, _ = pose_at(x, y, th, v, w, duration)
+    dmin = min(d0, math.sqrt(ex * ex + ey * ey))
+    if rho < EPS:
+        return dmin, t_in
+    beta = math.atan2(cy, cx)
+    # distance^2 = rho^2 + r^2 + 2 r rho sin(phi - beta), phi = th + w t
+    target = beta - 0.5 * math.pi if r > 0.0 else beta + 0.5 * math.pi
+    ts = ((target - th) / w) % period
+    if ts <= duration:
+        dmin = min(dmin, abs(rho - abs(r)))
+    if t_in < 0.0:
+        q = (radius * radius - rho * rho - r * r) / (2.0 * r * rho)
+        if -1.0 <= q <= 1.0:
+            a = math.asin(q)
+            t1 = ((beta + a - th) / w) % period
+            t2 = ((beta + math.pi - a - th) / w) % period
+            best = min(t1, t2)
+            if best <= duration:
+                t_in = best
+    return dmin, t_in
