@@ -24,6 +24,7 @@ it.  What it does, in the paper's words and ours:
 * Time: every executed instruction costs one RCX opcode time (3.2 ms) and every
   pass through a loop costs one more, so even a program that never waits ends at
   the timer; Waits add their duration.  The clock stops at 25000 ticks (§IV.C).
+  It counts whole 0.1 ms quanta, so that times add up exactly.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ def light_turn(sim: Simulation, s1: int, s3: int) -> None:
         left = MotorMode.REV if s1 > s3 else MotorMode.FWD
         sim.set_motor(0, left)
         sim.set_motor(1, -left)
-        sim.spend(sim.robot.beam_angle_deg / sim.robot.spin_deg_per_tick)
+        sim.spend_ticks(sim.robot.turn_ticks)
     sim.set_motor(0, MotorMode.FWD)
     sim.set_motor(1, MotorMode.FWD)
 
@@ -79,7 +80,7 @@ def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
     robot = robot or RobotModel()
     sim = Simulation(arena, robot, record)
     rnd = RandomStream(key)
-    cost = robot.opcode_ticks
+    cost = robot.opcode_quanta
     executed = 0
     gene = 0
     while gene < N_GENES and not sim.expired:
@@ -96,9 +97,9 @@ def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
                 sim.spend(cost)
                 executed += 1
                 if ins.op is Op.WAIT:
-                    sim.spend(ins.arg)
+                    sim.spend_ticks(ins.arg)
                 elif ins.op is Op.WAIT_RANDOM:
-                    sim.spend(rnd.randint(ins.arg))
+                    sim.spend_ticks(rnd.randint(ins.arg))
                 elif ins.op is Op.MOTOR:
                     sim.set_motor(ins.arg, ins.mode)
                 elif ins.op is Op.JUMP:

@@ -109,6 +109,7 @@ class GenerationRecord:
     best_program: np.ndarray
     best_min_distance: float
     best_time_to_light: float
+    best_key: int
     evaluations: int
 
     def row(self) -> dict[str, object]:
@@ -205,6 +206,7 @@ class CyclicGA:
         self.generation = -1
         self.population = np.empty((0, N_GENES, 1 + GENE_LENGTH), dtype=np.int16)
         self.scores: Scores | None = None
+        self.keys = np.empty(0, dtype=np.uint64)
         self.evaluations = 0
         self.history: list[GenerationRecord] = []
         self._stop = False
@@ -220,6 +222,7 @@ class CyclicGA:
 
     def _evaluate(self, rng: np.random.Generator) -> GenerationRecord:
         keys = draw_keys(rng, len(self.population))
+        self.keys = keys
         self.scores = self.evaluate(self.population, keys)
         self.evaluations += len(self.population)
         f = self.scores.fitness
@@ -233,6 +236,7 @@ class CyclicGA:
             best_program=self.population[best].copy(),
             best_min_distance=float(self.scores.min_distance[best]),
             best_time_to_light=float(self.scores.time_to_light[best]),
+            best_key=int(keys[best]),
             evaluations=self.evaluations,
         )
         self.history.append(record)

@@ -25,7 +25,7 @@ from cga.isa import decode_table
 from cga.program import Program
 from cga.world.arena import Arena
 from cga.world.motion import candidate_capacity
-from cga.world.robot import RobotModel
+from cga.world.robot import QUANTA_PER_TICK, RobotModel
 
 __all__ = ["FastEvaluator", "run_program_fast", "warm_up", "OUT_FIELDS"]
 
@@ -42,6 +42,7 @@ _approach = M.approach
 _pose_at = M.pose_at
 _bumper_pressed = M.bumper_pressed
 _sensor_readings = L.sensor_readings
+_QPT = QUANTA_PER_TICK
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
@@ -59,21 +60,22 @@ def _splitmix(state):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _flush(x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  # type: ignore[no-untyped-def]
            rects, buf, width, height, speed, track, radius):
-    dt = clock - moved_to
-    if dt <= 0.0:
+    """Mirror of :meth:`cga.world.simulation.Simulation.flush` (clock in quanta)."""
+    if clock <= moved_to:
         return x, y, th, moved_to, min_d, ttl, contacts, n_ev
+    dt = (clock - moved_to) / _QPT
     v, w = _wheel_motion(ml, mr, speed, track)
     tc = _first_contact(x, y, th, v, w, dt, width, height, rects, buf)
     dmin, t_in = _approach(x, y, th, v, w, tc, radius)
     if dmin < min_d:
         min_d = dmin
     if ttl < 0.0 and t_in >= 0.0:
-        ttl = moved_to + t_in
+        ttl = moved_to / _QPT + t_in
     x, y, th = _pose_at(x, y, th, v, w, tc)
     kind = 1 if tc < dt else 0
     contacts += kind
     if n_ev < ev.shape[0]:
-        ev[n_ev, 0] = clock
+        ev[n_ev, 0] = clock / _QPT
         ev[n_ev, 1] = kind
         ev[n_ev, 2] = x
         ev[n_ev, 3] = y
@@ -85,16 +87,27 @@ def _flush(x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  #
 
 
 @njit(cache=True)
-def _run(prog, table, rects, start, params, field, key, ev, out):  # type: ignore[no-untyped-def]
-    """Evaluate one program; results into ``out``, events into ``ev`` (may have 0 rows)."""
-    width, height, speed, track, beam, reach = params[0], params[1], params[2], params[3], params[4], params[5]
-    turn_ticks, cost, timer, radius = params[6], params[7], params[8], params[9]
+def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_cycles):  # type: ignore[no-untyped-def]
+    """Evaluate one program; results into ``out``, events into ``ev`` (may have 0 rows).
+
+    With ``skip_cycles``, a pass that starts in exactly the state (bit for bit) of an
+    earlier pass of the same gene, with no random draw in between, is a cycle that
+    repeats until the timer: whole cycles are skipped at once (the clock counts
+    integer quanta, so the skip is exact), and the last, partial cycle runs as usual.
+    """
+    width, height, speed, track, beam, reach, radius = (
+        params[0], params[1], params[2], params[3], params[4], params[5], params[6])
+    turn_q, cost, timer = iparams[0], iparams[1], iparams[2]
     buf = np.empty(8 * (rects.shape[0] + 1))
+    # Snapshot of the state at the last pass start of each gene (for skip_cycles).
+    snap_f = np.empty((7, 5))
+    snap_i = np.empty((7, 9), dtype=np.int64)
+    snap_ok = np.zeros(7, dtype=np.bool_)
     x, y, th = start[0], start[1], start[2]
     ml = 0
     mr = 0
-    clock = 0.0
-    moved_to = 0.0
+    clock = 0
+    moved_to = 0
     min_d = math.sqrt(x * x + y * y)
     ttl = 0.0 if min_d <= radius else -1.0
     contacts = 0
@@ -109,6 +122,37 @@ def _run(prog, table, rects, start, params, field, key, ev, out):  # type: ignor
         next_gene = gene + 1
         passes = 0
         while (rep == 0 or passes < rep) and clock < timer:
+            if skip_cycles and (rep == 0 or passes == 0):
+                if (snap_ok[gene] and snap_f[gene, 0] == x and snap_f[gene, 1] == y
+                        and snap_f[gene, 2] == th and snap_f[gene, 3] == min_d
+                        and snap_f[gene, 4] == ttl and snap_i[gene, 0] == ml
+                        and snap_i[gene, 1] == mr and snap_i[gene, 2] == clock - moved_to
+                        and snap_i[gene, 3] == draws and snap_i[gene, 7] == passes):
+                    period = clock - snap_i[gene, 4]
+                    k = (timer - clock) // period - 1
+                    if k >= 1:
+                        clock += k * period
+                        moved_to += k * period
+                        contacts += k * (contacts - snap_i[gene, 5])
+                        branches += k * (branches - snap_i[gene, 6])
+                        executed += k * (executed - snap_i[gene, 8])
+                    snap_ok[:] = False
+                else:
+                    snap_ok[gene] = True
+                    snap_f[gene, 0] = x
+                    snap_f[gene, 1] = y
+                    snap_f[gene, 2] = th
+                    snap_f[gene, 3] = min_d
+                    snap_f[gene, 4] = ttl
+                    snap_i[gene, 0] = ml
+                    snap_i[gene, 1] = mr
+                    snap_i[gene, 2] = clock - moved_to
+                    snap_i[gene, 3] = draws
+                    snap_i[gene, 4] = clock
+                    snap_i[gene, 5] = contacts
+                    snap_i[gene, 6] = branches
+                    snap_i[gene, 7] = passes
+                    snap_i[gene, 8] = executed
             clock = min(clock + cost, timer)
             jumped = False
             for j in range(1, 7):
@@ -119,12 +163,12 @@ def _run(prog, table, rects, start, params, field, key, ev, out):  # type: ignor
                 clock = min(clock + cost, timer)
                 executed += 1
                 if op == _OP_WAIT:
-                    clock = min(clock + table[code, 1], timer)
+                    clock = min(clock + table[code, 1] * _QPT, timer)
                 elif op == _OP_WAIT_RANDOM:
                     state, z = _splitmix(state)
                     draws += 1
                     r = int(((z >> np.uint64(11)) * (1.0 / 9007199254740992.0)) * (table[code, 1] + 1))
-                    clock = min(clock + r, timer)
+                    clock = min(clock + r * _QPT, timer)
                 elif op == _OP_MOTOR:
                     mode = table[code, 2]
                     if (ml if table[code, 1] == 0 else mr) != mode:
@@ -165,7 +209,7 @@ def _run(prog, table, rects, start, params, field, key, ev, out):  # type: ignor
                                             ml = mode
                                         else:
                                             mr = mode
-                                clock = min(clock + turn_ticks, timer)
+                                clock = min(clock + turn_q, timer)
                             for motor in (0, 1):
                                 if (ml if motor == 0 else mr) != 1:
                                     x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
@@ -185,7 +229,7 @@ def _run(prog, table, rects, start, params, field, key, ev, out):  # type: ignor
                 if jumped:
                     branches += 1
                     if n_ev < ev.shape[0]:
-                        ev[n_ev, 0] = clock
+                        ev[n_ev, 0] = clock / _QPT
                         ev[n_ev, 1] = 2
                         ev[n_ev, 2] = x
                         ev[n_ev, 3] = y
@@ -205,7 +249,7 @@ def _run(prog, table, rects, start, params, field, key, ev, out):  # type: ignor
     out[0] = x
     out[1] = y
     out[2] = th
-    out[3] = clock
+    out[3] = clock / _QPT
     out[4] = min_d
     out[5] = ttl
     out[6] = 1.0 if halted else 0.0
@@ -218,10 +262,10 @@ def _run(prog, table, rects, start, params, field, key, ev, out):  # type: ignor
 
 
 @njit(cache=True)
-def _run_batch(pop, table, rects, start, params, field, keys, out):  # type: ignore[no-untyped-def]
+def _run_batch(pop, table, rects, start, params, iparams, field, keys, out, skip_cycles):  # type: ignore[no-untyped-def]
     ev = np.empty((0, 7))
     for i in range(pop.shape[0]):
-        _run(pop[i], table, rects, start, params, field, keys[i], ev, out[i])
+        _run(pop[i], table, rects, start, params, iparams, field, keys[i], ev, out[i], skip_cycles)
 
 
 class FastEvaluator:
@@ -241,17 +285,26 @@ class FastEvaluator:
         self._start = np.array([arena.start[0], arena.start[1], math.radians(arena.start[2])])
         speed, track, beam, reach = r.as_tuple()
         self._params = np.array([arena.width, arena.height, speed, track, beam, reach,
-                                 r.beam_angle_deg / r.spin_deg_per_tick, r.opcode_ticks,
-                                 r.timer_ticks, r.success_radius])
+                                 r.success_radius])
+        self._iparams = np.array([r.turn_ticks * QUANTA_PER_TICK, r.opcode_quanta, r.timer_quanta],
+                                 dtype=np.int64)
         self._field = np.array(r.light.as_tuple())
         assert candidate_capacity(len(arena.rects)) == 8 * (len(arena.rects) + 1)
 
-    def raw(self, population: np.ndarray, keys: np.ndarray) -> np.ndarray:
-        """``(n, len(OUT_FIELDS))`` result vectors for a ``(n, 7, 7)`` population."""
+    def raw(self, population: np.ndarray, keys: np.ndarray, skip_cycles: bool = True) -> np.ndarray:
+        """``(n, len(OUT_FIELDS))`` result vectors for a ``(n, 7, 7)`` population.
+
+        ``skip_cycles=False`` runs every cycle (for measuring what skipping saves).
+        """
         pop = np.ascontiguousarray(population, dtype=np.int16)
+        if pop.ndim != 3 or pop.shape[1:] != (7, 7):
+            raise ValueError(f"expected a (n, 7, 7) population, got shape {pop.shape}")
+        if pop.size and (pop[:, :, 0].min() < 0 or pop[:, :, 0].max() > 3
+                         or pop[:, :, 1:].min() < 0 or pop[:, :, 1:].max() > 511):
+            raise ValueError("population holds values that are not 2-bit loop counts or 9-bit codes")
         out = np.zeros((len(pop), _N_OUT))
-        _run_batch(pop, self._table, self._rects, self._start, self._params, self._field,
-                   np.ascontiguousarray(keys, dtype=np.uint64), out)
+        _run_batch(pop, self._table, self._rects, self._start, self._params, self._iparams,
+                   self._field, np.ascontiguousarray(keys, dtype=np.uint64), out, skip_cycles)
         return out
 
     def __call__(self, population: np.ndarray, keys: np.ndarray) -> Scores:
@@ -266,7 +319,7 @@ class FastEvaluator:
         ev = np.zeros((max_events if record else 0, 7))
         out = np.zeros(_N_OUT)
         _run(program.to_array(), self._table, self._rects, self._start, self._params,
-             self._field, np.uint64(key), ev, out)
+             self._iparams, self._field, np.uint64(key), ev, out, not record)
         if record and out[12]:
             raise RuntimeError(f"more than {max_events} events; raise max_events")
         events = None

@@ -20,7 +20,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["RobotModel", "LightField"]
+__all__ = ["RobotModel", "LightField", "QUANTA_PER_TICK"]
+
+#: The simulation clock counts whole quanta of 0.1 ms, so that opcode times
+#: (3.2 ms = 32 quanta) and waits (10 ms = 100 quanta) add up exactly.
+QUANTA_PER_TICK = 100
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,12 +114,32 @@ class RobotModel:
             raise ValueError("beam_angle_deg must be a whole number of degrees in 1..89")
         if self.opcode_ticks <= 0:
             raise ValueError("opcode_ticks must be positive: it bounds programs that never wait")
+        if abs(self.opcode_ticks * QUANTA_PER_TICK - round(self.opcode_ticks * QUANTA_PER_TICK)) > 1e-9:
+            raise ValueError("opcode_ticks must be a whole number of 0.01 ticks (0.1 ms)")
+        if self.timer_ticks != int(self.timer_ticks):
+            raise ValueError("timer_ticks must be a whole number of ticks")
         if not 0 < self.bumper_reach < 1:
             raise ValueError("bumper_reach must lie in (0, 1) units")
         if self.timer_ticks <= 0:
             raise ValueError("timer_ticks must be positive")
         if self.success_radius <= 0:
             raise ValueError("success_radius must be positive")
+
+    @property
+    def opcode_quanta(self) -> int:
+        """One opcode's time in clock quanta."""
+        return int(round(self.opcode_ticks * QUANTA_PER_TICK))
+
+    @property
+    def turn_ticks(self) -> int:
+        """Ticks the light instruction's turn takes: the beam angle at the spin rate,
+        rounded to whole ticks, as its NQC translation must ``Wait`` them."""
+        return max(1, int(round(self.beam_angle_deg / self.spin_deg_per_tick)))
+
+    @property
+    def timer_quanta(self) -> int:
+        """The timer in clock quanta."""
+        return int(self.timer_ticks) * QUANTA_PER_TICK
 
     @property
     def wheel_speed(self) -> float:

@@ -28,7 +28,7 @@ from cga.world.motion import (
     pose_at,
     wheel_motion,
 )
-from cga.world.robot import RobotModel
+from cga.world.robot import QUANTA_PER_TICK, RobotModel
 
 __all__ = ["Simulation"]
 
@@ -53,9 +53,10 @@ class Simulation:
         self.th = math.radians(arena.start[2])
         #: Motor signs (-1, 0, 1) of OUT_A (left) and OUT_C (right).
         self.motors = [0, 0]
-        #: Simulated time, ticks, including time not yet integrated.
-        self.clock = 0.0
-        self._moved_to = 0.0
+        #: Simulated time in quanta of 0.1 ms, including time not yet integrated.
+        self.clock = 0
+        self._moved_to = 0
+        self._timer = robot.timer_quanta
         self.min_distance = math.sqrt(self.x * self.x + self.y * self.y)
         self.time_to_light = 0.0 if self.min_distance <= robot.success_radius else -1.0
         self.contacts = 0
@@ -66,11 +67,20 @@ class Simulation:
     @property
     def expired(self) -> bool:
         """True once the clock has reached the timer."""
-        return self.clock >= self.robot.timer_ticks
+        return self.clock >= self._timer
 
-    def spend(self, ticks: float) -> None:
-        """Let ``ticks`` pass with the motors as they are (clipped at the timer)."""
-        self.clock = min(self.clock + ticks, self.robot.timer_ticks)
+    @property
+    def ticks(self) -> float:
+        """The clock in ticks (10 ms)."""
+        return self.clock / QUANTA_PER_TICK
+
+    def spend(self, quanta: int) -> None:
+        """Let ``quanta`` (0.1 ms each) pass with the motors as they are, up to the timer."""
+        self.clock = min(self.clock + quanta, self._timer)
+
+    def spend_ticks(self, ticks: int) -> None:
+        """Let whole ``ticks`` (10 ms each) pass: a ``Wait``."""
+        self.spend(ticks * QUANTA_PER_TICK)
 
     def set_motor(self, motor: int, mode: int) -> None:
         """Set OUT_A (``motor`` 0) or OUT_C (1) to ``mode`` -1, 0 or 1."""
@@ -94,14 +104,14 @@ class Simulation:
         """Note that control left ``gene`` for ``target``."""
         self.branches += 1
         if self.events is not None:
-            self.events.append(Event(self.clock, EventKind.BRANCH, self.x, self.y, self.th, gene, target))
+            self.events.append(Event(self.ticks, EventKind.BRANCH, self.x, self.y, self.th, gene, target))
 
     # ------------------------------------------------------------- world
     def flush(self) -> None:
         """Integrate the motion up to the clock."""
-        dt = self.clock - self._moved_to
-        if dt <= 0.0:
+        if self.clock <= self._moved_to:
             return
+        dt = (self.clock - self._moved_to) / QUANTA_PER_TICK
         left, right = self.motors
         v, w = wheel_motion(left, right, self._speed, self._track)
         tc = first_contact(self.x, self.y, self.th, v, w, dt, self.arena.width,
@@ -110,14 +120,14 @@ class Simulation:
         if dmin < self.min_distance:
             self.min_distance = dmin
         if self.time_to_light < 0.0 and t_in >= 0.0:
-            self.time_to_light = self._moved_to + t_in
+            self.time_to_light = self._moved_to / QUANTA_PER_TICK + t_in
         self.x, self.y, self.th = pose_at(self.x, self.y, self.th, v, w, tc)
         self._moved_to = self.clock
         kind = EventKind.CONTACT if tc < dt else EventKind.MOVE
         if kind == EventKind.CONTACT:
             self.contacts += 1
         if self.events is not None:
-            self.events.append(Event(self.clock, kind, self.x, self.y, self.th, left, right))
+            self.events.append(Event(self.ticks, kind, self.x, self.y, self.th, left, right))
 
     def result(self, halted: bool, instructions: int, random_draws: int) -> Evaluation:
         """Finish: integrate what is left and make the record."""
@@ -126,7 +136,7 @@ class Simulation:
             x=self.x,
             y=self.y,
             heading_deg=math.degrees(self.th) % 360.0,
-            time_ticks=self.clock,
+            time_ticks=self.ticks,
             fitness=fitness(self.x, self.y),
             min_distance=self.min_distance,
             time_to_light=self.time_to_light if self.time_to_light >= 0.0 else None,

@@ -1,0 +1,197 @@
+"""The ``cga`` command: argument parsing only; the work is in the library.
+
+Exit status: 0 success, 1 a check failed, 2 bad input (one line on stderr naming
+the file and the line or key, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from cga.errors import InputError
+
+__all__ = ["main"]
+
+
+def _add_experiment_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--settings", metavar="FILE.toml", help="experiment settings (TOML); flags override it")
+    p.add_argument("--seed", type=int, help="the one seed at the top (default 1)")
+    p.add_argument("--generations", type=int, help="generations after generation 0 (default 350)")
+    p.add_argument("--population", type=int, help="population size (default 64)")
+    p.add_argument("--evaluator", choices=["fast", "reference"], help="evaluator (default fast)")
+    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML) instead of the paper's robot")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="local worker processes (default: all cores)")
+    p.add_argument("--out", type=Path, help="results folder (default results/<what>-seed<S>-<time>)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="cga", description="Cyclic genetic algorithms that evolve multi-loop robot programs.")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("reproduce", help="the paper's experiment: 3 configurations x 5 runs x 350 generations")
+    _add_experiment_options(p)
+    p.add_argument("--runs", type=int, help="runs per configuration (default 5)")
+    p.add_argument("--layouts", help="comma-separated layouts: 1,2,3 or TOML files (default 1,2,3)")
+    p.add_argument("--baseline", type=int, help="random programs per configuration (default 22400; 0 for none)")
+
+    p = sub.add_parser("evolve", help="one run of the GA in one layout")
+    _add_experiment_options(p)
+    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file (default 1)")
+
+    p = sub.add_parser("simulate", help="run one program once")
+    p.add_argument("program", help="program file (.scm, .json or text)")
+    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file")
+    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream")
+    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML)")
+    p.add_argument("--evaluator", choices=["fast", "reference"], default="reference")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--trajectory", metavar="FILE.csv", help="write the trajectory as CSV")
+    p.add_argument("--plot", metavar="FILE.png", help="plot the trajectory")
+
+    p = sub.add_parser("decode", help="print a program as readable NQC-like text")
+    p.add_argument("program", help="program file (.scm, .json or text)")
+    p.add_argument("--to", choices=["text", "scheme", "json"], default="text", help="output format")
+    return ap
+
+
+def _settings(args: argparse.Namespace, **extra: object):  # type: ignore[no-untyped-def]
+    from cga.config import build, load_toml
+    from cga.experiment import ExperimentConfig, load_settings, replace_config
+    from cga.world.robot import RobotModel
+
+    config = load_settings(args.settings) if args.settings else ExperimentConfig()
+    changes: dict[str, object] = {k: v for k, v in extra.items() if v is not None}
+    for name in ("seed", "generations", "population", "evaluator"):
+        value = getattr(args, name, None)
+        if value is not None:
+            changes[name] = value
+    if args.robot:
+        changes["robot"] = build(RobotModel, load_toml(args.robot), args.robot)
+    try:
+        return replace_config(config, **changes)
+    except ValueError as exc:
+        raise InputError("command line", "", str(exc)) from None
+
+
+def _progress(quiet: bool, label: str):  # type: ignore[no-untyped-def]
+    from cga.progress import Progress
+
+    def make(total: int, runs: int):  # type: ignore[no-untyped-def]
+        bar = Progress(total, f"{label} ({runs} runs)", enabled=not quiet)
+        return bar.advance
+
+    return make
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from cga.experiment import reproduce, run_folder_default
+
+    layouts = tuple(s.strip() for s in args.layouts.split(",")) if args.layouts else None
+    config = _settings(args, runs=args.runs, layouts=layouts, baseline_programs=args.baseline)
+    out = args.out or run_folder_default(Path("results"), config.seed, "reproduce")
+    t0 = time.perf_counter()
+    runs, baselines = reproduce(config, out, workers=max(1, args.workers), progress=_progress(args.quiet, "reproduce"))
+    wall = time.perf_counter() - t0
+    print((out / "summary.md").read_text())
+    print((out / "configurations.md").read_text())
+    reached = sum(r.reached for r in runs)
+    print(f"{reached}/{len(runs)} runs reached the light; wall time {wall:.1f} s; results in {out}")
+    return 0
+
+
+def _cmd_evolve(args: argparse.Namespace) -> int:
+    from cga.experiment import RunTask, evolve_run, run_folder_default
+    from cga.files import atomic_write_text
+    from cga.config import to_toml
+    from cga.progress import Progress
+    from cga.world.arena import load_layout
+
+    config = _settings(args, layouts=(args.config,), runs=1)
+    load_layout(args.config)
+    out = args.out or run_folder_default(Path("results"), config.seed, "evolve")
+    if (out / "run.json").exists():
+        raise InputError(str(out), "", "holds a finished run; choose another --out (results are never overwritten)")
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "settings.toml", to_toml(config))
+    bar = Progress(config.ga.generations + 1, "evolve", enabled=not args.quiet)
+    result = evolve_run(RunTask(args.config, 0, 1, config, str(out)), tick=bar.advance)
+    ttl = "-" if result.time_to_light_s is None else f"{result.time_to_light_s:.1f} s"
+    print(f"final best fitness {result.fitness:.1f} at ({result.x:.2f}, {result.y:.2f}); "
+          f"reached the light: {'yes' if result.reached else 'no'} ({ttl}); results in {out}")
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from cga.config import build, load_toml
+    from cga.executor import run_program
+    from cga.programfile import load_program
+    from cga.report import plot_trajectory, trajectory_csv
+    from cga.files import atomic_write_text
+    from cga.world.arena import load_layout
+    from cga.world.robot import RobotModel
+
+    program = load_program(args.program)
+    arena = load_layout(args.config)
+    robot = build(RobotModel, load_toml(args.robot), args.robot) if args.robot else RobotModel()
+    if args.seed < 0:
+        raise InputError("command line", "--seed", "must not be negative")
+    key = int(np.random.SeedSequence(args.seed).generate_state(1, np.uint64)[0])
+    if args.evaluator == "fast":
+        from cga.fast import run_program_fast
+
+        result = run_program_fast(program, arena, robot, key, record=True)
+    else:
+        result = run_program(program, arena, robot, key, record=True)
+    if args.trajectory:
+        atomic_write_text(args.trajectory, trajectory_csv(result))
+    if args.plot:
+        plot_trajectory(result, arena, robot, args.plot, f"{Path(args.program).name} in {arena.name}")
+    if args.json:
+        print(json.dumps({**result.summary(), "seed": args.seed, "config": args.config}))
+    else:
+        ttl = "never" if result.time_to_light_s is None else f"{result.time_to_light_s:.2f} s"
+        end = "halted" if result.halted else "timer expired"
+        print(f"final position ({result.x:.2f}, {result.y:.2f}), heading {result.heading_deg:.1f} deg, "
+              f"fitness {result.fitness:.1f}\nmin distance to the light {result.min_distance:.2f}, "
+              f"reached the light: {ttl}; {end} at {result.elapsed_s:.2f} s")
+    return 0
+
+
+def _cmd_decode(args: argparse.Namespace) -> int:
+    from cga.assembly import to_text
+    from cga.programfile import load_program, to_json, to_scheme
+
+    program = load_program(args.program)
+    render = {"text": to_text, "scheme": to_scheme, "json": to_json}[args.to]
+    sys.stdout.write(render(program))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``cga`` console script."""
+    args = _parser().parse_args(argv)
+    commands = {"reproduce": _cmd_reproduce, "evolve": _cmd_evolve, "simulate": _cmd_simulate,
+                "decode": _cmd_decode}
+    try:
+        return commands[args.command](args)
+    except InputError as exc:
+        print(f"cga: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("cga: interrupted; finished runs are kept and are reused when you run again with the same --out",
+              file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,397 @@
+"""The experiment protocol: configurations x runs x generations (§IV.D, §V).
+
+``cga reproduce`` is 3 obstacle configurations x 5 runs x 350 generations, plus,
+for each configuration, 22,400 random programs (the evaluation budget of one run,
+64 x 350) to show what evolution adds beyond chance.
+
+Runs are folders::
+
+    OUT/
+      settings.toml          the full configuration, seed included
+      summary.md, summary.csv             one row per run (like Table 1)
+      configurations.md, configurations.csv   CGA vs generation 0 vs random
+      fitness_config1.png ...             Figure 3 for each configuration
+      config1/run-1/
+        log.csv              best, mean, min fitness per generation
+        best_programs.scm    the best chromosome of every generation
+        best.scm best.json best.txt       the final best program
+        trajectory.csv trajectory.png     its path (Figures 4-5)
+        run.json             the run's record, written last
+
+Seeds: one seed at the top.  Run ``r`` of the configuration in slot ``s`` uses
+``SeedSequence(seed, spawn_key=(s, r))``; the random baseline of slot ``s`` uses
+spawn key ``(s, 10000)``.  Every run is therefore independent of the others, and
+results are the same whether runs go serially or to worker processes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import queue as queue_module
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cga.config import build, load_toml, to_toml
+from cga.errors import InputError
+from cga.evaluator import EVALUATORS, make_evaluator
+from cga.executor import run_program
+from cga.files import atomic_write_text
+from cga.ga import CyclicGA, GAConfig, GenerationRecord, random_population
+from cga.program import Program
+from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
+from cga.randomness import draw_keys
+from cga.report import plot_fitness, plot_trajectory, trajectory_csv, write_tables
+from cga.world.arena import Arena, load_layout
+from cga.world.robot import RobotModel
+
+__all__ = [
+    "ExperimentConfig",
+    "RunTask",
+    "RunResult",
+    "BaselineResult",
+    "load_settings",
+    "run_seed",
+    "evolve_run",
+    "random_baseline",
+    "reproduce",
+    "layout_slug",
+]
+
+_BASELINE_KEY = 10_000
+
+
+@dataclass(frozen=True, slots=True)
+class ExperimentConfig:
+    """Everything that defines an experiment; the defaults are the paper's.
+
+    Attributes:
+        seed: the one seed at the top.
+        runs: runs per configuration (§IV.D: 5).
+        layouts: built-in layout numbers (``"1"``) or layout file paths.
+        evaluator: ``"fast"`` or ``"reference"``.
+        baseline_programs: random programs evaluated per configuration (0: none).
+        ga: the GA's parameters.
+        robot: the robot's physical constants.
+    """
+
+    seed: int = 1
+    runs: int = 5
+    layouts: tuple[str, ...] = ("1", "2", "3")
+    evaluator: str = "fast"
+    baseline_programs: int = 22_400
+    ga: GAConfig = field(default_factory=GAConfig)
+    robot: RobotModel = field(default_factory=RobotModel)
+
+    def __post_init__(self) -> None:
+        if self.seed < 0:
+            raise ValueError("seed must not be negative")
+        if self.runs < 1:
+            raise ValueError("runs must be at least 1")
+        if not self.layouts:
+            raise ValueError("layouts must name at least one layout")
+        if self.evaluator not in EVALUATORS:
+            raise ValueError(f"evaluator must be one of {', '.join(EVALUATORS)}")
+        if self.baseline_programs < 0:
+            raise ValueError("baseline_programs must not be negative")
+
+
+def load_settings(path: str | Path) -> ExperimentConfig:
+    """Read an experiment configuration (TOML; unknown keys rejected)."""
+    return build(ExperimentConfig, load_toml(path), str(path))
+
+
+def layout_slug(layout: str) -> str:
+    """Folder name of a layout: ``config1`` for ``"1"``, the file stem otherwise."""
+    return {"1": "config1", "2": "config2", "3": "config3"}.get(layout, Path(layout).stem)
+
+
+def run_seed(seed: int, slot: int, run: int) -> np.random.SeedSequence:
+    """The seed sequence of run ``run`` (1-based) of the layout in ``slot``."""
+    return np.random.SeedSequence(seed, spawn_key=(slot, run))
+
+
+@dataclass(frozen=True, slots=True)
+class RunTask:
+    """One run to do: picklable, so it can go to another process or machine."""
+
+    layout: str
+    slot: int
+    run: int
+    config: ExperimentConfig
+    folder: str
+
+
+@dataclass(frozen=True, slots=True)
+class RunResult:
+    """What one run gave (``run.json``)."""
+
+    layout: str
+    run: int
+    seed: int
+    spawn_key: tuple[int, ...]
+    generations: int
+    gen0_best: float
+    fitness: float
+    x: float
+    y: float
+    min_distance: float
+    reached: bool
+    time_to_light_s: float | None
+    elapsed_s: float
+    best_curve: tuple[float, ...]
+    folder: str
+
+
+@dataclass(frozen=True, slots=True)
+class BaselineResult:
+    """The best of many random programs in one layout."""
+
+    layout: str
+    programs: int
+    best: float
+    reached: int
+    best_min_distance: float
+
+
+class _RunFiles:
+    """Observer that keeps the per-generation log and best programs of a run."""
+
+    def __init__(self, task: RunTask, tick: Callable[[int], None] | None) -> None:
+        self.task = task
+        self.tick = tick
+        self.rows: list[dict[str, object]] = []
+        self.best_text: list[str] = []
+
+    def on_generation(self, ga: CyclicGA, record: GenerationRecord) -> None:
+        self.rows.append(record.row())
+        meta = {"generation": record.generation, "fitness": record.best}
+        self.best_text.append(to_scheme(Program.from_array(record.best_program), meta))
+        if self.tick is not None:
+            self.tick(1)
+
+    def log_csv(self) -> str:
+        header = list(self.rows[0])
+        lines = [",".join(header)] + [",".join(str(r[h]) for h in header) for r in self.rows]
+        return "\n".join(lines) + "\n"
+
+
+def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None) -> RunResult:
+    """Do one run and write its folder; ``run.json`` is written last.
+
+    The final best program's trajectory is recorded with the reference executor
+    (the specification), with the key the GA scored it with; a difference from
+    the GA's score beyond 1e-6 stops the run loudly.
+    """
+    cfg = task.config
+    arena = load_layout(task.layout)
+    folder = Path(task.folder)
+    seed = run_seed(cfg.seed, task.slot, task.run)
+    files = _RunFiles(task, tick)
+    ga = CyclicGA(cfg.ga, make_evaluator(cfg.evaluator, arena, cfg.robot), seed, [files])
+    history = ga.run()
+    last = history[-1]
+    program = Program.from_array(last.best_program)
+    evaluation = run_program(program, arena, cfg.robot, last.best_key, record=True)
+    if abs(evaluation.fitness - last.best) > 1e-6:
+        raise RuntimeError(
+            f"{folder}: the {cfg.evaluator} evaluator scored the final best {last.best!r} but the "
+            f"reference executor gives {evaluation.fitness!r}"
+        )
+    meta = {"seed": cfg.seed, "spawn_key": list(seed.spawn_key), "layout": task.layout,
+            "generation": last.generation, "fitness": last.best}
+    atomic_write_text(folder / "log.csv", files.log_csv())
+    atomic_write_text(folder / "best_programs.scm", "".join(files.best_text))
+    for suffix, text in save_formats(program, meta).items():
+        atomic_write_text(folder / f"best{suffix}", text)
+    atomic_write_text(folder / "trajectory.csv", trajectory_csv(evaluation))
+    title = f"{arena.name}, run {task.run}, generation {last.generation}"
+    plot_trajectory(evaluation, arena, cfg.robot, folder / "trajectory.png", title)
+    result = RunResult(
+        layout=task.layout, run=task.run, seed=cfg.seed, spawn_key=tuple(seed.spawn_key),
+        generations=last.generation, gen0_best=history[0].best, fitness=evaluation.fitness,
+        x=evaluation.x, y=evaluation.y, min_distance=evaluation.min_distance,
+        reached=evaluation.reached, time_to_light_s=evaluation.time_to_light_s,
+        elapsed_s=evaluation.elapsed_s, best_curve=tuple(r.best for r in history),
+        folder=str(folder),
+    )
+    record = {"format": "cga-run", "version": FORMAT_VERSION, **asdict(result)}
+    atomic_write_text(folder / "run.json", json.dumps(record, indent=1) + "\n")
+    return result
+
+
+def _load_run(path: Path) -> RunResult:
+    data = json.loads(path.read_text())
+    data.pop("format", None)
+    data.pop("version", None)
+    data["spawn_key"] = tuple(data["spawn_key"])
+    data["best_curve"] = tuple(data["best_curve"])
+    return RunResult(**data)
+
+
+def random_baseline(layout: str, slot: int, config: ExperimentConfig,
+                    tick: Callable[[int], None] | None = None, batch: int = 64) -> BaselineResult:
+    """Evaluate ``config.baseline_programs`` random programs made as generation 0 is."""
+    arena = load_layout(layout)
+    evaluate = make_evaluator(config.evaluator, arena, config.robot)
+    rng = np.random.default_rng(np.random.SeedSequence(config.seed, spawn_key=(slot, _BASELINE_KEY)))
+    best, best_d, reached, left = 0.0, math.inf, 0, config.baseline_programs
+    while left > 0:
+        n = min(batch, left)
+        pop = random_population(rng, n)
+        scores = evaluate(pop, draw_keys(rng, n))
+        best = max(best, float(scores.fitness.max()))
+        best_d = min(best_d, float(scores.min_distance.min()))
+        reached += int(np.count_nonzero(~np.isnan(scores.time_to_light)))
+        left -= n
+        if tick is not None:
+            tick(1)
+    return BaselineResult(layout, config.baseline_programs, best, reached, best_d)
+
+
+def _call_with_queue(fn: Callable[..., Any], args: tuple[Any, ...], q: Any) -> Any:
+    """Worker-side wrapper: progress ticks go to a queue shared with the parent."""
+    return fn(*args, tick=(lambda n: q.put(n)) if q is not None else None)
+
+
+def _gather(jobs: Sequence[tuple[Callable[..., Any], tuple[Any, ...]]], executor: Executor | None,
+            tick: Callable[[int], None]) -> list[Any]:
+    """Run ``jobs`` serially or on ``executor``, ticking progress, in job order."""
+    if executor is None:
+        return [fn(*args, tick=tick) for fn, args in jobs]
+    import multiprocessing
+
+    with multiprocessing.Manager() as manager:
+        q = manager.Queue()
+        futures: list[Future[Any]] = [executor.submit(_call_with_queue, fn, args, q) for fn, args in jobs]
+        pending = set(futures)
+        while pending:
+            try:
+                tick(q.get(timeout=0.2))
+            except queue_module.Empty:
+                pass
+            pending = {f for f in pending if not f.done()}
+        while True:
+            try:
+                tick(q.get_nowait())
+            except queue_module.Empty:
+                break
+        return [f.result() for f in futures]
+
+
+def _check_folder(out: Path, config: ExperimentConfig) -> None:
+    """Refuse a finished experiment, or one that was started with other settings."""
+    if (out / "summary.csv").exists():
+        raise InputError(str(out), "", "holds a finished experiment; choose another --out (results are never overwritten)")
+    settings = out / "settings.toml"
+    if settings.exists() and settings.read_text() != to_toml(config):
+        raise InputError(str(settings), "", "an unfinished experiment with other settings is in this folder; choose another --out")
+
+
+def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
+              progress: Callable[[int, int], Callable[[int], None]] | None = None,
+              executor: Executor | None = None) -> tuple[list[RunResult], list[BaselineResult]]:
+    """The paper's protocol: every layout x every run, plus the random baselines.
+
+    Runs already finished in ``out`` (their ``run.json`` exists) are loaded, not
+    redone: since every run has its own seed, the results are the same.
+
+    Args:
+        config: the experiment.
+        out: the results folder.
+        workers: local processes (1: in this process).
+        progress: ``progress(total_units) -> tick`` makes the progress counter.
+        executor: any ``concurrent.futures.Executor`` to use instead of local processes.
+    """
+    out = Path(out)
+    _check_folder(out, config)
+    for layout in config.layouts:
+        load_layout(layout)  # fail early, before any work, on a bad layout file
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "settings.toml", to_toml(config))
+    tasks = [
+        RunTask(layout, slot, run, config, str(out / layout_slug(layout) / f"run-{run}"))
+        for slot, layout in enumerate(config.layouts)
+        for run in range(1, config.runs + 1)
+    ]
+    todo = [t for t in tasks if not (Path(t.folder) / "run.json").exists()]
+    batches = math.ceil(config.baseline_programs / 64)
+    units = len(todo) * (config.ga.generations + 1) + len(config.layouts) * batches
+    tick = progress(units, len(todo)) if progress else (lambda n: None)
+    jobs: list[tuple[Callable[..., Any], tuple[Any, ...]]] = [(evolve_run, (t,)) for t in todo]
+    if config.baseline_programs:
+        jobs += [(random_baseline, (layout, slot, config)) for slot, layout in enumerate(config.layouts)]
+    own_pool = None
+    if executor is None and workers > 1:
+        own_pool = executor = ProcessPoolExecutor(max_workers=workers)
+    try:
+        results = _gather(jobs, executor, tick)
+    finally:
+        if own_pool is not None:
+            own_pool.shutdown()
+    done = {t.folder: r for t, r in zip(todo, results)}
+    runs = [done[t.folder] if t.folder in done else _load_run(Path(t.folder) / "run.json") for t in tasks]
+    baselines = [r for r in results[len(todo):]]
+    write_summary(out, config, runs, baselines)
+    return runs, baselines
+
+
+def _fmt(v: float | None, digits: int = 1) -> str:
+    return "-" if v is None else f"{v:.{digits}f}"
+
+
+def write_summary(out: Path, config: ExperimentConfig, runs: Sequence[RunResult],
+                  baselines: Sequence[BaselineResult]) -> None:
+    """The Figure 3 plots, the per-run table and the per-configuration table."""
+    by_layout: dict[str, list[RunResult]] = {}
+    for r in runs:
+        by_layout.setdefault(r.layout, []).append(r)
+    for layout, rs in by_layout.items():
+        name = load_layout(layout).name
+        plot_fitness([np.asarray(r.best_curve) for r in rs], out / f"fitness_{layout_slug(layout)}.png",
+                     f"{name}: best fitness of {len(rs)} runs, population {config.ga.population}, "
+                     f"seed {config.seed}")
+    header = ["configuration", "test", "fitness", "final x", "final y", "min distance",
+              "reached light", "time to light (s)", "generation-0 best"]
+    rows = [[layout_slug(r.layout), r.run, f"{r.fitness:.1f}", f"{r.x:.2f}", f"{r.y:.2f}",
+             f"{r.min_distance:.2f}", "yes" if r.reached else "no", _fmt(r.time_to_light_s),
+             f"{r.gen0_best:.1f}"] for r in runs]
+    preface = (f"Simulated tests, seed {config.seed}, {config.ga.generations} generations, "
+               f"population {config.ga.population}, success radius {config.robot.success_radius:g} units.\n\n")
+    base = {b.layout: b for b in baselines}
+    agg_header = ["configuration", "CGA final best (mean)", "CGA final best (min)", "runs reached",
+                  "generation-0 best (mean)", "generation-0 best (max)",
+                  f"best of {config.baseline_programs} random", "random programs that reached"]
+    agg = []
+    for layout, rs in by_layout.items():
+        b = base.get(layout)
+        agg.append([
+            layout_slug(layout), f"{np.mean([r.fitness for r in rs]):.1f}", f"{min(r.fitness for r in rs):.1f}",
+            f"{sum(r.reached for r in rs)}/{len(rs)}", f"{np.mean([r.gen0_best for r in rs]):.1f}",
+            f"{max(r.gen0_best for r in rs):.1f}",
+            f"{b.best:.1f}" if b else "-", f"{b.reached}" if b else "-",
+        ])
+    write_tables(out, "configurations", agg_header, agg, preface)
+    write_tables(out, "summary", header, rows, preface)  # written last: marks the experiment finished
+
+
+def run_folder_default(root: Path, seed: int, what: str) -> Path:
+    """``results/<what>-seed<seed>-<UTC time>``: a fresh folder name."""
+    import datetime as dt
+
+    stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    return root / f"{what}-seed{seed}-{stamp}"
+
+
+def replace_config(config: ExperimentConfig, **changes: Any) -> ExperimentConfig:
+    """A copy with some top-level fields and GA fields changed (``generations=...``)."""
+    ga_fields = {k: changes.pop(k) for k in list(changes) if k in GAConfig.__dataclass_fields__}
+    if ga_fields:
+        changes["ga"] = replace(config.ga, **ga_fields)
+    return replace(config, **changes)

@@ -1,0 +1,150 @@
+"""Tables and plots of what evolved (§V Figure 3, §VI Figures 4-5, Table 1).
+
+* :func:`trajectory_csv` and :func:`plot_trajectory`: the path of one
+  evaluation over the arena, obstacles and light, arcs drawn as arcs.
+* :func:`plot_fitness`: best fitness per generation of several runs, their
+  average in bold (Figure 3).
+* :func:`summary_markdown`: the results table, like Table 1 but from the
+  simulation.
+
+Matplotlib is used headless (the Agg backend); figures are written atomically.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+import numpy as np  # noqa: E402
+
+from cga.evaluation import MAX_FITNESS, Evaluation, EventKind  # noqa: E402
+from cga.files import atomic_write_bytes, atomic_write_text  # noqa: E402
+from cga.world.arena import Arena  # noqa: E402
+from cga.world.motion import pose_at, wheel_motion  # noqa: E402
+from cga.world.robot import RobotModel  # noqa: E402
+
+__all__ = ["trajectory_csv", "path_points", "plot_trajectory", "plot_fitness", "save_figure",
+           "markdown_table", "csv_table"]
+
+_KIND_NAMES = {EventKind.MOVE: "move", EventKind.CONTACT: "contact", EventKind.BRANCH: "branch"}
+
+
+def trajectory_csv(evaluation: Evaluation) -> str:
+    """The events of an evaluation as CSV (times in seconds, angles in degrees)."""
+    if evaluation.events is None:
+        raise ValueError("the evaluation was run without record=True")
+    lines = ["t_s,event,x,y,heading_deg,left,right,from_gene,to_gene"]
+    for e in evaluation.events:
+        motors = (e.a, e.b, "", "") if e.kind != EventKind.BRANCH else ("", "", e.a, e.b)
+        lines.append(
+            f"{e.t / 100.0!r},{_KIND_NAMES[e.kind]},{e.x!r},{e.y!r},{math.degrees(e.th) % 360.0!r},"
+            + ",".join(str(m) for m in motors)
+        )
+    return "\n".join(lines) + "\n"
+
+
+def path_points(evaluation: Evaluation, arena: Arena, robot: RobotModel) -> np.ndarray:
+    """Points along the path, ``(n, 2)``, arcs sampled every few degrees."""
+    if evaluation.events is None:
+        raise ValueError("the evaluation was run without record=True")
+    speed, track, _, _ = robot.as_tuple()
+    x, y, th = arena.start[0], arena.start[1], math.radians(arena.start[2])
+    pts = [(x, y)]
+    for e in evaluation.events:
+        if e.kind == EventKind.BRANCH:
+            continue
+        v, w = wheel_motion(e.a, e.b, speed, track)
+        if w != 0.0 and v != 0.0:
+            span = (e.th - th) / w
+            steps = max(2, int(abs(e.th - th) / math.radians(5.0)) + 1)
+            for t in np.linspace(0.0, span, steps)[1:]:
+                px, py, _ = pose_at(x, y, th, v, w, float(t))
+                pts.append((px, py))
+        pts.append((e.x, e.y))
+        x, y, th = e.x, e.y, e.th
+    return np.asarray(pts)
+
+
+def _arena_axes(ax: plt.Axes, arena: Arena) -> None:
+    ax.add_patch(Rectangle((0, 0), arena.width, arena.height, fill=False, lw=2, color="k"))
+    for x0, y0, x1, y1 in arena.rects:
+        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.45"))
+    ax.plot(*arena.light, marker="*", ms=18, color="gold", mec="darkorange", zorder=5, label="light")
+    ax.plot(arena.start[0], arena.start[1], marker="o", color="tab:green", zorder=5, label="start")
+    ax.set_xlim(-8, arena.width + 8)
+    ax.set_ylim(-8, arena.height + 8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (units; 300 = 8 ft)")
+    ax.set_ylabel("y (units)")
+
+
+def save_figure(fig: plt.Figure, path: str | Path) -> None:
+    """Write a figure as PNG, atomically, and close it."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def plot_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, path: str | Path,
+                    title: str = "") -> None:
+    """Figures 4-5: the path over the arena; contacts marked, the radius drawn."""
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    _arena_axes(ax, arena)
+    ax.add_patch(plt.Circle(arena.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
+    pts = path_points(evaluation, arena, robot)
+    ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=1.2, label="path")
+    assert evaluation.events is not None
+    hits = [(e.x, e.y) for e in evaluation.events if e.kind == EventKind.CONTACT]
+    if hits:
+        h = np.asarray(hits)
+        ax.plot(h[:, 0], h[:, 1], "x", color="tab:red", ms=5, label="bump")
+    ax.plot(evaluation.x, evaluation.y, marker="s", color="tab:blue", zorder=6, label="end")
+    ttl = evaluation.time_to_light_s
+    reached = f"reached the light at {ttl:.1f} s" if ttl is not None else "did not reach the light"
+    ax.set_title((title + "\n" if title else "") + f"fitness {evaluation.fitness:.0f}, {reached}", fontsize=9)
+    ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
+    save_figure(fig, path)
+
+
+def plot_fitness(curves: Sequence[np.ndarray], path: str | Path, title: str) -> None:
+    """Figure 3: best fitness per generation of each run, the average in bold."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for i, c in enumerate(curves):
+        ax.plot(np.arange(len(c)), c, lw=0.8, alpha=0.8, label=f"run {i + 1}")
+    if curves:
+        n = min(len(c) for c in curves)
+        ax.plot(np.arange(n), np.mean([c[:n] for c in curves], axis=0), lw=2.6, color="k", label="average")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("best fitness (Equation 1)")
+    ax.set_ylim(0, MAX_FITNESS * 1.02)
+    ax.axhline(MAX_FITNESS, color="0.6", lw=0.6, ls=":")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7, loc="lower right")
+    save_figure(fig, path)
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
+    """A GitHub Markdown table."""
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out) + "\n"
+
+
+def csv_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
+    """Plain CSV (values contain no commas)."""
+    return "\n".join([",".join(header)] + [",".join(str(c) for c in r) for r in rows]) + "\n"
+
+
+def write_tables(folder: Path, stem: str, header: Sequence[str], rows: Sequence[Sequence[object]],
+                 preface: str = "") -> None:
+    """``stem.md`` and ``stem.csv`` side by side."""
+    atomic_write_text(folder / f"{stem}.md", preface + markdown_table(header, rows))
+    atomic_write_text(folder / f"{stem}.csv", csv_table(header, rows))
