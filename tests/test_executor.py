@@ -1,0 +1,145 @@
+"""Execution semantics of the reference executor (§IV.C)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from cga.evaluation import EventKind
+from cga.executor import run_program
+from cga.world.arena import Arena, load_layout
+from cga.world.robot import RobotModel
+from tests.helpers import asm
+
+ROBOT = RobotModel()
+OP = ROBOT.opcode_ticks  # 0.32 ticks per executed instruction and per loop pass
+
+
+def _null_genes(n: int) -> float:
+    """Time that n once-through all-Null genes take: one loop pass each."""
+    return n * OP
+
+
+def test_loop_counts(empty_arena: Arena) -> None:
+    for repeat, passes in (("repeat (1)", 1), ("repeat (2)", 2), ("repeat (3)", 3)):
+        r = run_program(asm(f"gene 0: {repeat} {{\n Wait(10);\n}}"), empty_arena)
+        assert r.halted and not r.timed_out
+        assert r.time_ticks == pytest.approx(passes * (OP + OP + 10) + _null_genes(6), abs=1e-9)
+        assert r.instructions == passes
+
+
+def test_forever_runs_until_the_timer(empty_arena: Arena) -> None:
+    r = run_program(asm("gene 0: forever {\n Wait(10);\n}"), empty_arena)
+    assert r.timed_out and not r.halted and r.time_ticks == 25000.0 and r.elapsed_s == 250.0
+
+
+def test_jump_skips_genes_and_target_7_halts(empty_arena: Arena) -> None:
+    prog = asm(
+        "gene 0: repeat (1) {\n goto gene_3;\n Wait(500);\n}\n"
+        "gene 1: repeat (1) {\n Wait(500);\n}\n"
+        "gene 2: repeat (1) {\n Wait(500);\n}\n"
+        "gene 3: repeat (3) {\n Wait(20);\n goto end;\n}\n"
+        "gene 4: repeat (1) {\n Wait(500);\n}\n"
+    )
+    r = run_program(prog, empty_arena, record=True)
+    assert r.halted
+    # gene 0: pass + goto; gene 3: pass + Wait(20) + goto end (the repeat is cut short)
+    assert r.time_ticks == pytest.approx(2 * OP + 3 * OP + 20, abs=1e-9)
+    branches = [(e.a, e.b) for e in r.events if e.kind == EventKind.BRANCH]
+    assert branches == [(0, 3), (3, 7)]
+
+
+def test_a_jump_restarts_the_target_gene_with_a_fresh_loop_count(empty_arena: Arena) -> None:
+    # gene 0 (3 passes) jumps to gene 1 on its first pass; gene 1 runs twice, then gene 2 ...
+    prog = asm("gene 0: repeat (3) {\n Wait(10);\n goto gene_1;\n}\ngene 1: repeat (2) {\n Wait(10);\n}\n")
+    r = run_program(prog, empty_arena)
+    assert r.time_ticks == pytest.approx((2 * OP + 10 + OP) + 2 * (2 * OP + 10) + _null_genes(5), abs=1e-9)
+
+
+def test_consecutive_waits_add_up(empty_arena: Arena) -> None:
+    two = run_program(asm("gene 0: repeat (1) {\n OnFwd(OUT_A);\n OnFwd(OUT_C);\n Wait(50);\n Wait(50);\n}"), empty_arena)
+    one = run_program(asm("gene 0: repeat (1) {\n OnFwd(OUT_A);\n OnFwd(OUT_C);\n Wait(100);\n}"), empty_arena)
+    d_two = math.dist((285.0, 285.0), (two.x, two.y))
+    d_one = math.dist((285.0, 285.0), (one.x, one.y))
+    # the same straight run of 100 ticks; the second Wait opcode adds 0.32 ticks
+    assert d_two - d_one == pytest.approx(ROBOT.wheel_speed * OP, abs=1e-9)
+    assert d_one == pytest.approx(ROBOT.wheel_speed * (100 + OP + 6 * OP) + 0.0, abs=0.03)
+
+
+def test_calibration_sequence_through_the_executor_is_linear_in_the_wait(empty_arena: Arena) -> None:
+    turn = {}
+    for wait in (50, 100):
+        r = run_program(asm(f"gene 0: repeat (1) {{\n OnRev(OUT_A);\n OnFwd(OUT_C);\n Wait({wait});\n Off(OUT_A);\n Off(OUT_C);\n}}"), empty_arena)
+        turn[wait] = (r.heading_deg - 225.0) % 360.0
+        assert math.dist((285.0, 285.0), (r.x, r.y)) < 0.05     # "0 cm in x and y", up to the opcode times
+    assert turn[100] - turn[50] == pytest.approx(50.0, abs=1e-9)
+    # Wait(50) spins 50 deg, plus its own opcode and Off(OUT_A) at the full spin rate
+    # (0.32 deg each) and the half-rate pivots between OnRev/OnFwd and Off/Off (0.16 deg each)
+    assert turn[50] == pytest.approx(50.0 + 3 * OP, abs=1e-9)
+
+
+def test_a_loop_with_no_wait_ends_at_the_timer(empty_arena: Arena) -> None:
+    r = run_program(asm("gene 0: forever {\n OnFwd(OUT_A);\n OnRev(OUT_A);\n}"), empty_arena)
+    assert r.timed_out and r.time_ticks == 25000.0
+    # a pass costs 3 opcodes (96 quanta): 26041 whole passes, then the pass cost and
+    # OnFwd exactly reach the timer
+    assert r.instructions == 26041 * 2 + 1
+
+
+def test_a_jump_to_itself_ends_at_the_timer(empty_arena: Arena) -> None:
+    r = run_program(asm("gene 0: repeat (1) {\n goto gene_0;\n}"), empty_arena)
+    assert r.timed_out and r.branches == 25000 * 100 // 64
+
+
+def test_a_program_without_motion_does_not_move(empty_arena: Arena) -> None:
+    # §IV.C: ("01" OnFwd OnFwd OnRev null Off null): the robot would not move (up to opcode times)
+    r = run_program(asm("gene 0: repeat (1) {\n OnFwd(OUT_A);\n OnFwd(OUT_C);\n OnRev(OUT_C);\n Null;\n Off(OUT_A);\n Null;\n}"), empty_arena)
+    assert r.halted and math.dist((285.0, 285.0), (r.x, r.y)) < 0.1
+
+
+def test_light_instruction_with_equal_readings_drives_straight_to_the_light(empty_arena: Arena) -> None:
+    r = run_program(asm("gene 0: repeat (1) {\n if (S1 < S3) goto gene_1; else goto gene_1;\n}\ngene 1: forever {\n Wait(500);\n}"), empty_arena)
+    assert abs(r.x) < 1e-9 and abs(r.y) < 1e-9 and r.reached and r.fitness == pytest.approx(180000.0)
+    assert r.time_to_light_s == pytest.approx((math.hypot(285, 285) - 20.0) / ROBOT.wheel_speed / 100 + 2 * OP / 100, abs=1e-6)
+
+
+def test_light_instruction_turns_toward_the_brighter_beam() -> None:
+    arena = Arena("empty", (), start=(285.0, 285.0, 235.0))
+    r = run_program(asm("gene 0: repeat (1) {\n if (S1 < S3) goto gene_1; else goto end;\n}\ngene 1: repeat (1) {\n Null;\n}"), arena, record=True)
+    # facing 235 deg, S1 (265 deg) reads 20 and S3 (205 deg) reads 41: turn right by 30 deg, take gene 1
+    branch = [e for e in r.events if e.kind == EventKind.BRANCH]
+    assert [(e.a, e.b) for e in branch] == [(0, 1)]
+    assert r.heading_deg == pytest.approx(205.0, abs=1e-9)
+
+
+def test_bumped_branch(paper_arena: Arena) -> None:
+    prog = asm(
+        "gene 0: repeat (1) {\n OnFwd(OUT_A);\n OnFwd(OUT_C);\n}\n"
+        "gene 1: forever {\n Wait(100);\n if (BUMPED) goto gene_2; else goto gene_1;\n}\n"
+        "gene 2: repeat (1) {\n Off(OUT_A);\n Off(OUT_C);\n goto end;\n}\n"
+    )
+    r = run_program(prog, paper_arena, record=True)
+    assert r.halted and r.contacts >= 1
+    first_contact = next(e for e in r.events if e.kind == EventKind.CONTACT)
+    # Near the diagonal (the pivot between the two OnFwd tilts it by 0.16 deg), the robot
+    # meets the central obstacle's top edge just beside its corner, in every configuration,
+    # and stops there: the BUMPED branch then halts the program.
+    assert first_contact.y == pytest.approx(168.75, abs=1e-9)
+    assert 160.0 < first_contact.x < 168.75
+    assert (r.x, r.y) == (first_contact.x, first_contact.y)
+
+
+def test_random_wait_uses_the_key(empty_arena: Arena) -> None:
+    prog = asm("gene 0: repeat (3) {\n OnFwd(OUT_A);\n Wait(Random(50));\n OnRev(OUT_A);\n Wait(Random(50));\n}")
+    a, b, c = (run_program(prog, empty_arena, key=k) for k in (1, 1, 2))
+    assert a == b and a.random_draws == 6
+    assert (a.x, a.y, a.time_ticks) != (c.x, c.y, c.time_ticks)
+
+
+def test_figure1_runs_in_every_configuration(figure1, paper_arena: Arena) -> None:
+    r = run_program(figure1, paper_arena, key=7, record=True)
+    assert 0 <= r.x <= 300 and 0 <= r.y <= 300
+    assert r.fitness == pytest.approx(180000.0 - (r.x ** 2 + r.y ** 2))
+    times = [e.t for e in r.events]
+    assert times == sorted(times)
