@@ -36,6 +36,9 @@ def load_toml(path: str | Path) -> dict[str, Any]:
         if "(at line " in msg:
             line = "line " + msg.split("(at line ", 1)[1].split(",", 1)[0]
             msg = msg.split(" (at line", 1)[0]
+        elif "(at end of document)" in msg:
+            line = f"line {text.count(chr(10)) + (0 if text.endswith(chr(10)) else 1)}"
+            msg = msg.replace(" (at end of document)", "") + " at the end of the file"
         raise InputError(str(path), line, f"not valid TOML: {msg}") from None
     except RecursionError:
         raise InputError(str(path), "", "not valid TOML: nested too deeply") from None

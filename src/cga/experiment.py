@@ -221,7 +221,10 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None) -> RunR
         elapsed_s=evaluation.elapsed_s, best_curve=tuple(r.best for r in history),
         folder=str(folder),
     )
+    # The folder is where the record lies, not part of it: the same run in two
+    # folders gives the same bytes.
     record = {"format": "cga-run", "version": FORMAT_VERSION, **asdict(result)}
+    del record["folder"]
     atomic_write_text(folder / "run.json", json.dumps(record, indent=1) + "\n")
     return result
 
@@ -232,7 +235,7 @@ def _load_run(path: Path) -> RunResult:
     data.pop("version", None)
     data["spawn_key"] = tuple(data["spawn_key"])
     data["best_curve"] = tuple(data["best_curve"])
-    return RunResult(**data)
+    return RunResult(**data, folder=str(path.parent))
 
 
 def random_baseline(layout: str, slot: int, config: ExperimentConfig,

@@ -34,6 +34,7 @@ __all__ = [
     "MAX_FILE_BYTES",
     "to_scheme",
     "parse_scheme",
+    "parse_scheme_many",
     "to_json",
     "parse_json",
     "read_text_file",
@@ -69,14 +70,19 @@ def to_scheme(program: Program, meta: Meta | None = None) -> str:
 _TOKEN_RE = re.compile(r'\s+|;[^\n]*|\(|\)|"[^"\n]*"|[^\s()";]+|"')
 
 
-def parse_scheme(text: str, path: str = "<scheme>") -> Program:
+def parse_scheme(text: str, path: str = "<scheme>", first_line: int = 1) -> Program:
     """Read Figure 1's format.
+
+    Args:
+        text: the program.
+        path: named in errors.
+        first_line: line number of the text's first line in its file.
 
     Raises:
         InputError: naming ``path`` and the line of the first problem.
     """
     tokens: list[tuple[str, int]] = []
-    line = 1
+    line = first_line
     for m in _TOKEN_RE.finditer(text):
         tok = m.group(0)
         if tok[0] in " \t\r\n\f\v" or tok[0] == ";":
@@ -125,6 +131,23 @@ def parse_scheme(text: str, path: str = "<scheme>") -> Program:
     if len(genes) != N_GENES:
         raise InputError(path, f"line {line}", f"a program has {N_GENES} genes, this one has {len(genes)}")
     return Program(tuple(genes))
+
+
+_PROGRAM_START = re.compile(r"^\(\(", re.MULTILINE)
+
+
+def parse_scheme_many(text: str, path: str = "<scheme>") -> list[Program]:
+    """Read several Scheme programs from one file (``best_programs.scm``): each
+    starts at a line that begins with ``((``; ``;`` comment lines may stand between."""
+    starts = [m.start() for m in _PROGRAM_START.finditer(text)]
+    if not starts:
+        raise InputError(path, "line 1", "no program found (a program starts with '((')")
+    programs = []
+    bounds = starts[1:] + [len(text)]
+    for begin, end in zip(starts, bounds):
+        first = text.count("\n", 0, begin) + 1
+        programs.append(parse_scheme(text[begin:end], path, first))
+    return programs
 
 
 # ------------------------------------------------------------------ JSON

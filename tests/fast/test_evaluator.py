@@ -1,0 +1,139 @@
+"""The compiled evaluator equals the reference executor (the specification).
+
+Over 2,000 programs: random ones, evolved ones (the best programs of the default
+reproduce run, ``tests/data/evolved.scm``), and adversarial ones (every one of the
+512 codes filling a program, jumps to self, loops with no Wait), in the three
+configurations and in random layouts.  Each is compared in both of the fast
+evaluator's modes: with events recorded (every event equal, bit for bit) and the
+batch mode the GA uses (cycle skipping on; final pose, fitness, minimum distance,
+time to the light and counters equal, bit for bit; the issue asks for 1e-9).
+
+The readable reference is the slow side, so most programs run with the timer cut
+to 2,500 ticks (a robot-model parameter like any other); every evolved program
+and a sample of random ones also run with the paper's 25,000.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cga.executor import run_program
+from cga.fast import FastEvaluator
+from cga.ga import random_population
+from cga.program import Program
+from cga.programfile import parse_scheme_many
+from cga.randomness import draw_keys
+from cga.world.arena import Arena, load_layout
+from cga.world.robot import RobotModel
+from tests.helpers import asm
+
+SHORT = RobotModel(timer_ticks=2500.0)
+PAPER = RobotModel()
+EVOLVED = parse_scheme_many((Path(__file__).parent.parent / "data" / "evolved.scm").read_text())
+
+
+def _check(programs: list[Program], arena: Arena, robot: RobotModel, keys: np.ndarray) -> int:
+    fast = FastEvaluator(arena, robot)
+    batch = fast.raw(np.stack([p.to_array() for p in programs]), keys)
+    for i, (program, key) in enumerate(zip(programs, keys)):
+        ref = run_program(program, arena, robot, int(key), record=True)
+        rec = fast.run(program, int(key), record=True)
+        assert rec == ref, f"program {i} in {arena.name}: recorded run differs"
+        x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, :11]
+        assert (x, y) == (ref.x, ref.y), f"program {i} in {arena.name}: batch pose differs"
+        assert math.degrees(th) % 360.0 == ref.heading_deg
+        assert dmin == ref.min_distance and clock / 1.0 == ref.time_ticks
+        assert (ttl if ttl >= 0 else None) == ref.time_to_light
+        assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
+            ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws)
+    return len(programs)
+
+
+def _random_layout(rng: np.random.Generator, i: int) -> Arena:
+    start = (float(rng.uniform(100, 299)), float(rng.uniform(100, 299)), float(rng.uniform(0, 360)))
+    rects = []
+    for _ in range(int(rng.integers(0, 9))):
+        size = float(rng.uniform(5.0, 60.0))
+        x0, y0 = rng.uniform(0.0, 300.0 - size, size=2)
+        rect = (float(x0), float(y0), float(x0 + size), float(y0 + size))
+        covers_start = rect[0] <= start[0] <= rect[2] and rect[1] <= start[1] <= rect[3]
+        if not covers_start and not (rect[0] <= 0.0 and rect[1] <= 0.0):
+            rects.append(rect)
+    return Arena(f"random {i}", tuple(rects), start=start)
+
+
+def _adversarial() -> list[Program]:
+    programs = [Program.from_array(np.array([[0] + [c] * 6] * 7)) for c in range(512)]
+    programs += [
+        asm("gene 0: repeat (1) {\n goto gene_0;\n}"),
+        asm("gene 0: forever {\n Null;\n}"),
+        asm("gene 0: forever {\n OnFwd(OUT_A);\n OnRev(OUT_A);\n}"),
+        asm("gene 0: forever {\n OnFwd(OUT_A);\n OnFwd(OUT_C);\n if (BUMPED) goto gene_1; else goto gene_0;\n}\n"
+            "gene 1: forever {\n OnRev(OUT_A);\n Wait(Random(50));\n if (S1 < S3) goto gene_0; else goto gene_1;\n}"),
+        asm("gene 0: forever {\n if (S1 < S3) goto gene_0; else goto gene_0;\n}"),
+        asm("gene 0: forever {\n OnFwd(OUT_A);\n if (BUMPED && S1 > S3) goto gene_2; else goto gene_0;\n}\n"
+            "gene 1: repeat (2) {\n Wait(500);\n}\n"
+            "gene 2: forever {\n OnRev(OUT_C);\n Wait(Random(50));\n if (BUMPED && S1 < S3) goto end; else goto gene_0;\n}"),
+    ]
+    return programs
+
+
+@pytest.mark.parametrize("layout", ["1", "2", "3"])
+def test_random_and_adversarial_programs_in_the_paper_layouts(layout: str) -> None:
+    rng = np.random.default_rng(int(layout))
+    arena = load_layout(layout)
+    programs = [Program.from_array(p) for p in random_population(rng, 250)] + _adversarial()[:: 1 if layout == "1" else 4]
+    n = _check(programs, arena, SHORT, draw_keys(rng, len(programs)))
+    assert n >= 250
+
+
+@pytest.mark.parametrize("layout", ["1", "2", "3"])
+def test_evolved_programs_with_the_papers_timer(layout: str) -> None:
+    rng = np.random.default_rng(10 + int(layout))
+    programs = EVOLVED[int(layout) - 1 :: 3] + [Program.from_array(p) for p in random_population(rng, 20)]
+    assert _check(programs, load_layout(layout), PAPER, draw_keys(rng, len(programs))) >= 60
+
+
+def test_random_layouts() -> None:
+    rng = np.random.default_rng(99)
+    n = 0
+    for i in range(60):
+        arena = _random_layout(rng, i)
+        programs = [Program.from_array(p) for p in random_population(rng, 8)] + EVOLVED[i :: 60][:2]
+        n += _check(programs, arena, SHORT, draw_keys(rng, len(programs)))
+    assert n >= 500
+
+
+def test_same_seeded_stream_drives_wait_random_in_both() -> None:
+    rng = np.random.default_rng(5)
+    prog = asm("gene 0: forever {\n OnFwd(OUT_A);\n Wait(Random(50));\n OnFwd(OUT_C);\n Wait(Random(50));\n OnRev(OUT_A);\n}")
+    keys = draw_keys(rng, 40)
+    fast = FastEvaluator(load_layout(2), SHORT)
+    finals = set()
+    for key in keys:
+        ref = run_program(prog, load_layout(2), SHORT, int(key))
+        got = fast.run(prog, int(key))
+        assert got == ref and ref.random_draws > 50
+        finals.add((ref.x, ref.y))
+    assert len(finals) > 30  # the stream really varies the outcome
+
+
+def test_cycle_skipping_changes_nothing_but_speed() -> None:
+    rng = np.random.default_rng(7)
+    pop = np.stack([p.to_array() for p in EVOLVED[:60]] + list(random_population(rng, 60)))
+    keys = draw_keys(rng, len(pop))
+    fast = FastEvaluator(load_layout(2))
+    assert np.array_equal(fast.raw(pop, keys, skip_cycles=True), fast.raw(pop, keys, skip_cycles=False))
+
+
+def test_bad_population_is_refused() -> None:
+    fast = FastEvaluator(load_layout(1))
+    with pytest.raises(ValueError, match="9-bit"):
+        fast.raw(np.full((1, 7, 7), 600, dtype=np.int16), np.zeros(1, dtype=np.uint64))
+    with pytest.raises(ValueError, match="shape"):
+        fast.raw(np.zeros((7, 7), dtype=np.int16), np.zeros(1, dtype=np.uint64))

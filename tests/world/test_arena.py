@@ -1,0 +1,60 @@
+"""Layouts as data (§III, §IV.D)."""
+
+from __future__ import annotations
+
+import pytest
+
+from cga.errors import InputError
+from cga.world.arena import OBSTACLE_SIZE, START, load_layout
+
+
+def test_three_configurations_have_five_one_foot_obstacles() -> None:
+    for n in (1, 2, 3):
+        arena = load_layout(n)
+        assert len(arena.rects) == 5
+        assert all(x1 - x0 == OBSTACLE_SIZE == y1 - y0 for x0, y0, x1, y1 in arena.rects)
+        assert arena.start == START == (285.0, 285.0, 225.0) and arena.light == (0.0, 0.0)
+
+
+def test_configuration_3_moves_only_the_obstacles_nearest_the_upper_and_right_walls() -> None:
+    one, three = load_layout(1).rects, load_layout(3).rects
+    changed = [(a, b) for a, b in zip(one, three) if a != b]
+    assert len(changed) == 2
+    top = max(one, key=lambda r: r[3])
+    right = max(one, key=lambda r: r[2])
+    for a, b in changed:
+        assert a in (top, right)
+        if a == top:
+            assert 300 - b[3] < 300 - a[3]
+        else:
+            assert 300 - b[2] < 300 - a[2]
+
+
+def test_configuration_2_leaves_no_gap_between_obstacles() -> None:
+    rects = sorted(load_layout(2).rects)
+    for a, b in zip(rects, rects[1:]):
+        assert a[2] >= b[0] and not (a[3] < b[1] or b[3] < a[1])  # neighbours overlap
+
+
+def test_user_layout_file(tmp_path) -> None:
+    p = tmp_path / "mine.toml"
+    p.write_text('name = "mine"\n[[obstacles]]\ncenter = [100.0, 100.0]\nsize = 20.0\n')
+    assert load_layout(p).rects == ((90.0, 90.0, 110.0, 110.0),)
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ('name = "x"\nobstacle = []\n', "key 'obstacle'"),
+        ('name = "x"\n[[obstacles]]\ncenter = [1.0]\n', "obstacles[0].center"),
+        ('name = "x"\n[[obstacles]]\ncenter = [299.0, 100.0]\n', "inside"),
+        ('name = "x"\n[[obstacles]]\ncenter = [100.0, 100.0]\nsize = -1.0\n', "positive"),
+        ('name = [\n', "line"),
+    ],
+)
+def test_bad_layout_names_the_key(tmp_path, text: str, words: str) -> None:
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(InputError) as err:
+        load_layout(p)
+    assert "bad.toml" in str(err.value) and words in str(err.value)
