@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from cga.errors import InputError
+from cga.executors import DependencyNotInstalled, open_executor
 
 __all__ = ["main"]
 
@@ -32,6 +33,8 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
                    help="local worker processes (default: all cores)")
     p.add_argument("--out", type=Path, help="results folder (default results/<what>-seed<S>-<time>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="run on a Dask cluster (pip install 'cga[dask]'); see docs/cluster.md")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -43,6 +46,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=int, help="runs per configuration (default 5)")
     p.add_argument("--layouts", help="comma-separated layouts: 1,2,3 or TOML files (default 1,2,3)")
     p.add_argument("--baseline", type=int, help="random programs per configuration (default 22400; 0 for none)")
+
+    p = sub.add_parser("sweep", help="many experiments from one TOML file: a folder per point, one table")
+    p.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file (see docs/cluster.md)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local worker processes (default: all cores)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
+    p.add_argument("--out", type=Path, help="results folder (default results/sweep-<time>)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("evolve", help="one run of the GA in one layout")
     _add_experiment_options(p)
@@ -100,7 +110,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     config = _settings(args, runs=args.runs, layouts=layouts, baseline_programs=args.baseline)
     out = args.out or run_folder_default(Path("results"), config.seed, "reproduce")
     t0 = time.perf_counter()
-    runs, baselines = reproduce(config, out, workers=max(1, args.workers), progress=_progress(args.quiet, "reproduce"))
+    with open_executor(max(1, args.workers), args.scheduler) as executor:
+        runs, baselines = reproduce(config, out, progress=_progress(args.quiet, "reproduce"), executor=executor)
     wall = time.perf_counter() - t0
     print((out / "summary.md").read_text())
     print((out / "configurations.md").read_text())
@@ -109,8 +120,22 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from cga.experiment import run_folder_default
+    from cga.sweep import load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)
+    out = args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep")
+    with open_executor(max(1, args.workers), args.scheduler) as executor:
+        run_sweep(sweep, out, progress=_progress(args.quiet, f"sweep of {len(sweep.points)} points"),
+                  executor=executor)
+    print((out / "sweep.md").read_text())
+    print(f"results in {out}")
+    return 0
+
+
 def _cmd_evolve(args: argparse.Namespace) -> int:
-    from cga.experiment import RunTask, evolve_run, run_folder_default
+    from cga.experiment import RunTask, evolve_run, run_folder_default, write_run
     from cga.files import atomic_write_text
     from cga.config import to_toml
     from cga.progress import Progress
@@ -124,7 +149,17 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "settings.toml", to_toml(config))
     bar = Progress(config.ga.generations + 1, "evolve", enabled=not args.quiet)
-    result = evolve_run(RunTask(args.config, 0, 1, config, str(out)), tick=bar.advance)
+    task = RunTask(args.config, 0, 1, config, str(out))
+    if args.scheduler or args.workers <= 1:
+        with open_executor(1, args.scheduler) as executor:
+            if executor is None:
+                output = evolve_run(task, tick=bar.advance)
+            else:
+                output = executor.submit(evolve_run, task).result()
+    else:
+        # One run: spread the individuals of each generation over local processes.
+        output = evolve_run(task, tick=bar.advance, workers=args.workers)
+    result = write_run(out, output)
     ttl = "-" if result.time_to_light_s is None else f"{result.time_to_light_s:.1f} s"
     print(f"final best fitness {result.fitness:.1f} at ({result.x:.2f}, {result.y:.2f}); "
           f"reached the light: {'yes' if result.reached else 'no'} ({ttl}); results in {out}")
@@ -180,11 +215,14 @@ def _cmd_decode(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``cga`` console script."""
     args = _parser().parse_args(argv)
-    commands = {"reproduce": _cmd_reproduce, "evolve": _cmd_evolve, "simulate": _cmd_simulate,
-                "decode": _cmd_decode}
+    commands = {"reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "evolve": _cmd_evolve,
+                "simulate": _cmd_simulate, "decode": _cmd_decode}
     try:
         return commands[args.command](args)
     except InputError as exc:
+        print(f"cga: {exc}", file=sys.stderr)
+        return 2
+    except DependencyNotInstalled as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

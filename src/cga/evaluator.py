@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from concurrent.futures import Executor
+
 from cga.executor import run_program
 from cga.ga import Evaluate, Scores
 from cga.program import Program
 from cga.world.arena import Arena
 from cga.world.robot import RobotModel
 
-__all__ = ["EVALUATORS", "ReferenceEvaluator", "make_evaluator"]
+__all__ = ["EVALUATORS", "ReferenceEvaluator", "PooledEvaluator", "make_evaluator"]
 
 #: Names accepted by ``--evaluator`` and the ``evaluator`` config key.
 EVALUATORS = ("fast", "reference")
@@ -54,3 +56,29 @@ def make_evaluator(name: str, arena: Arena, robot: RobotModel | None = None) -> 
 
         return FastEvaluator(arena, robot)
     raise ValueError(f"unknown evaluator {name!r} (choose from {', '.join(EVALUATORS)})")
+
+
+class PooledEvaluator:
+    """Spreads the individuals of one population over an executor.
+
+    The population is cut into ``parts`` contiguous chunks (more chunks than
+    workers balance the programs that run to the timer against those that halt
+    early); the scores are joined in order, so the result is the same as the
+    inner evaluator's on the whole population.
+
+    Args:
+        inner: a picklable evaluator (``fast`` or ``reference``).
+        executor: where the chunks go.
+        parts: number of chunks.
+    """
+
+    def __init__(self, inner: Evaluate, executor: Executor, parts: int) -> None:
+        self.inner = inner
+        self.executor = executor
+        self.parts = max(1, parts)
+
+    def __call__(self, population: np.ndarray, keys: np.ndarray) -> Scores:
+        chunks = [c for c in np.array_split(np.arange(len(population)), self.parts) if len(c)]
+        futures = [self.executor.submit(self.inner, population[c], keys[c]) for c in chunks]
+        parts = [f.result() for f in futures]
+        return Scores(*(np.concatenate(field) for field in zip(*parts)))

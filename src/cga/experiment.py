@@ -31,23 +31,23 @@ import math
 import os
 import queue as queue_module
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from cga.config import build, load_toml, to_toml
 from cga.errors import InputError
-from cga.evaluator import EVALUATORS, make_evaluator
+from cga.evaluator import EVALUATORS, PooledEvaluator, make_evaluator
 from cga.executor import run_program
-from cga.files import atomic_write_text
+from cga.files import atomic_write_bytes, atomic_write_text
 from cga.ga import CyclicGA, GAConfig, GenerationRecord, random_population
 from cga.program import Program
 from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
 from cga.randomness import draw_keys
-from cga.report import plot_fitness, plot_trajectory, trajectory_csv, write_tables
+from cga.report import plot_fitness, render_trajectory, trajectory_csv, write_tables
 from cga.world.arena import Arena, load_layout
 from cga.world.robot import RobotModel
 
@@ -55,11 +55,18 @@ __all__ = [
     "ExperimentConfig",
     "RunTask",
     "RunResult",
+    "RunOutput",
     "BaselineResult",
+    "Job",
+    "Plan",
     "load_settings",
     "run_seed",
     "evolve_run",
+    "write_run",
     "random_baseline",
+    "gather",
+    "plan",
+    "execute",
     "reproduce",
     "layout_slug",
 ]
@@ -182,8 +189,24 @@ class _RunFiles:
         return "\n".join(lines) + "\n"
 
 
-def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None) -> RunResult:
-    """Do one run and write its folder; ``run.json`` is written last.
+@dataclass(frozen=True, slots=True)
+class RunOutput:
+    """A finished run: its record and the bytes of every file of its folder.
+
+    Runs compute on any machine and return their files; the client writes them, so
+    cluster workers need no shared disk.
+    """
+
+    result: RunResult
+    files: dict[str, bytes]
+
+
+def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers: int = 1) -> RunOutput:
+    """Do one run; return its record and its files (``write_run`` writes them).
+
+    With ``workers > 1`` the individuals of each generation are spread over that
+    many local processes (worth it for a single run; for many runs, spreading the
+    runs is better).  The results do not depend on ``workers``.
 
     The final best program's trajectory is recorded with the reference executor
     (the specification), with the key the GA scored it with; a difference from
@@ -191,42 +214,54 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None) -> RunR
     """
     cfg = task.config
     arena = load_layout(task.layout)
-    folder = Path(task.folder)
     seed = run_seed(cfg.seed, task.slot, task.run)
-    files = _RunFiles(task, tick)
-    ga = CyclicGA(cfg.ga, make_evaluator(cfg.evaluator, arena, cfg.robot), seed, [files])
-    history = ga.run()
+    log = _RunFiles(task, tick)
+    evaluate = make_evaluator(cfg.evaluator, arena, cfg.robot)
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            pooled = PooledEvaluator(evaluate, pool, parts=4 * workers)
+            history = CyclicGA(cfg.ga, pooled, seed, [log]).run()
+    else:
+        history = CyclicGA(cfg.ga, evaluate, seed, [log]).run()
     last = history[-1]
     program = Program.from_array(last.best_program)
     evaluation = run_program(program, arena, cfg.robot, last.best_key, record=True)
     if abs(evaluation.fitness - last.best) > 1e-6:
         raise RuntimeError(
-            f"{folder}: the {cfg.evaluator} evaluator scored the final best {last.best!r} but the "
+            f"{task.folder}: the {cfg.evaluator} evaluator scored the final best {last.best!r} but the "
             f"reference executor gives {evaluation.fitness!r}"
         )
     meta = {"seed": cfg.seed, "spawn_key": list(seed.spawn_key), "layout": task.layout,
             "generation": last.generation, "fitness": last.best}
-    atomic_write_text(folder / "log.csv", files.log_csv())
-    atomic_write_text(folder / "best_programs.scm", "".join(files.best_text))
+    files = {"log.csv": log.log_csv().encode(), "best_programs.scm": "".join(log.best_text).encode()}
     for suffix, text in save_formats(program, meta).items():
-        atomic_write_text(folder / f"best{suffix}", text)
-    atomic_write_text(folder / "trajectory.csv", trajectory_csv(evaluation))
+        files[f"best{suffix}"] = text.encode()
+    files["trajectory.csv"] = trajectory_csv(evaluation).encode()
     title = f"{arena.name}, run {task.run}, generation {last.generation}"
-    plot_trajectory(evaluation, arena, cfg.robot, folder / "trajectory.png", title)
+    files["trajectory.png"] = render_trajectory(evaluation, arena, cfg.robot, title)
     result = RunResult(
         layout=task.layout, run=task.run, seed=cfg.seed, spawn_key=tuple(seed.spawn_key),
         generations=last.generation, gen0_best=history[0].best, fitness=evaluation.fitness,
         x=evaluation.x, y=evaluation.y, min_distance=evaluation.min_distance,
         reached=evaluation.reached, time_to_light_s=evaluation.time_to_light_s,
         elapsed_s=evaluation.elapsed_s, best_curve=tuple(r.best for r in history),
-        folder=str(folder),
+        folder=task.folder,
     )
     # The folder is where the record lies, not part of it: the same run in two
     # folders gives the same bytes.
     record = {"format": "cga-run", "version": FORMAT_VERSION, **asdict(result)}
     del record["folder"]
-    atomic_write_text(folder / "run.json", json.dumps(record, indent=1) + "\n")
-    return result
+    files["run.json"] = (json.dumps(record, indent=1) + "\n").encode()
+    return RunOutput(result, files)
+
+
+def write_run(folder: Path, output: RunOutput) -> RunResult:
+    """Write a run's files atomically, ``run.json`` (the finished mark) last."""
+    for name, data in output.files.items():
+        if name != "run.json":
+            atomic_write_bytes(folder / name, data)
+    atomic_write_bytes(folder / "run.json", output.files["run.json"])
+    return replace(output.result, folder=str(folder))
 
 
 def _load_run(path: Path) -> RunResult:
@@ -258,34 +293,62 @@ def random_baseline(layout: str, slot: int, config: ExperimentConfig,
     return BaselineResult(layout, config.baseline_programs, best, reached, best_d)
 
 
+class Job(NamedTuple):
+    """A unit of work for an executor: ``fn(*args, tick=...)``, worth ``units`` of progress."""
+
+    fn: Callable[..., Any]
+    args: tuple[Any, ...]
+    units: int
+
+
 def _call_with_queue(fn: Callable[..., Any], args: tuple[Any, ...], q: Any) -> Any:
     """Worker-side wrapper: progress ticks go to a queue shared with the parent."""
     return fn(*args, tick=(lambda n: q.put(n)) if q is not None else None)
 
 
-def _gather(jobs: Sequence[tuple[Callable[..., Any], tuple[Any, ...]]], executor: Executor | None,
-            tick: Callable[[int], None]) -> list[Any]:
-    """Run ``jobs`` serially or on ``executor``, ticking progress, in job order."""
-    if executor is None:
-        return [fn(*args, tick=tick) for fn, args in jobs]
-    import multiprocessing
+def gather(jobs: Sequence[Job], executor: Executor | None, tick: Callable[[int], None],
+           on_done: Callable[[int, Any], None]) -> list[Any]:
+    """Run ``jobs`` serially or on ``executor``; ``on_done(i, result)`` as each finishes.
 
-    with multiprocessing.Manager() as manager:
-        q = manager.Queue()
-        futures: list[Future[Any]] = [executor.submit(_call_with_queue, fn, args, q) for fn, args in jobs]
-        pending = set(futures)
-        while pending:
-            try:
-                tick(q.get(timeout=0.2))
-            except queue_module.Empty:
-                pass
-            pending = {f for f in pending if not f.done()}
-        while True:
-            try:
-                tick(q.get_nowait())
-            except queue_module.Empty:
-                break
-        return [f.result() for f in futures]
+    A local :class:`ProcessPoolExecutor` reports progress per generation through a
+    queue; any other executor (a Dask cluster's, say) per finished job.
+    """
+    results: list[Any] = [None] * len(jobs)
+    if executor is None:
+        for i, job in enumerate(jobs):
+            results[i] = job.fn(*job.args, tick=tick)
+            on_done(i, results[i])
+        return results
+    if isinstance(executor, ProcessPoolExecutor):
+        import multiprocessing
+
+        with multiprocessing.Manager() as manager:
+            q = manager.Queue()
+            index = {executor.submit(_call_with_queue, j.fn, j.args, q): i for i, j in enumerate(jobs)}
+            pending = set(index)
+            while pending:
+                try:
+                    tick(q.get(timeout=0.2))
+                except queue_module.Empty:
+                    pass
+                finished = {f for f in pending if f.done()}
+                for f in finished:
+                    results[index[f]] = f.result()
+                    on_done(index[f], results[index[f]])
+                pending -= finished
+            while True:
+                try:
+                    tick(q.get_nowait())
+                except queue_module.Empty:
+                    break
+        return results
+    index = {executor.submit(j.fn, *j.args): i for i, j in enumerate(jobs)}
+    for f in as_completed(index):
+        i = index[f]
+        results[i] = f.result()
+        tick(jobs[i].units)
+        on_done(i, results[i])
+    return results
 
 
 def _check_folder(out: Path, config: ExperimentConfig) -> None:
@@ -295,6 +358,69 @@ def _check_folder(out: Path, config: ExperimentConfig) -> None:
     settings = out / "settings.toml"
     if settings.exists() and settings.read_text() != to_toml(config):
         raise InputError(str(settings), "", "an unfinished experiment with other settings is in this folder; choose another --out")
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """What an experiment folder still needs: its tasks, and the jobs not yet done."""
+
+    config: ExperimentConfig
+    out: Path
+    tasks: tuple[RunTask, ...]
+    todo: tuple[RunTask, ...]
+    jobs: tuple[Job, ...]
+
+
+def plan(config: ExperimentConfig, out: Path) -> Plan:
+    """Check the folder, write ``settings.toml``, and list the work left to do."""
+    out = Path(out)
+    _check_folder(out, config)
+    for layout in config.layouts:
+        load_layout(layout)  # fail early, before any work, on a bad layout file
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "settings.toml", to_toml(config))
+    tasks = tuple(
+        RunTask(layout, slot, run, config, str(out / layout_slug(layout) / f"run-{run}"))
+        for slot, layout in enumerate(config.layouts)
+        for run in range(1, config.runs + 1)
+    )
+    todo = tuple(t for t in tasks if not (Path(t.folder) / "run.json").exists())
+    jobs = [Job(evolve_run, (t,), config.ga.generations + 1) for t in todo]
+    if config.baseline_programs:
+        batches = math.ceil(config.baseline_programs / 64)
+        jobs += [Job(random_baseline, (layout, slot, config), batches) for slot, layout in enumerate(config.layouts)]
+    return Plan(config, out, tasks, todo, tuple(jobs))
+
+
+def execute(plans: Sequence[Plan], workers: int = 1,
+            progress: Callable[[int, int], Callable[[int], None]] | None = None,
+            executor: Executor | None = None) -> list[tuple[list[RunResult], list[BaselineResult]]]:
+    """Do the jobs of several plans together, write each run as it finishes, then the summaries."""
+    jobs = [j for p in plans for j in p.jobs]
+    owner = [(k, i) for k, p in enumerate(plans) for i in range(len(p.jobs))]
+    tick = progress(sum(j.units for j in jobs), sum(len(p.todo) for p in plans)) if progress else (lambda n: None)
+
+    def on_done(i: int, result: Any) -> None:
+        k, j = owner[i]
+        if j < len(plans[k].todo):
+            write_run(Path(plans[k].todo[j].folder), result)
+
+    own_pool = None
+    if executor is None and workers > 1:
+        own_pool = executor = ProcessPoolExecutor(max_workers=workers)
+    try:
+        results = gather(jobs, executor, tick, on_done)
+    finally:
+        if own_pool is not None:
+            own_pool.shutdown()
+    out = []
+    for k, p in enumerate(plans):
+        mine = [r for (kk, _), r in zip(owner, results) if kk == k]
+        runs = [_load_run(Path(t.folder) / "run.json") for t in p.tasks]
+        baselines = list(mine[len(p.todo):])
+        write_summary(p.out, p.config, runs, baselines)
+        out.append((runs, baselines))
+    return out
 
 
 def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
@@ -309,40 +435,11 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
         config: the experiment.
         out: the results folder.
         workers: local processes (1: in this process).
-        progress: ``progress(total_units) -> tick`` makes the progress counter.
-        executor: any ``concurrent.futures.Executor`` to use instead of local processes.
+        progress: ``progress(total_units, runs) -> tick`` makes the progress counter.
+        executor: any ``concurrent.futures.Executor`` (a Dask cluster's) instead of
+            local processes.
     """
-    out = Path(out)
-    _check_folder(out, config)
-    for layout in config.layouts:
-        load_layout(layout)  # fail early, before any work, on a bad layout file
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "settings.toml", to_toml(config))
-    tasks = [
-        RunTask(layout, slot, run, config, str(out / layout_slug(layout) / f"run-{run}"))
-        for slot, layout in enumerate(config.layouts)
-        for run in range(1, config.runs + 1)
-    ]
-    todo = [t for t in tasks if not (Path(t.folder) / "run.json").exists()]
-    batches = math.ceil(config.baseline_programs / 64)
-    units = len(todo) * (config.ga.generations + 1) + len(config.layouts) * batches
-    tick = progress(units, len(todo)) if progress else (lambda n: None)
-    jobs: list[tuple[Callable[..., Any], tuple[Any, ...]]] = [(evolve_run, (t,)) for t in todo]
-    if config.baseline_programs:
-        jobs += [(random_baseline, (layout, slot, config)) for slot, layout in enumerate(config.layouts)]
-    own_pool = None
-    if executor is None and workers > 1:
-        own_pool = executor = ProcessPoolExecutor(max_workers=workers)
-    try:
-        results = _gather(jobs, executor, tick)
-    finally:
-        if own_pool is not None:
-            own_pool.shutdown()
-    done = {t.folder: r for t, r in zip(todo, results)}
-    runs = [done[t.folder] if t.folder in done else _load_run(Path(t.folder) / "run.json") for t in tasks]
-    baselines = [r for r in results[len(todo):]]
-    write_summary(out, config, runs, baselines)
-    return runs, baselines
+    return execute([plan(config, out)], workers, progress, executor)[0]
 
 
 def _fmt(v: float | None, digits: int = 1) -> str:

@@ -30,8 +30,8 @@ from cga.world.arena import Arena  # noqa: E402
 from cga.world.motion import pose_at, wheel_motion  # noqa: E402
 from cga.world.robot import RobotModel  # noqa: E402
 
-__all__ = ["trajectory_csv", "path_points", "plot_trajectory", "plot_fitness", "save_figure",
-           "markdown_table", "csv_table"]
+__all__ = ["trajectory_csv", "path_points", "plot_trajectory", "render_trajectory", "plot_fitness",
+           "figure_bytes", "save_figure", "markdown_table", "csv_table", "write_tables"]
 
 _KIND_NAMES = {EventKind.MOVE: "move", EventKind.CONTACT: "contact", EventKind.BRANCH: "branch"}
 
@@ -85,17 +85,27 @@ def _arena_axes(ax: plt.Axes, arena: Arena) -> None:
     ax.set_ylabel("y (units)")
 
 
-def save_figure(fig: plt.Figure, path: str | Path) -> None:
-    """Write a figure as PNG, atomically, and close it."""
+def figure_bytes(fig: plt.Figure) -> bytes:
+    """A figure as PNG bytes; the figure is closed."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
     plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
+    return buf.getvalue()
+
+
+def save_figure(fig: plt.Figure, path: str | Path) -> None:
+    """Write a figure as PNG, atomically, and close it."""
+    atomic_write_bytes(path, figure_bytes(fig))
 
 
 def plot_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, path: str | Path,
                     title: str = "") -> None:
-    """Figures 4-5: the path over the arena; contacts marked, the radius drawn."""
+    """Write :func:`render_trajectory` to ``path`` (atomically)."""
+    atomic_write_bytes(path, render_trajectory(evaluation, arena, robot, title))
+
+
+def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, title: str = "") -> bytes:
+    """Figures 4-5 as PNG bytes: the path over the arena; contacts marked, the radius drawn."""
     fig, ax = plt.subplots(figsize=(5.5, 5.5))
     _arena_axes(ax, arena)
     ax.add_patch(plt.Circle(arena.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
@@ -111,7 +121,7 @@ def plot_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, pat
     reached = f"reached the light at {ttl:.1f} s" if ttl is not None else "did not reach the light"
     ax.set_title((title + "\n" if title else "") + f"fitness {evaluation.fitness:.0f}, {reached}", fontsize=9)
     ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
-    save_figure(fig, path)
+    return figure_bytes(fig)
 
 
 def plot_fitness(curves: Sequence[np.ndarray], path: str | Path, title: str) -> None:

@@ -1,0 +1,50 @@
+"""Where work runs: this process, local worker processes, or a Dask cluster.
+
+Everything in the core takes a :class:`concurrent.futures.Executor`.  This module
+makes one from the command line's ``--workers N`` and ``--scheduler ADDRESS``.
+Dask is an optional extra (``pip install 'cga[dask]'``) imported only here, when a
+scheduler is named.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor
+from contextlib import contextmanager
+
+__all__ = ["open_executor", "DependencyNotInstalled"]
+
+
+class DependencyNotInstalled(ImportError):
+    """An optional dependency is missing; the message says how to install it."""
+
+
+@contextmanager
+def open_executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executor | None]:
+    """An executor for the duration of a ``with`` block.
+
+    Args:
+        workers: local processes; 1 means no executor (work runs in this process).
+        scheduler: the address of a Dask scheduler (``tcp://host:8786``); then
+            ``workers`` is ignored and the cluster's workers are used.
+    """
+    if scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise DependencyNotInstalled(
+                "--scheduler needs Dask distributed: pip install 'cga[dask]'") from None
+        client = Client(scheduler)
+        try:
+            yield client.get_executor()
+        finally:
+            client.close()
+        return
+    if workers <= 1:
+        yield None
+        return
+    pool = ProcessPoolExecutor(max_workers=workers)
+    try:
+        yield pool
+    finally:
+        pool.shutdown()

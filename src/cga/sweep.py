@@ -1,0 +1,139 @@
+"""Sweeps: many experiments from one TOML file, one folder per point, one table.
+
+A sweep file::
+
+    [base]                      # settings every point starts from (as --settings)
+    runs = 3
+    baseline_programs = 0
+    [base.ga]
+    generations = 100
+
+    [grid]                      # every combination of these values is a point
+    seed = [1, 2]
+    "ga.bit_flip_rate" = [0.001, 0.00333, 0.01]
+    layouts = [["1"], ["2"], ["my_layout.toml"]]
+
+    [[points]]                  # and/or explicit points (overrides of base)
+    "ga.population" = 32
+
+Keys are the settings' own, dotted for nested tables (``ga.population``,
+``robot.beam_angle_deg``); unknown keys are rejected.  ``cga sweep FILE`` writes
+``OUT/point-001/ ...`` (each an experiment folder as ``cga reproduce`` writes it)
+and ``OUT/sweep.csv`` / ``sweep.md``, one row per point and layout.  All points'
+runs go to the same executor together.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+from collections.abc import Callable
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cga.config import build, load_toml
+from cga.errors import InputError
+from cga.experiment import ExperimentConfig, execute, layout_slug, plan
+from cga.report import write_tables
+
+__all__ = ["Sweep", "load_sweep", "run_sweep"]
+
+
+@dataclass(frozen=True, slots=True)
+class Sweep:
+    """The points of a sweep: each a full configuration and the overrides that made it."""
+
+    points: tuple[ExperimentConfig, ...]
+    overrides: tuple[dict[str, Any], ...]
+    keys: tuple[str, ...]
+
+
+def _flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in table.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[prefix + k] = v
+    return out
+
+
+def _apply(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
+    merged = copy.deepcopy(base)
+    for dotted, value in overrides.items():
+        node = merged
+        *path, last = dotted.split(".")
+        for part in path:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ValueError(dotted)
+        node[last] = value
+    return merged
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read a sweep file.
+
+    Raises:
+        InputError: naming the file and the key that is wrong.
+    """
+    name = str(path)
+    data = load_toml(path)
+    unknown = set(data) - {"base", "grid", "points"}
+    if unknown:
+        raise InputError(name, f"key {sorted(unknown)[0]!r}", "unknown key (known: base, grid, points)")
+    base = data.get("base", {})
+    grid = _flatten(data.get("grid", {}))
+    points = data.get("points", [])
+    if not isinstance(base, dict):
+        raise InputError(name, "key 'base'", "expected a table")
+    if not isinstance(points, list) or not all(isinstance(p, dict) for p in points):
+        raise InputError(name, "key 'points'", "expected an array of tables ([[points]])")
+    for key, values in grid.items():
+        if not isinstance(values, list) or not values:
+            raise InputError(name, f"key 'grid.{key}'", "expected a non-empty list of values")
+    overrides = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())] if grid else []
+    overrides += [_flatten(p) for p in points]
+    if not overrides:
+        raise InputError(name, "", "no points: give a [grid] table or [[points]]")
+    configs = []
+    for i, ov in enumerate(overrides):
+        try:
+            merged = _apply(base, ov)
+        except ValueError as exc:
+            raise InputError(name, f"key {str(exc)!r}", "cannot set a value inside a non-table") from None
+        configs.append(build(ExperimentConfig, merged, f"{name} (point {i + 1})"))
+    keys = tuple(dict.fromkeys(k for ov in overrides for k in ov))
+    return Sweep(tuple(configs), tuple(overrides), keys)
+
+
+def run_sweep(sweep: Sweep, out: Path, workers: int = 1,
+              progress: Callable[[int, int], Callable[[int], None]] | None = None,
+              executor: Executor | None = None) -> Path:
+    """Run every point (resuming finished runs) and write the combined table."""
+    out = Path(out)
+    if (out / "sweep.csv").exists():
+        raise InputError(str(out), "", "holds a finished sweep; choose another --out (results are never overwritten)")
+    plans = [plan(cfg, out / f"point-{i + 1:03d}") for i, cfg in enumerate(sweep.points)]
+    results = execute(plans, workers, progress, executor)
+    header = ["point", *sweep.keys, "configuration", "runs reached", "CGA final best (mean)",
+              "CGA final best (min)", "time to light (mean s)", "generation-0 best (mean)", "random best"]
+    rows = []
+    for i, (ov, (runs, baselines)) in enumerate(zip(sweep.overrides, results)):
+        base = {b.layout: b for b in baselines}
+        for layout in sweep.points[i].layouts:
+            rs = [r for r in runs if r.layout == layout]
+            ttl = [r.time_to_light_s for r in rs if r.time_to_light_s is not None]
+            values = ["|".join(map(str, ov[k])) if isinstance(ov.get(k), list) else ov.get(k, "") for k in sweep.keys]
+            rows.append([
+                i + 1, *values, layout_slug(layout), f"{sum(r.reached for r in rs)}/{len(rs)}",
+                f"{np.mean([r.fitness for r in rs]):.1f}", f"{min(r.fitness for r in rs):.1f}",
+                f"{np.mean(ttl):.1f}" if ttl else "-", f"{np.mean([r.gen0_best for r in rs]):.1f}",
+                f"{base[layout].best:.1f}" if layout in base else "-",
+            ])
+    write_tables(out, "sweep", header, rows, f"Sweep of {len(sweep.points)} points.\n\n")
+    return out

@@ -1,0 +1,62 @@
+"""Sweeps: a grid and points in one TOML file; a folder per point; one table."""
+
+from __future__ import annotations
+
+import pytest
+
+from cga.errors import InputError
+from cga.sweep import load_sweep, run_sweep
+
+SWEEP = """
+[base]
+runs = 1
+baseline_programs = 64
+layouts = ["1"]
+[base.ga]
+generations = 2
+population = 10
+
+[grid]
+seed = [1, 2]
+"ga.bit_flip_rate" = [0.001, 0.01]
+
+[[points]]
+layouts = ["2"]
+"ga.population" = 12
+"""
+
+
+def test_grid_and_points(tmp_path) -> None:
+    p = tmp_path / "sweep.toml"
+    p.write_text(SWEEP)
+    sweep = load_sweep(p)
+    assert len(sweep.points) == 5
+    assert {(c.seed, c.ga.bit_flip_rate) for c in sweep.points[:4]} == {(1, 0.001), (1, 0.01), (2, 0.001), (2, 0.01)}
+    assert sweep.points[4].ga.population == 12 and sweep.points[4].layouts == ("2",)
+    assert all(c.ga.generations == 2 and c.runs == 1 for c in sweep.points)
+    out = run_sweep(sweep, tmp_path / "out")
+    rows = (out / "sweep.csv").read_text().splitlines()
+    assert rows[0].startswith("point,seed,ga.bit_flip_rate,layouts,ga.population,configuration")
+    assert len(rows) == 1 + 5
+    for i in range(1, 6):
+        assert (out / f"point-{i:03d}" / "summary.csv").is_file()
+    with pytest.raises(InputError, match="finished sweep"):
+        run_sweep(sweep, out)
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("[grid]\n'ga.populaton' = [3]\n", "ga.populaton"),
+        ("[grid]\nseed = 3\n", "grid.seed"),
+        ("[base]\nruns = 1\n", "no points"),
+        ("[grids]\nseed = [1]\n", "'grids'"),
+        ("[[points]]\nseed = 'x'\n", "'seed'"),
+    ],
+)
+def test_bad_sweep_names_the_key(tmp_path, text: str, words: str) -> None:
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(InputError) as err:
+        load_sweep(p)
+    assert "bad.toml" in str(err.value) and words in str(err.value)
