@@ -137,3 +137,11 @@ def test_bad_population_is_refused() -> None:
         fast.raw(np.full((1, 7, 7), 600, dtype=np.int16), np.zeros(1, dtype=np.uint64))
     with pytest.raises(ValueError, match="shape"):
         fast.raw(np.zeros((7, 7), dtype=np.int16), np.zeros(1, dtype=np.uint64))
+
+
+def test_a_model_feature_the_kernel_lacks_is_refused(monkeypatch) -> None:
+    from cga.fast import evaluator as fe
+
+    monkeypatch.setattr(fe, "MODELLED_ROBOT_FIELDS", fe.MODELLED_ROBOT_FIELDS - {"bumper_reach"})
+    with pytest.raises(fe.FastPathUnsupported, match="bumper_reach"):
+        FastEvaluator(load_layout(1))

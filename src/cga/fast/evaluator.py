@@ -12,6 +12,7 @@ Compilation happens once per process and is cached on disk by numba
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -27,7 +28,7 @@ from cga.world.arena import Arena
 from cga.world.motion import candidate_capacity
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 
-__all__ = ["FastEvaluator", "run_program_fast", "warm_up", "OUT_FIELDS"]
+__all__ = ["FastEvaluator", "FastPathUnsupported", "check_supported", "run_program_fast", "warm_up", "OUT_FIELDS"]
 
 #: Layout of the per-program result vector.
 OUT_FIELDS = ("x", "y", "th", "clock", "min_distance", "time_to_light", "halted",
@@ -90,6 +91,12 @@ def _flush(x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  #
 def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_cycles):  # type: ignore[no-untyped-def]
     """Evaluate one program; results into ``out``, events into ``ev`` (may have 0 rows).
 
+    The state lives in locals, and the flush is repeated inline where the reference
+    calls ``Simulation.flush``: a version that kept the state in arrays behind
+    helper functions measured half as fast (numba cannot keep heap arrays in
+    registers), and this is the hot loop.  The differential tests hold every line
+    of it to the reference.
+
     With ``skip_cycles``, a pass that starts in exactly the state (bit for bit) of an
     earlier pass of the same gene, with no random draw in between, is a cycle that
     repeats until the timer: whole cycles are skipped at once (the clock counts
@@ -101,7 +108,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
     buf = np.empty(8 * (rects.shape[0] + 1))
     # Snapshot of the state at the last pass start of each gene (for skip_cycles).
     snap_f = np.empty((7, 5))
-    snap_i = np.empty((7, 9), dtype=np.int64)
+    snap_i = np.empty((7, 8), dtype=np.int64)
     snap_ok = np.zeros(7, dtype=np.bool_)
     x, y, th = start[0], start[1], start[2]
     ml = 0
@@ -127,7 +134,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                         and snap_f[gene, 2] == th and snap_f[gene, 3] == min_d
                         and snap_f[gene, 4] == ttl and snap_i[gene, 0] == ml
                         and snap_i[gene, 1] == mr and snap_i[gene, 2] == clock - moved_to
-                        and snap_i[gene, 3] == draws and snap_i[gene, 7] == passes):
+                        and snap_i[gene, 3] == draws):
                     period = clock - snap_i[gene, 4]
                     k = (timer - clock) // period - 1
                     if k >= 1:
@@ -135,7 +142,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                         moved_to += k * period
                         contacts += k * (contacts - snap_i[gene, 5])
                         branches += k * (branches - snap_i[gene, 6])
-                        executed += k * (executed - snap_i[gene, 8])
+                        executed += k * (executed - snap_i[gene, 7])
                     snap_ok[:] = False
                 else:
                     snap_ok[gene] = True
@@ -151,8 +158,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                     snap_i[gene, 4] = clock
                     snap_i[gene, 5] = contacts
                     snap_i[gene, 6] = branches
-                    snap_i[gene, 7] = passes
-                    snap_i[gene, 8] = executed
+                    snap_i[gene, 7] = executed
             clock = min(clock + cost, timer)
             jumped = False
             for j in range(1, 7):
@@ -268,15 +274,42 @@ def _run_batch(pop, table, rects, start, params, iparams, field, keys, out, skip
         _run(pop[i], table, rects, start, params, iparams, field, keys[i], ev, out[i], skip_cycles)
 
 
+#: The model parameters this kernel implements.  A field added to the robot model or
+#: the light field that is not listed here is a feature the fast path lacks: it
+#: refuses to run rather than silently ignore it.
+MODELLED_ROBOT_FIELDS = frozenset({"spin_deg_per_tick", "wheel_track", "beam_angle_deg", "opcode_ticks",
+                                   "bumper_reach", "timer_ticks", "success_radius", "light"})
+MODELLED_LIGHT_FIELDS = frozenset({"light_corner", "knee", "knee_value", "near_corner", "far_corner",
+                                   "attenuation"})
+
+
+class FastPathUnsupported(NotImplementedError):
+    """The model uses something the compiled evaluator does not implement."""
+
+
+def check_supported(robot: RobotModel) -> None:
+    """Refuse a robot model with parameters the kernel does not implement."""
+    robot_fields = {f.name for f in dataclasses.fields(robot)}
+    light_fields = {f.name for f in dataclasses.fields(robot.light)}
+    missing = sorted((robot_fields - MODELLED_ROBOT_FIELDS) | (light_fields - MODELLED_LIGHT_FIELDS))
+    if missing:
+        raise FastPathUnsupported(
+            f"the fast evaluator does not implement {', '.join(missing)}; use --evaluator reference")
+
+
 class FastEvaluator:
     """Scores populations with the compiled kernel.
 
     Args:
-        arena: where programs run.
+        arena: where programs run (any rectangles).
         robot: physical constants.
+
+    Raises:
+        FastPathUnsupported: for a model parameter the kernel does not implement.
     """
 
     def __init__(self, arena: Arena, robot: RobotModel | None = None) -> None:
+        check_supported(robot or RobotModel())
         self.arena = arena
         self.robot = robot or RobotModel()
         r = self.robot
