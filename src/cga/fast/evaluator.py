@@ -32,7 +32,8 @@ __all__ = ["FastEvaluator", "FastPathUnsupported", "check_supported", "run_progr
 
 #: Layout of the per-program result vector.
 OUT_FIELDS = ("x", "y", "th", "clock", "min_distance", "time_to_light", "halted",
-              "contacts", "branches", "instructions", "random_draws", "events", "overflow")
+              "contacts", "branches", "instructions", "random_draws", "events", "overflow",
+              "simulated_events")
 _N_OUT = len(OUT_FIELDS)
 
 _OP_NULL, _OP_WAIT, _OP_WAIT_RANDOM, _OP_MOTOR, _OP_IF_LIGHT, _OP_IF_BUMPED, _OP_IF_BR, _OP_IF_BL, _OP_JUMP = range(9)
@@ -265,6 +266,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
     out[10] = draws
     out[11] = min(n_ev, ev.shape[0])
     out[12] = 1.0 if n_ev > ev.shape[0] else 0.0
+    out[13] = n_ev  # motions and branches actually simulated (skipped cycles excluded)
 
 
 @njit(cache=True)
