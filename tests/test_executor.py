@@ -143,3 +143,36 @@ def test_figure1_runs_in_every_configuration(figure1, paper_arena: Arena) -> Non
     assert r.fitness == pytest.approx(180000.0 - (r.x ** 2 + r.y ** 2))
     times = [e.t for e in r.events]
     assert times == sorted(times)
+
+
+# ---------------------------------------------------------------- invariants, for every program
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from cga.program import Gene, Program  # noqa: E402
+from cga.world.motion import is_blocked  # noqa: E402
+
+_BRANCHY = st.sampled_from([0b000111000 | t for t in range(8)] + [0b001000000 | c for c in range(64)]
+                           + [0b010000000 | c for c in range(64)] + [0b000000101, 0b000011001, 0b000000110,
+                                                                     0b000011010, 0b000000100, 0])
+_codes = st.integers(0, 511) | _BRANCHY
+programs = st.builds(lambda genes: Program(tuple(genes)),
+                     st.lists(st.builds(Gene, st.integers(0, 3), st.tuples(*[_codes] * 6)), min_size=7, max_size=7))
+SHORT = RobotModel(timer_ticks=3000.0)
+
+
+@given(program=programs, layout=st.sampled_from(["1", "2", "3"]), key=st.integers(0, 2**64 - 1))
+@settings(max_examples=250, deadline=None)
+def test_every_program_ends_in_bounds_without_nan_or_time_running_backwards(program, layout, key) -> None:
+    arena = load_layout(layout)
+    r = run_program(program, arena, SHORT, key, record=True)
+    assert r.halted != r.timed_out
+    assert 0.0 <= r.time_ticks <= SHORT.timer_ticks
+    assert r.instructions <= SHORT.timer_ticks / SHORT.opcode_ticks
+    last = 0.0
+    for e in r.events:
+        assert e.t >= last
+        last = e.t
+        assert all(math.isfinite(v) for v in (e.t, e.x, e.y, e.th))
+        assert -1e-9 <= e.x <= 300 + 1e-9 and -1e-9 <= e.y <= 300 + 1e-9
+        assert not is_blocked(e.x, e.y, 300.0, 300.0, arena.rects)
+    assert math.isfinite(r.fitness) and 0.0 <= r.min_distance <= math.hypot(300, 300)

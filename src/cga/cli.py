@@ -35,6 +35,9 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="run on a Dask cluster (pip install 'cga[dask]'); see docs/cluster.md")
+    p.add_argument("--resume", metavar="DIR", type=Path,
+                   help="continue the interrupted experiment in DIR, with the settings it was started with")
+    p.add_argument("--force", action="store_true", help="replace a finished results folder given with --out")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -53,6 +56,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
     p.add_argument("--out", type=Path, help="results folder (default results/sweep-<time>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in --out")
+    p.add_argument("--force", action="store_true", help="replace a finished sweep folder given with --out")
 
     p = sub.add_parser("evolve", help="one run of the GA in one layout")
     _add_experiment_options(p)
@@ -74,11 +79,23 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+_CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator", "robot", "runs", "layouts",
+                   "baseline")
+
+
 def _settings(args: argparse.Namespace, **extra: object):  # type: ignore[no-untyped-def]
     from cga.config import build, load_toml
     from cga.experiment import ExperimentConfig, load_settings, replace_config
     from cga.world.robot import RobotModel
 
+    if getattr(args, "resume", None):
+        given = [f"--{f}" for f in _CHANGING_FLAGS if getattr(args, f, None) is not None]
+        if given:
+            raise InputError("command line", "", f"--resume continues with the folder's own settings; drop {', '.join(given)}")
+        path = args.resume / "settings.toml"
+        if not path.exists():
+            raise InputError(str(args.resume), "", "holds no settings.toml: not a cga results folder")
+        return load_settings(path)
     config = load_settings(args.settings) if args.settings else ExperimentConfig()
     changes: dict[str, object] = {k: v for k, v in extra.items() if v is not None}
     for name in ("seed", "generations", "population", "evaluator"):
@@ -103,15 +120,28 @@ def _progress(quiet: bool, label: str):  # type: ignore[no-untyped-def]
     return make
 
 
+def _clear_finished(out: Path, marker: str) -> None:
+    """For --force: remove a finished results folder, but only one that cga wrote."""
+    import shutil
+
+    if (out / marker).exists():
+        if not (out / "settings.toml").exists() and not (out / "sweep.toml").exists():
+            raise InputError(str(out), "", "does not look like a cga results folder; not removing it")
+        shutil.rmtree(out)
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from cga.experiment import reproduce, run_folder_default
 
     layouts = tuple(s.strip() for s in args.layouts.split(",")) if args.layouts else None
     config = _settings(args, runs=args.runs, layouts=layouts, baseline_programs=args.baseline)
-    out = args.out or run_folder_default(Path("results"), config.seed, "reproduce")
+    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce")
+    if args.force:
+        _clear_finished(out, "summary.csv")
     t0 = time.perf_counter()
-    with open_executor(max(1, args.workers), args.scheduler) as executor:
-        runs, baselines = reproduce(config, out, progress=_progress(args.quiet, "reproduce"), executor=executor)
+    with open_executor(1, args.scheduler) as executor:
+        runs, baselines = reproduce(config, out, workers=max(1, args.workers),
+                                    progress=_progress(args.quiet, "reproduce"), executor=executor)
     wall = time.perf_counter() - t0
     print((out / "summary.md").read_text())
     print((out / "configurations.md").read_text())
@@ -124,11 +154,25 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from cga.experiment import run_folder_default
     from cga.sweep import load_sweep, run_sweep
 
+    from cga.files import atomic_write_text
+    from cga.programfile import read_text_file
+
+    if args.resume and not args.out:
+        raise InputError("command line", "--resume", "give the sweep's folder with --out")
     sweep = load_sweep(args.sweep)
     out = args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep")
-    with open_executor(max(1, args.workers), args.scheduler) as executor:
-        run_sweep(sweep, out, progress=_progress(args.quiet, f"sweep of {len(sweep.points)} points"),
-                  executor=executor)
+    if args.force:
+        _clear_finished(out, "sweep.csv")
+    copy = out / "sweep.toml"
+    text = read_text_file(args.sweep)
+    if copy.exists() and copy.read_text() != text:
+        raise InputError(str(copy), "", "this folder holds a sweep of another file; choose another --out")
+    if not args.resume and copy.exists() and not args.force:
+        raise InputError(str(out), "", "holds a sweep already; add --resume to continue it")
+    atomic_write_text(copy, text)
+    with open_executor(1, args.scheduler) as executor:
+        run_sweep(sweep, out, workers=max(1, args.workers),
+                  progress=_progress(args.quiet, f"sweep of {len(sweep.points)} points"), executor=executor)
     print((out / "sweep.md").read_text())
     print(f"results in {out}")
     return 0
@@ -142,14 +186,17 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     from cga.world.arena import load_layout
 
     config = _settings(args, layouts=(args.config,), runs=1)
-    load_layout(args.config)
-    out = args.out or run_folder_default(Path("results"), config.seed, "evolve")
+    layout = config.layouts[0]
+    load_layout(layout)
+    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "evolve")
+    if args.force:
+        _clear_finished(out, "run.json")
     if (out / "run.json").exists():
-        raise InputError(str(out), "", "holds a finished run; choose another --out (results are never overwritten)")
+        raise InputError(str(out), "", "holds a finished run; choose another --out or add --force (results are never overwritten)")
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "settings.toml", to_toml(config))
     bar = Progress(config.ga.generations + 1, "evolve", enabled=not args.quiet)
-    task = RunTask(args.config, 0, 1, config, str(out))
+    task = RunTask(layout, 0, 1, config, str(out))
     if args.scheduler or args.workers <= 1:
         with open_executor(1, args.scheduler) as executor:
             if executor is None:
@@ -225,6 +272,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except DependencyNotInstalled as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 2
+    except RuntimeError as exc:
+        from cga.experiment import WorkerFailure
+
+        if not isinstance(exc, WorkerFailure):
+            raise
+        print(f"cga: {exc}; finished runs are kept, run again with --resume to continue", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        where = exc.filename or "the results folder"
+        print(f"cga: cannot write {where}: {exc.strerror or exc}; the last checkpoint is kept, "
+              f"run again with --resume to continue", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("cga: interrupted; finished runs are kept and are reused when you run again with the same --out",
               file=sys.stderr)

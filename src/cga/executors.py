@@ -12,7 +12,26 @@ from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 
-__all__ = ["open_executor", "DependencyNotInstalled"]
+__all__ = ["open_executor", "local_pool", "die_with_parent", "DependencyNotInstalled"]
+
+
+def die_with_parent() -> None:
+    """Worker initializer: on Linux, the worker gets SIGKILL when its parent dies, so a
+    killed ``cga`` leaves no orphans computing on."""
+    import ctypes
+    import signal
+    import sys
+
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except OSError:
+            pass
+
+
+def local_pool(workers: int) -> ProcessPoolExecutor:
+    """A pool of ``workers`` local processes that die with this one."""
+    return ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent)
 
 
 class DependencyNotInstalled(ImportError):
@@ -43,7 +62,7 @@ def open_executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Ex
     if workers <= 1:
         yield None
         return
-    pool = ProcessPoolExecutor(max_workers=workers)
+    pool = local_pool(workers)
     try:
         yield pool
     finally:

@@ -41,8 +41,10 @@ import numpy as np
 from cga.config import build, load_toml, to_toml
 from cga.errors import InputError
 from cga.evaluator import EVALUATORS, PooledEvaluator, make_evaluator
+from cga.executors import local_pool
 from cga.executor import run_program
-from cga.files import atomic_write_bytes, atomic_write_text
+from cga.checkpoint import MANIFEST, Checkpointer, load_checkpoint
+from cga.files import atomic_write_bytes, atomic_write_text, remove_stray_temporaries
 from cga.ga import CyclicGA, GAConfig, GenerationRecord, random_population
 from cga.program import Program
 from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
@@ -65,6 +67,7 @@ __all__ = [
     "write_run",
     "random_baseline",
     "gather",
+    "WorkerFailure",
     "plan",
     "execute",
     "reproduce",
@@ -84,6 +87,8 @@ class ExperimentConfig:
         layouts: built-in layout numbers (``"1"``) or layout file paths.
         evaluator: ``"fast"`` or ``"reference"``.
         baseline_programs: random programs evaluated per configuration (0: none).
+        checkpoint_every: a checkpoint every this many generations (0: none);
+            50 generations are a few seconds' work.
         ga: the GA's parameters.
         robot: the robot's physical constants.
     """
@@ -93,20 +98,25 @@ class ExperimentConfig:
     layouts: tuple[str, ...] = ("1", "2", "3")
     evaluator: str = "fast"
     baseline_programs: int = 22_400
+    checkpoint_every: int = 50
     ga: GAConfig = field(default_factory=GAConfig)
     robot: RobotModel = field(default_factory=RobotModel)
 
     def __post_init__(self) -> None:
-        if self.seed < 0:
-            raise ValueError("seed must not be negative")
-        if self.runs < 1:
-            raise ValueError("runs must be at least 1")
+        if not 0 <= self.seed < 2**128:
+            raise ValueError("seed must be a whole number from 0 to 2**128 - 1")
+        if not 1 <= self.runs <= 100_000:
+            raise ValueError("runs must be between 1 and 100,000")
+        if len(self.layouts) > 1000:
+            raise ValueError("at most 1000 layouts")
         if not self.layouts:
             raise ValueError("layouts must name at least one layout")
         if self.evaluator not in EVALUATORS:
             raise ValueError(f"evaluator must be one of {', '.join(EVALUATORS)}")
-        if self.baseline_programs < 0:
-            raise ValueError("baseline_programs must not be negative")
+        if not 0 <= self.baseline_programs <= 10**9:
+            raise ValueError("baseline_programs must be between 0 and 10**9")
+        if not 0 <= self.checkpoint_every <= 10_000_000:
+            raise ValueError("checkpoint_every must be between 0 and 10,000,000")
 
 
 def load_settings(path: str | Path) -> ExperimentConfig:
@@ -167,26 +177,31 @@ class BaselineResult:
     best_min_distance: float
 
 
-class _RunFiles:
-    """Observer that keeps the per-generation log and best programs of a run."""
+class _Ticker:
+    """Observer that reports each generation to a progress counter."""
 
-    def __init__(self, task: RunTask, tick: Callable[[int], None] | None) -> None:
-        self.task = task
+    def __init__(self, tick: Callable[[int], None] | None) -> None:
         self.tick = tick
-        self.rows: list[dict[str, object]] = []
-        self.best_text: list[str] = []
 
     def on_generation(self, ga: CyclicGA, record: GenerationRecord) -> None:
-        self.rows.append(record.row())
-        meta = {"generation": record.generation, "fitness": record.best}
-        self.best_text.append(to_scheme(Program.from_array(record.best_program), meta))
         if self.tick is not None:
             self.tick(1)
 
-    def log_csv(self) -> str:
-        header = list(self.rows[0])
-        lines = [",".join(header)] + [",".join(str(r[h]) for h in header) for r in self.rows]
-        return "\n".join(lines) + "\n"
+
+def _log_csv(history: Sequence[GenerationRecord]) -> str:
+    rows = [r.row() for r in history]
+    header = list(rows[0])
+    return "\n".join([",".join(header)] + [",".join(str(r[h]) for h in header) for r in rows]) + "\n"
+
+
+def _best_programs(history: Sequence[GenerationRecord]) -> str:
+    return "".join(to_scheme(Program.from_array(r.best_program), {"generation": r.generation, "fitness": r.best})
+                   for r in history)
+
+
+def run_identity(task: RunTask) -> str:
+    """What a checkpoint must match: the settings and which run it is."""
+    return to_toml(task.config) + f"\n# run: layout {task.layout!r}, slot {task.slot}, run {task.run}\n"
 
 
 @dataclass(frozen=True, slots=True)
@@ -215,14 +230,23 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     cfg = task.config
     arena = load_layout(task.layout)
     seed = run_seed(cfg.seed, task.slot, task.run)
-    log = _RunFiles(task, tick)
+    folder = Path(task.folder)
+    identity = run_identity(task)
+    observers = [_Ticker(tick), Checkpointer(folder, identity, cfg.checkpoint_every)]
     evaluate = make_evaluator(cfg.evaluator, arena, cfg.robot)
+
+    def run(ga: CyclicGA) -> list[GenerationRecord]:
+        if folder.is_dir():
+            remove_stray_temporaries(folder)
+            if load_checkpoint(folder, ga, identity) and tick is not None:
+                tick(len(ga.history))
+        return ga.run()
+
     if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            pooled = PooledEvaluator(evaluate, pool, parts=4 * workers)
-            history = CyclicGA(cfg.ga, pooled, seed, [log]).run()
+        with local_pool(workers) as pool:
+            history = run(CyclicGA(cfg.ga, PooledEvaluator(evaluate, pool, parts=4 * workers), seed, observers))
     else:
-        history = CyclicGA(cfg.ga, evaluate, seed, [log]).run()
+        history = run(CyclicGA(cfg.ga, evaluate, seed, observers))
     last = history[-1]
     program = Program.from_array(last.best_program)
     evaluation = run_program(program, arena, cfg.robot, last.best_key, record=True)
@@ -233,7 +257,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
         )
     meta = {"seed": cfg.seed, "spawn_key": list(seed.spawn_key), "layout": task.layout,
             "generation": last.generation, "fitness": last.best}
-    files = {"log.csv": log.log_csv().encode(), "best_programs.scm": "".join(log.best_text).encode()}
+    files = {"log.csv": _log_csv(history).encode(), "best_programs.scm": _best_programs(history).encode()}
     for suffix, text in save_formats(program, meta).items():
         files[f"best{suffix}"] = text.encode()
     files["trajectory.csv"] = trajectory_csv(evaluation).encode()
@@ -256,11 +280,14 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
 
 
 def write_run(folder: Path, output: RunOutput) -> RunResult:
-    """Write a run's files atomically, ``run.json`` (the finished mark) last."""
+    """Write a run's files atomically, ``run.json`` (the finished mark) last; then
+    its checkpoints, no longer needed, go."""
     for name, data in output.files.items():
         if name != "run.json":
             atomic_write_bytes(folder / name, data)
     atomic_write_bytes(folder / "run.json", output.files["run.json"])
+    for p in [folder / MANIFEST, *folder.glob("checkpoint-*.npz")]:
+        p.unlink(missing_ok=True)
     return replace(output.result, folder=str(folder))
 
 
@@ -306,47 +333,115 @@ def _call_with_queue(fn: Callable[..., Any], args: tuple[Any, ...], q: Any) -> A
     return fn(*args, tick=(lambda n: q.put(n)) if q is not None else None)
 
 
-def gather(jobs: Sequence[Job], executor: Executor | None, tick: Callable[[int], None],
-           on_done: Callable[[int, Any], None]) -> list[Any]:
-    """Run ``jobs`` serially or on ``executor``; ``on_done(i, result)`` as each finishes.
+class WorkerFailure(RuntimeError):
+    """A job's worker process kept dying, or a job ran past its time limit."""
 
-    A local :class:`ProcessPoolExecutor` reports progress per generation through a
-    queue; any other executor (a Dask cluster's, say) per finished job.
+
+def _describe(job: Job) -> str:
+    arg = job.args[0] if job.args else None
+    if isinstance(arg, RunTask):
+        return f"run {arg.run} of layout {arg.layout} ({arg.folder})"
+    return f"{getattr(job.fn, '__name__', 'job')}{job.args[:2]!r}"
+
+
+def _gather_local(jobs: Sequence[Job], make_pool: Callable[[], ProcessPoolExecutor],
+                  tick: Callable[[int], None], on_done: Callable[[int, Any], None],
+                  retries: int, timeout: float | None) -> list[Any]:
+    """Local processes, with progress per generation through a queue.
+
+    A worker that dies (``BrokenProcessPool``) is detected: the pool is rebuilt and
+    the unfinished jobs are submitted again, at most ``retries`` times each (jobs
+    are deterministic, so a retried run gives the same bytes).  A job still running
+    after ``timeout`` seconds stops the pool's processes and raises.
+    """
+    import time
+    from concurrent.futures.process import BrokenProcessPool
+    from multiprocessing.managers import SyncManager
+
+    from cga.executors import die_with_parent
+
+    results: list[Any] = [None] * len(jobs)
+    left = set(range(len(jobs)))
+    tries = [0] * len(jobs)
+    # The queue's server process dies with us too (a plain Manager() would outlive kill -9).
+    manager = SyncManager()
+    manager.start(initializer=die_with_parent)
+    try:
+        q = manager.Queue()
+        while left:
+            pool = make_pool()
+            started: dict[int, float] = {}
+            index = {pool.submit(_call_with_queue, jobs[i].fn, jobs[i].args, q): i for i in sorted(left)}
+            broken = False
+            try:
+                pending = set(index)
+                while pending and not broken:
+                    try:
+                        tick(q.get(timeout=0.2))
+                    except queue_module.Empty:
+                        pass
+                    now = time.monotonic()
+                    for f in pending:
+                        if f.running():
+                            started.setdefault(index[f], now)
+                    for f in [f for f in pending if f.done()]:
+                        pending.discard(f)
+                        i = index[f]
+                        try:
+                            results[i] = f.result()
+                        except BrokenProcessPool:
+                            broken = True
+                            continue
+                        left.discard(i)
+                        on_done(i, results[i])
+                    if timeout is not None:
+                        late = [i for i, t0 in started.items() if i in left and now - t0 > timeout]
+                        if late:
+                            for proc in list(getattr(pool, "_processes", {}).values()):
+                                proc.kill()
+                            raise WorkerFailure(f"{_describe(jobs[late[0]])} ran longer than {timeout:g} s; stopped")
+            finally:
+                pool.shutdown(wait=not broken, cancel_futures=True)
+            if broken:
+                for i in left:
+                    tries[i] += 1
+                    if tries[i] > retries:
+                        raise WorkerFailure(f"a worker process died {tries[i]} times while {_describe(jobs[i])} "
+                                            f"was running or waiting; giving up (limit {retries} retries)")
+        while True:
+            try:
+                tick(q.get_nowait())
+            except queue_module.Empty:
+                break
+    finally:
+        manager.shutdown()
+    return results
+
+
+def gather(jobs: Sequence[Job], executor: Executor | None, tick: Callable[[int], None],
+           on_done: Callable[[int, Any], None], workers: int = 1, retries: int = 3,
+           timeout: float | None = None) -> list[Any]:
+    """Run ``jobs``; ``on_done(i, result)`` as each finishes; results in job order.
+
+    * ``executor`` given (a Dask cluster's, say): jobs go there, progress per
+      finished job; the executor handles its own failures.
+    * else ``workers > 1``: local processes (:func:`_gather_local`: dead workers
+      retried up to ``retries`` times, ``timeout`` seconds per job).
+    * else in this process.
     """
     results: list[Any] = [None] * len(jobs)
-    if executor is None:
-        for i, job in enumerate(jobs):
-            results[i] = job.fn(*job.args, tick=tick)
+    if executor is not None:
+        index = {executor.submit(j.fn, *j.args): i for i, j in enumerate(jobs)}
+        for f in as_completed(index):
+            i = index[f]
+            results[i] = f.result()
+            tick(jobs[i].units)
             on_done(i, results[i])
         return results
-    if isinstance(executor, ProcessPoolExecutor):
-        import multiprocessing
-
-        with multiprocessing.Manager() as manager:
-            q = manager.Queue()
-            index = {executor.submit(_call_with_queue, j.fn, j.args, q): i for i, j in enumerate(jobs)}
-            pending = set(index)
-            while pending:
-                try:
-                    tick(q.get(timeout=0.2))
-                except queue_module.Empty:
-                    pass
-                finished = {f for f in pending if f.done()}
-                for f in finished:
-                    results[index[f]] = f.result()
-                    on_done(index[f], results[index[f]])
-                pending -= finished
-            while True:
-                try:
-                    tick(q.get_nowait())
-                except queue_module.Empty:
-                    break
-        return results
-    index = {executor.submit(j.fn, *j.args): i for i, j in enumerate(jobs)}
-    for f in as_completed(index):
-        i = index[f]
-        results[i] = f.result()
-        tick(jobs[i].units)
+    if workers > 1:
+        return _gather_local(jobs, lambda: local_pool(workers), tick, on_done, retries, timeout)
+    for i, job in enumerate(jobs):
+        results[i] = job.fn(*job.args, tick=tick)
         on_done(i, results[i])
     return results
 
@@ -384,6 +479,7 @@ def plan(config: ExperimentConfig, out: Path) -> Plan:
         for slot, layout in enumerate(config.layouts)
         for run in range(1, config.runs + 1)
     )
+    remove_stray_temporaries(out)
     todo = tuple(t for t in tasks if not (Path(t.folder) / "run.json").exists())
     jobs = [Job(evolve_run, (t,), config.ga.generations + 1) for t in todo]
     if config.baseline_programs:
@@ -405,14 +501,7 @@ def execute(plans: Sequence[Plan], workers: int = 1,
         if j < len(plans[k].todo):
             write_run(Path(plans[k].todo[j].folder), result)
 
-    own_pool = None
-    if executor is None and workers > 1:
-        own_pool = executor = ProcessPoolExecutor(max_workers=workers)
-    try:
-        results = gather(jobs, executor, tick, on_done)
-    finally:
-        if own_pool is not None:
-            own_pool.shutdown()
+    results = gather(jobs, executor, tick, on_done, workers=workers)
     out = []
     for k, p in enumerate(plans):
         mine = [r for (kk, _), r in zip(owner, results) if kk == k]

@@ -1,36 +1,78 @@
-"""Writing results safely: a temporary file in the same folder, fsync, then ``os.replace``.
+"""Writing results safely: a temporary file in the same folder, fsync, ``os.replace``,
+then fsync of the folder.
 
-A reader never sees a half-written file, and a crash leaves the previous version
-(or nothing) in place, never a torn one.
+A reader never sees a half-written file, and a crash (even ``kill -9`` or a power
+cut) leaves the previous version, or nothing, in place, never a torn one.  A crash
+between the write and the replace can leave a temporary file ``.NAME.*.tmp``;
+:func:`remove_stray_temporaries` clears them when a run resumes.
 """
 
 from __future__ import annotations
 
 import os
 import tempfile
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_with"]
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_with", "remove_stray_temporaries",
+           "fsync_folder"]
+
+
+def fsync_folder(folder: Path) -> None:
+    """Make a rename in ``folder`` durable."""
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def remove_stray_temporaries(folder: str | Path) -> int:
+    """Delete the temporary files an interrupted atomic write left in ``folder``; how many."""
+    n = 0
+    for p in Path(folder).glob(".*.tmp"):
+        p.unlink(missing_ok=True)
+        n += 1
+    return n
+
+
+#: Fault injection for the tests: seconds to wait between writing the temporary
+#: file and renaming it, to widen the window in which a kill lands mid-write.
+FAULT_WRITE_DELAY = "CGA_FAULT_WRITE_DELAY"
 
 
 def atomic_write_with(path: str | Path, write: Callable[[IO[bytes]], None]) -> None:
-    """Create ``path`` atomically from what ``write`` puts into a binary file object."""
+    """Create ``path`` atomically from what ``write`` puts into a binary file object.
+
+    Raises:
+        OSError: naming ``path`` (a full disk, a read-only folder, ...); the old
+            file, if any, is intact and no temporary file is left.
+    """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(target.parent)) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
+        delay = os.environ.get(FAULT_WRITE_DELAY)
+        if delay:
+            time.sleep(float(delay))
         os.replace(tmp, target)
-    except BaseException:
+        fsync_folder(target.parent)
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError) and not exc.filename:
+            raise OSError(exc.errno, exc.strerror, str(target)) from None
         raise
 
 

@@ -69,10 +69,10 @@ class GAConfig:
     elites: int = 1
 
     def __post_init__(self) -> None:
-        if self.population < 2:
-            raise ValueError("population must be at least 2")
-        if self.generations < 0:
-            raise ValueError("generations must not be negative")
+        if not 2 <= self.population <= 1_000_000:
+            raise ValueError("population must be between 2 and 1,000,000")
+        if not 0 <= self.generations <= 10_000_000:
+            raise ValueError("generations must be between 0 and 10,000,000")
         for name in ("bit_flip_rate", "replace_rate"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1]")

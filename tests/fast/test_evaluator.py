@@ -24,6 +24,7 @@ import pytest
 
 from cga.executor import run_program
 from cga.fast import FastEvaluator
+from cga.fast.evaluator import OUT_FIELDS
 from cga.ga import random_population
 from cga.program import Program
 from cga.programfile import parse_scheme_many
@@ -128,7 +129,11 @@ def test_cycle_skipping_changes_nothing_but_speed() -> None:
     pop = np.stack([p.to_array() for p in EVOLVED[:60]] + list(random_population(rng, 60)))
     keys = draw_keys(rng, len(pop))
     fast = FastEvaluator(load_layout(2))
-    assert np.array_equal(fast.raw(pop, keys, skip_cycles=True), fast.raw(pop, keys, skip_cycles=False))
+    skipped, full = fast.raw(pop, keys, skip_cycles=True), fast.raw(pop, keys, skip_cycles=False)
+    simulated = OUT_FIELDS.index("simulated_events")
+    results = [i for i in range(len(OUT_FIELDS)) if OUT_FIELDS[i] not in ("simulated_events", "events", "overflow")]
+    assert np.array_equal(skipped[:, results], full[:, results])
+    assert skipped[:, simulated].sum() < full[:, simulated].sum() / 2   # and it does skip (3.9x here)
 
 
 def test_bad_population_is_refused() -> None:

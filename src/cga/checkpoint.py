@@ -1,0 +1,138 @@
+"""Checkpoints of a run: resume after ``kill -9`` and end byte-identical.
+
+What a run's state is: the current population with its scores and evaluation
+keys, the generation number, and the history (the log so far).  The random
+streams need no saving: generation ``g`` draws from the generator of spawn key
+``(..., g)``, which depends on nothing else (:func:`cga.ga.generation_rng`).
+
+Files, in the run's folder, both written atomically (temporary file, fsync,
+``os.replace``, fsync of the folder):
+
+* ``checkpoint-GGGGGG.npz``: the arrays (NumPy's format; loaded with
+  ``allow_pickle=False``, so no object is ever unpickled);
+* ``checkpoint.json``: the manifest, written second: format, version,
+  generation, the SHA-256 of the ``.npz`` and of the run's settings.  It is the
+  commit point: until it is replaced, the previous checkpoint stands.  Older
+  ``.npz`` files are removed after it.
+
+A checkpoint of another format version, for other settings, or whose ``.npz`` does
+not match the manifest's checksum (tampered, or damaged) is refused with a clear
+message.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from cga.errors import InputError
+from cga.files import atomic_write_bytes, atomic_write_text
+from cga.ga import CyclicGA, GenerationRecord, Scores
+
+__all__ = ["CHECKPOINT_VERSION", "MANIFEST", "save_checkpoint", "load_checkpoint", "Checkpointer"]
+
+CHECKPOINT_VERSION = 1
+MANIFEST = "checkpoint.json"
+_HISTORY = ("generation", "best", "mean", "worst", "best_index", "best_program", "best_min_distance",
+            "best_time_to_light", "best_key", "evaluations")
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def save_checkpoint(folder: Path, ga: CyclicGA, settings: str) -> None:
+    """Write the state of ``ga`` after its current generation."""
+    assert ga.scores is not None
+    arrays: dict[str, np.ndarray] = {
+        "population": ga.population, "keys": ga.keys,
+        **{f"score_{name}": np.asarray(v) for name, v in zip(Scores._fields, ga.scores)},
+    }
+    for name in _HISTORY:
+        arrays[f"history_{name}"] = np.asarray([getattr(r, name) for r in ga.history],
+                                               dtype=np.uint64 if name == "best_key" else None)
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    data = buf.getvalue()
+    name = f"checkpoint-{ga.generation:06d}.npz"
+    atomic_write_bytes(folder / name, data)
+    manifest = {
+        "format": "cga-checkpoint", "version": CHECKPOINT_VERSION, "generation": ga.generation,
+        "evaluations": ga.evaluations, "arrays": name, "arrays_sha256": _sha256(data),
+        "settings_sha256": _sha256(settings.encode()), "spawn_key": list(ga.seed.spawn_key),
+    }
+    atomic_write_text(folder / MANIFEST, json.dumps(manifest, indent=1) + "\n")
+    for old in folder.glob("checkpoint-*.npz"):
+        if old.name != name:
+            old.unlink(missing_ok=True)
+
+
+def load_checkpoint(folder: Path, ga: CyclicGA, settings: str) -> bool:
+    """Restore ``ga`` from the checkpoint in ``folder``; False if there is none.
+
+    Raises:
+        InputError: for a checkpoint of another version or other settings, or one
+            whose arrays do not match the manifest's checksum.
+    """
+    path = folder / MANIFEST
+    if not path.exists():
+        return False
+    where = str(path)
+    try:
+        manifest = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise InputError(where, "", f"not a readable checkpoint manifest ({str(exc)[:60]})") from None
+    if not isinstance(manifest, dict) or manifest.get("format") != "cga-checkpoint":
+        raise InputError(where, "key 'format'", "not a cga checkpoint")
+    if manifest.get("version") != CHECKPOINT_VERSION:
+        raise InputError(where, "key 'version'", f"checkpoint format version {manifest.get('version')!r} "
+                                                 f"is not supported (expected {CHECKPOINT_VERSION})")
+    if manifest.get("settings_sha256") != _sha256(settings.encode()):
+        raise InputError(where, "key 'settings_sha256'", "the checkpoint was made with other settings")
+    name = manifest.get("arrays")
+    if not isinstance(name, str) or "/" in name or not name.startswith("checkpoint-"):
+        raise InputError(where, "key 'arrays'", "bad file name")
+    try:
+        data = (folder / name).read_bytes()
+    except OSError as exc:
+        raise InputError(str(folder / name), "", exc.strerror or "cannot be read") from None
+    if _sha256(data) != manifest.get("arrays_sha256"):
+        raise InputError(str(folder / name), "", "does not match the checksum in checkpoint.json "
+                                                 "(tampered or damaged); refusing to resume")
+    with np.load(io.BytesIO(data), allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    ga.population = arrays["population"]
+    ga.keys = arrays["keys"]
+    ga.scores = Scores(*(arrays[f"score_{n}"] for n in Scores._fields))
+    hist = {n: arrays[f"history_{n}"] for n in _HISTORY}
+    ga.history = [
+        GenerationRecord(
+            generation=int(hist["generation"][i]), best=float(hist["best"][i]), mean=float(hist["mean"][i]),
+            worst=float(hist["worst"][i]), best_index=int(hist["best_index"][i]),
+            best_program=hist["best_program"][i].copy(), best_min_distance=float(hist["best_min_distance"][i]),
+            best_time_to_light=float(hist["best_time_to_light"][i]), best_key=int(hist["best_key"][i]),
+            evaluations=int(hist["evaluations"][i]),
+        )
+        for i in range(len(hist["generation"]))
+    ]
+    ga.generation = int(manifest["generation"])
+    ga.evaluations = int(manifest["evaluations"])
+    return True
+
+
+class Checkpointer:
+    """GA observer: a checkpoint every ``every`` generations (not after the last)."""
+
+    def __init__(self, folder: Path, settings: str, every: int) -> None:
+        self.folder = folder
+        self.settings = settings
+        self.every = every
+
+    def on_generation(self, ga: CyclicGA, record: GenerationRecord) -> None:
+        if self.every > 0 and record.generation % self.every == 0 and not ga.done:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            save_checkpoint(self.folder, ga, self.settings)

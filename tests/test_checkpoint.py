@@ -1,0 +1,204 @@
+"""Checkpoints: kill -9 at random moments, resume, and end byte-identical."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cga.checkpoint import MANIFEST, load_checkpoint, save_checkpoint
+from cga.errors import InputError
+from cga.experiment import ExperimentConfig, RunTask, evolve_run, replace_config, run_identity
+from cga.fast import FastEvaluator
+from cga.ga import CyclicGA, GAConfig
+from cga.world.arena import load_layout
+
+SETTINGS = """seed = 5
+baseline_programs = 0
+checkpoint_every = 2
+[ga]
+generations = 200
+population = 24
+"""
+
+
+def _hashes(folder: Path) -> dict[str, str]:
+    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def _cga(*args: str) -> list[str]:
+    return [sys.executable, "-m", "cga.cli", *args]
+
+
+def test_kill_9_at_random_moments_then_resume_is_byte_identical(tmp_path) -> None:
+    settings = tmp_path / "settings.toml"
+    settings.write_text(SETTINGS)
+    ref = tmp_path / "ref"
+    subprocess.run(_cga("evolve", "--config", "2", "--settings", str(settings), "--out", str(ref), "--quiet",
+                        "--workers", "1"), check=True, capture_output=True)
+    out = tmp_path / "killed"
+    env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.03"}
+    rng = np.random.default_rng(2026)
+    kills = in_write = 0
+    for attempt in range(60):
+        if (out / "settings.toml").exists():
+            cmd = _cga("evolve", "--resume", str(out), "--quiet", "--workers", "1")
+        else:
+            cmd = _cga("evolve", "--config", "2", "--settings", str(settings), "--out", str(out), "--quiet",
+                       "--workers", "1")
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        if kills < 12:
+            try:
+                proc.wait(timeout=float(rng.uniform(0.8, 2.5)))
+            except subprocess.TimeoutExpired:
+                proc.send_signal(signal.SIGKILL)
+                proc.wait()
+                kills += 1
+                in_write += any(out.glob(".*.tmp"))
+                continue
+        else:
+            proc.wait()
+        assert proc.returncode == 0, proc.stderr.read().decode()
+        break
+    assert kills >= 10
+    assert in_write >= 1, "no kill landed inside a checkpoint write"
+    assert not list(out.glob(".*.tmp"))
+    assert _hashes(out) == _hashes(ref)
+    print(f"kills survived: {kills} of {kills}; {in_write} during a write")
+
+
+def _ga(seed: int = 3) -> CyclicGA:
+    return CyclicGA(GAConfig(population=16, generations=6), FastEvaluator(load_layout(1)), np.random.SeedSequence(seed))
+
+
+def test_checkpoint_round_trip_continues_identically(tmp_path) -> None:
+    whole = _ga()
+    whole.run()
+    half = _ga()
+    for _ in range(4):
+        half.step()
+    save_checkpoint(tmp_path, half, "s")
+    resumed = _ga()
+    assert load_checkpoint(tmp_path, resumed, "s")
+    resumed.run()
+    assert resumed.population.tobytes() == whole.population.tobytes()
+    assert [r.best for r in resumed.history] == [r.best for r in whole.history]
+
+
+def test_tampered_or_foreign_checkpoints_are_refused(tmp_path) -> None:
+    ga = _ga()
+    ga.step()
+    save_checkpoint(tmp_path, ga, "s")
+    with pytest.raises(InputError, match="other settings"):
+        load_checkpoint(tmp_path, _ga(), "other")
+    manifest = json.loads((tmp_path / MANIFEST).read_text())
+    arrays = tmp_path / manifest["arrays"]
+    data = bytearray(arrays.read_bytes())
+    data[len(data) // 2] ^= 1
+    arrays.write_bytes(bytes(data))
+    with pytest.raises(InputError, match="checksum"):
+        load_checkpoint(tmp_path, _ga(), "s")
+    manifest["version"] = 99
+    (tmp_path / MANIFEST).write_text(json.dumps(manifest))
+    with pytest.raises(InputError, match="version 99"):
+        load_checkpoint(tmp_path, _ga(), "s")
+
+
+@pytest.mark.parametrize("errno_name", ["ENOSPC", "EROFS"])
+def test_full_or_read_only_disk_keeps_the_last_checkpoint(tmp_path, monkeypatch, errno_name) -> None:
+    import errno
+
+    from cga import files
+
+    cfg = replace_config(ExperimentConfig(), generations=12, population=16, checkpoint_every=2, baseline_programs=0)
+    task = RunTask("1", 0, 1, cfg, str(tmp_path / "run"))
+    real = files.os.fsync
+    calls = {"n": 0}
+
+    def failing_fsync(fd: int) -> None:
+        calls["n"] += 1
+        if calls["n"] > 8:  # the first checkpoints are written, then the disk fails
+            raise OSError(getattr(errno, errno_name), os.strerror(getattr(errno, errno_name)))
+        real(fd)
+
+    monkeypatch.setattr(files.os, "fsync", failing_fsync)
+    with pytest.raises(OSError) as err:
+        evolve_run(task)
+    assert str(tmp_path / "run") in err.value.filename
+    monkeypatch.setattr(files.os, "fsync", real)
+    assert not list((tmp_path / "run").glob(".*.tmp"))
+    ga = CyclicGA(cfg.ga, FastEvaluator(load_layout(1)), np.random.SeedSequence(1))
+    assert load_checkpoint(tmp_path / "run", ga, run_identity(task)) and ga.generation >= 2
+
+
+def test_cli_reports_a_full_disk_with_the_path(tmp_path) -> None:
+    code = (
+        "import errno, os, sys\n"
+        "from cga import files\n"
+        "real = files.os.fsync\n"
+        "n = [0]\n"
+        "def f(fd):\n"
+        "    n[0] += 1\n"
+        "    if n[0] > 6: raise OSError(errno.ENOSPC, 'No space left on device')\n"
+        "    real(fd)\n"
+        "files.os.fsync = f\n"
+        "from cga.cli import main\n"
+        f"sys.exit(main(['evolve', '--generations', '20', '--out', {str(tmp_path / 'o')!r}, '--quiet', '--workers', '1']))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 1 and "Traceback" not in r.stderr
+    assert "No space left on device" in r.stderr and str(tmp_path / "o") in r.stderr
+
+
+def _kill_and_resume(first: list[str], resume: list[str], out: Path, kills: int, seed: int) -> int:
+    env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.02"}
+    rng = np.random.default_rng(seed)
+    done = 0
+    cmd = first
+    for _ in range(40):
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        if done < kills:
+            try:
+                proc.wait(timeout=float(rng.uniform(1.5, 3.0)))
+            except subprocess.TimeoutExpired:
+                proc.send_signal(signal.SIGKILL)
+                proc.wait()
+                done += 1
+                if (out / "settings.toml").exists() or (out / "sweep.toml").exists():
+                    cmd = resume
+                continue
+        else:
+            proc.wait()
+        assert proc.returncode == 0, proc.stderr.read().decode()
+        return done
+    raise AssertionError("did not finish")
+
+
+def test_reproduce_and_sweep_resume_after_kill_9(tmp_path) -> None:
+    settings = tmp_path / "settings.toml"
+    settings.write_text("seed = 3\nruns = 2\nlayouts = ['1', '2']\nbaseline_programs = 640\ncheckpoint_every = 5\n"
+                        "[ga]\ngenerations = 250\npopulation = 24\n")
+    common = ["--workers", "2", "--quiet"]
+    subprocess.run(_cga("reproduce", "--settings", str(settings), "--out", str(tmp_path / "ref"), *common),
+                   check=True, capture_output=True)
+    out = tmp_path / "killed"
+    kills = _kill_and_resume(_cga("reproduce", "--settings", str(settings), "--out", str(out), *common),
+                             _cga("reproduce", "--resume", str(out), *common), out, 3, 1)
+    assert kills == 3 and _hashes(out) == _hashes(tmp_path / "ref")
+
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text("[base]\nruns = 1\nbaseline_programs = 0\ncheckpoint_every = 5\n[base.ga]\ngenerations = 250\n"
+                     "population = 24\n[grid]\nseed = [1, 2]\nlayouts = [['1'], ['3']]\n")
+    subprocess.run(_cga("sweep", str(sweep), "--out", str(tmp_path / "sref"), *common), check=True, capture_output=True)
+    sout = tmp_path / "skilled"
+    kills = _kill_and_resume(_cga("sweep", str(sweep), "--out", str(sout), *common),
+                             _cga("sweep", str(sweep), "--out", str(sout), "--resume", *common), sout, 2, 2)
+    assert kills == 2 and _hashes(sout) == _hashes(tmp_path / "sref")
