@@ -167,3 +167,17 @@ def test_force_replaces_a_finished_experiment(tmp_path) -> None:
     (other / "summary.csv").write_text("x")
     assert main(args[:-5] + ["--out", str(other), "--quiet", "--workers", "1", "--force"]) == 2
     assert (other / "summary.csv").exists()    # a folder cga did not write is never removed
+
+
+def test_output_paths_stay_inside_the_results_folder(tmp_path) -> None:
+    evil = tmp_path / "a" / "b"
+    evil.mkdir(parents=True)
+    layout = evil / "maze.toml"
+    layout.write_text('name = "maze"\n[[obstacles]]\ncenter = [100.0, 100.0]\n')
+    sneaky = str(evil / ".." / ".." / "a" / "b" / "maze.toml")
+    out = tmp_path / "results"
+    runs, _ = reproduce(replace_config(SMALL, layouts=(sneaky,), runs=1, baseline_programs=0), out)
+    written = [p.resolve() for p in out.rglob("*") if p.is_file()]
+    assert written and all(out.resolve() in p.parents for p in written)
+    assert Path(runs[0].folder) == out / "maze" / "run-1"
+    assert not (tmp_path / "a" / "b" / "run-1").exists()
