@@ -38,37 +38,46 @@ def _cga(*args: str) -> list[str]:
     return [sys.executable, "-m", "cga.cli", *args]
 
 
-def test_kill_9_at_random_moments_then_resume_is_byte_identical(tmp_path) -> None:
-    settings = tmp_path / "settings.toml"
-    settings.write_text(SETTINGS)
-    ref = tmp_path / "ref"
-    subprocess.run(_cga("evolve", "--config", "2", "--settings", str(settings), "--out", str(ref), "--quiet",
-                        "--workers", "1"), check=True, capture_output=True)
-    out = tmp_path / "killed"
+def _kill_and_resume(first: list[str], resume: list[str], out: Path, kills: int, seed: int,
+                     wait: tuple[float, float] = (1.5, 3.0)) -> tuple[int, int]:
+    """Start ``first``; SIGKILL it after a random wait; go on with ``resume`` until
+    ``kills`` kills are done, then let it finish.  Returns (kills, kills that
+    interrupted a write, as the temporary file they left shows)."""
     env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.03"}
-    rng = np.random.default_rng(2026)
-    kills = in_write = 0
-    for attempt in range(60):
-        if (out / "settings.toml").exists():
-            cmd = _cga("evolve", "--resume", str(out), "--quiet", "--workers", "1")
-        else:
-            cmd = _cga("evolve", "--config", "2", "--settings", str(settings), "--out", str(out), "--quiet",
-                       "--workers", "1")
+    rng = np.random.default_rng(seed)
+    done = in_write = 0
+    cmd = first
+    for _ in range(80):
         proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        if kills < 12:
+        if done < kills:
             try:
-                proc.wait(timeout=float(rng.uniform(0.8, 2.5)))
+                proc.wait(timeout=float(rng.uniform(*wait)))
             except subprocess.TimeoutExpired:
                 proc.send_signal(signal.SIGKILL)
                 proc.wait()
-                kills += 1
-                in_write += any(out.glob(".*.tmp"))
+                done += 1
+                in_write += any(out.rglob(".*.tmp"))
+                if (out / "settings.toml").exists() or (out / "sweep.toml").exists():
+                    cmd = resume
                 continue
         else:
             proc.wait()
         assert proc.returncode == 0, proc.stderr.read().decode()
-        break
-    assert kills >= 10
+        return done, in_write
+    raise AssertionError("did not finish")
+
+
+def test_kill_9_at_random_moments_then_resume_is_byte_identical(tmp_path) -> None:
+    settings = tmp_path / "settings.toml"
+    settings.write_text(SETTINGS)
+    ref = tmp_path / "ref"
+    first = ["evolve", "--config", "2", "--settings", str(settings), "--quiet", "--workers", "1"]
+    subprocess.run(_cga(*first, "--out", str(ref)), check=True, capture_output=True)
+    out = tmp_path / "killed"
+    kills, in_write = _kill_and_resume(_cga(*first, "--out", str(out)),
+                                       _cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"),
+                                       out, 12, 2026, wait=(0.8, 2.5))
+    assert kills == 12
     assert in_write >= 1, "no kill landed inside a checkpoint write"
     assert not list(out.glob(".*.tmp"))
     assert _hashes(out) == _hashes(ref)
@@ -158,30 +167,6 @@ def test_cli_reports_a_full_disk_with_the_path(tmp_path) -> None:
     assert "No space left on device" in r.stderr and str(tmp_path / "o") in r.stderr
 
 
-def _kill_and_resume(first: list[str], resume: list[str], out: Path, kills: int, seed: int) -> int:
-    env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.02"}
-    rng = np.random.default_rng(seed)
-    done = 0
-    cmd = first
-    for _ in range(40):
-        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        if done < kills:
-            try:
-                proc.wait(timeout=float(rng.uniform(1.5, 3.0)))
-            except subprocess.TimeoutExpired:
-                proc.send_signal(signal.SIGKILL)
-                proc.wait()
-                done += 1
-                if (out / "settings.toml").exists() or (out / "sweep.toml").exists():
-                    cmd = resume
-                continue
-        else:
-            proc.wait()
-        assert proc.returncode == 0, proc.stderr.read().decode()
-        return done
-    raise AssertionError("did not finish")
-
-
 def test_reproduce_and_sweep_resume_after_kill_9(tmp_path) -> None:
     settings = tmp_path / "settings.toml"
     settings.write_text("seed = 3\nruns = 2\nlayouts = ['1', '2']\nbaseline_programs = 640\ncheckpoint_every = 5\n"
@@ -190,8 +175,8 @@ def test_reproduce_and_sweep_resume_after_kill_9(tmp_path) -> None:
     subprocess.run(_cga("reproduce", "--settings", str(settings), "--out", str(tmp_path / "ref"), *common),
                    check=True, capture_output=True)
     out = tmp_path / "killed"
-    kills = _kill_and_resume(_cga("reproduce", "--settings", str(settings), "--out", str(out), *common),
-                             _cga("reproduce", "--resume", str(out), *common), out, 3, 1)
+    kills, _ = _kill_and_resume(_cga("reproduce", "--settings", str(settings), "--out", str(out), *common),
+                                _cga("reproduce", "--resume", str(out), *common), out, 3, 1)
     assert kills == 3 and _hashes(out) == _hashes(tmp_path / "ref")
 
     sweep = tmp_path / "sweep.toml"
@@ -199,6 +184,6 @@ def test_reproduce_and_sweep_resume_after_kill_9(tmp_path) -> None:
                      "population = 24\n[grid]\nseed = [1, 2]\nlayouts = [['1'], ['3']]\n")
     subprocess.run(_cga("sweep", str(sweep), "--out", str(tmp_path / "sref"), *common), check=True, capture_output=True)
     sout = tmp_path / "skilled"
-    kills = _kill_and_resume(_cga("sweep", str(sweep), "--out", str(sout), *common),
-                             _cga("sweep", str(sweep), "--out", str(sout), "--resume", *common), sout, 2, 2)
+    kills, _ = _kill_and_resume(_cga("sweep", str(sweep), "--out", str(sout), *common),
+                                _cga("sweep", str(sweep), "--out", str(sout), "--resume", *common), sout, 2, 2)
     assert kills == 2 and _hashes(sout) == _hashes(tmp_path / "sref")

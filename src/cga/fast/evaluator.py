@@ -60,6 +60,19 @@ def _splitmix(state):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _event(ev, n, clock, kind, x, y, th, a, b):  # type: ignore[no-untyped-def]
+    """Record event ``n`` (see :class:`cga.evaluation.Event`) if ``ev`` has room for it."""
+    if n < ev.shape[0]:
+        ev[n, 0] = clock / _QPT
+        ev[n, 1] = kind
+        ev[n, 2] = x
+        ev[n, 3] = y
+        ev[n, 4] = th
+        ev[n, 5] = a
+        ev[n, 6] = b
+
+
+@njit(cache=True)
 def _flush(x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  # type: ignore[no-untyped-def]
            rects, buf, width, height, speed, track, radius):
     """Mirror of :meth:`cga.world.simulation.Simulation.flush` (clock in quanta)."""
@@ -76,16 +89,8 @@ def _flush(x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  #
     x, y, th = _pose_at(x, y, th, v, w, tc)
     kind = 1 if tc < dt else 0
     contacts += kind
-    if n_ev < ev.shape[0]:
-        ev[n_ev, 0] = clock / _QPT
-        ev[n_ev, 1] = kind
-        ev[n_ev, 2] = x
-        ev[n_ev, 3] = y
-        ev[n_ev, 4] = th
-        ev[n_ev, 5] = ml
-        ev[n_ev, 6] = mr
-    n_ev += 1
-    return x, y, th, clock, min_d, ttl, contacts, n_ev
+    _event(ev, n_ev, clock, kind, x, y, th, ml, mr)
+    return x, y, th, clock, min_d, ttl, contacts, n_ev + 1
 
 
 @njit(cache=True)
@@ -235,14 +240,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                     jumped = True
                 if jumped:
                     branches += 1
-                    if n_ev < ev.shape[0]:
-                        ev[n_ev, 0] = clock / _QPT
-                        ev[n_ev, 1] = 2
-                        ev[n_ev, 2] = x
-                        ev[n_ev, 3] = y
-                        ev[n_ev, 4] = th
-                        ev[n_ev, 5] = gene
-                        ev[n_ev, 6] = next_gene
+                    _event(ev, n_ev, clock, 2, x, y, th, gene, next_gene)
                     n_ev += 1
                     break
             if jumped:
