@@ -187,3 +187,10 @@ def test_reproduce_and_sweep_resume_after_kill_9(tmp_path) -> None:
     kills, _ = _kill_and_resume(_cga("sweep", str(sweep), "--out", str(sout), *common),
                                 _cga("sweep", str(sweep), "--out", str(sout), "--resume", *common), sout, 2, 2)
     assert kills == 2 and _hashes(sout) == _hashes(tmp_path / "sref")
+
+
+def test_the_manifest_holds_the_settings(tmp_path) -> None:
+    ga = _ga()
+    ga.step()
+    save_checkpoint(tmp_path, ga, "seed = 3\n")
+    assert json.loads((tmp_path / MANIFEST).read_text())["settings"] == "seed = 3\n"

@@ -11,7 +11,8 @@ Files, in the run's folder, both written atomically (temporary file, fsync,
 * ``checkpoint-GGGGGG.npz``: the arrays (NumPy's format; loaded with
   ``allow_pickle=False``, so no object is ever unpickled);
 * ``checkpoint.json``: the manifest, written second: format, version,
-  generation, the SHA-256 of the ``.npz`` and of the run's settings.  It is the
+  generation, the SHA-256 of the ``.npz``, and the run's settings (text and
+  SHA-256).  It is the
   commit point: until it is replaced, the previous checkpoint stands.  Older
   ``.npz`` files are removed after it.
 
@@ -64,6 +65,7 @@ def save_checkpoint(folder: Path, ga: CyclicGA, settings: str) -> None:
         "format": "cga-checkpoint", "version": CHECKPOINT_VERSION, "generation": ga.generation,
         "evaluations": ga.evaluations, "arrays": name, "arrays_sha256": _sha256(data),
         "settings_sha256": _sha256(settings.encode()), "spawn_key": list(ga.seed.spawn_key),
+        "settings": settings,
     }
     atomic_write_text(folder / MANIFEST, json.dumps(manifest, indent=1) + "\n")
     for old in folder.glob("checkpoint-*.npz"):

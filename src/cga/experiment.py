@@ -89,6 +89,8 @@ class ExperimentConfig:
         baseline_programs: random programs evaluated per configuration (0: none).
         checkpoint_every: a checkpoint every this many generations (0: none);
             50 generations are a few seconds' work.
+        job_timeout_s: a run or baseline on a local worker process that takes
+            longer is stopped with an error (0: no limit); a paper run takes ~10 s.
         ga: the GA's parameters.
         robot: the robot's physical constants.
     """
@@ -99,6 +101,7 @@ class ExperimentConfig:
     evaluator: str = "fast"
     baseline_programs: int = 22_400
     checkpoint_every: int = 50
+    job_timeout_s: float = 3600.0
     ga: GAConfig = field(default_factory=GAConfig)
     robot: RobotModel = field(default_factory=RobotModel)
 
@@ -117,6 +120,8 @@ class ExperimentConfig:
             raise ValueError("baseline_programs must be between 0 and 10**9")
         if not 0 <= self.checkpoint_every <= 10_000_000:
             raise ValueError("checkpoint_every must be between 0 and 10,000,000")
+        if not self.job_timeout_s >= 0:
+            raise ValueError("job_timeout_s must not be negative")
 
 
 def load_settings(path: str | Path) -> ExperimentConfig:
@@ -501,7 +506,8 @@ def execute(plans: Sequence[Plan], workers: int = 1,
         if j < len(plans[k].todo):
             write_run(Path(plans[k].todo[j].folder), result)
 
-    results = gather(jobs, executor, tick, on_done, workers=workers)
+    limits = [p.config.job_timeout_s for p in plans if p.config.job_timeout_s > 0]
+    results = gather(jobs, executor, tick, on_done, workers=workers, timeout=max(limits) if limits else None)
     out = []
     for k, p in enumerate(plans):
         mine = [r for (kk, _), r in zip(owner, results) if kk == k]
