@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from cga.evaluator import ReferenceEvaluator
-from cga.experiment import ExperimentConfig, replace_config, run_seed
+from cga.experiment import run_seed
 from cga.fast import FastEvaluator
 from cga.fast.evaluator import warm_up
 from cga.ga import CyclicGA, GAConfig, random_population

@@ -28,9 +28,8 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import queue as queue_module
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -50,7 +49,7 @@ from cga.program import Program
 from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
 from cga.randomness import draw_keys
 from cga.report import plot_fitness, render_trajectory, trajectory_csv, write_tables
-from cga.world.arena import Arena, load_layout
+from cga.world.arena import load_layout
 from cga.world.robot import RobotModel
 
 __all__ = [

@@ -15,7 +15,6 @@ and a sample of random ones also run with the paper's 25,000.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 

@@ -139,7 +139,7 @@ def load_layout(name_or_path: str | int | Path) -> Arena:
     else:
         path = Path(text)
         if not path.exists():
-            raise InputError(text, "", f"no such layout file (built-in layouts: 1, 2, 3)")
+            raise InputError(text, "", "no such layout file (built-in layouts: 1, 2, 3)")
         data = load_toml(path)
         source = text
     layout = build(Layout, data, source)
