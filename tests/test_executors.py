@@ -37,10 +37,10 @@ def test_pooled_evaluator_equals_the_whole_population() -> None:
         assert np.array_equal(a, b, equal_nan=True)
 
 
-def test_one_run_over_worker_processes_is_byte_identical() -> None:
+def test_one_run_over_worker_processes_is_byte_identical(tmp_path) -> None:
     cfg = replace_config(SMALL, generations=4)
-    one = evolve_run(RunTask("2", 1, 1, cfg, "x"))
-    two = evolve_run(RunTask("2", 1, 1, cfg, "x"), workers=2)
+    one = evolve_run(RunTask("2", 1, 1, cfg, str(tmp_path / "one")))
+    two = evolve_run(RunTask("2", 1, 1, cfg, str(tmp_path / "two")), workers=2)
     assert one.files == two.files
 
 
