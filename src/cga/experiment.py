@@ -48,8 +48,8 @@ from cga.ga import CyclicGA, GAConfig, GenerationRecord, random_population
 from cga.program import Program
 from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
 from cga.randomness import draw_keys
-from cga.report import plot_fitness, render_trajectory, trajectory_csv, write_tables
-from cga.world.arena import load_layout
+from cga.report import csv_table, plot_fitness, render_trajectory, trajectory_csv, write_tables
+from cga.world.arena import builtin_layout, load_layout
 from cga.world.robot import RobotModel
 
 __all__ = [
@@ -130,7 +130,7 @@ def load_settings(path: str | Path) -> ExperimentConfig:
 
 def layout_slug(layout: str) -> str:
     """Folder name of a layout: ``config1`` for ``"1"``, the file stem otherwise."""
-    return {"1": "config1", "2": "config2", "3": "config3"}.get(layout, Path(layout).stem)
+    return builtin_layout(layout) or Path(layout).stem
 
 
 def run_seed(seed: int, slot: int, run: int) -> np.random.SeedSequence:
@@ -194,8 +194,7 @@ class _Ticker:
 
 def _log_csv(history: Sequence[GenerationRecord]) -> str:
     rows = [r.row() for r in history]
-    header = list(rows[0])
-    return "\n".join([",".join(header)] + [",".join(str(r[h]) for h in header) for r in rows]) + "\n"
+    return csv_table(list(rows[0]), [list(r.values()) for r in rows])
 
 
 def _best_programs(history: Sequence[GenerationRecord]) -> str:
@@ -540,13 +539,35 @@ def _fmt(v: float | None, digits: int = 1) -> str:
     return "-" if v is None else f"{v:.{digits}f}"
 
 
+#: The per-layout aggregates of ``configurations.md`` (and of a sweep's table).
+LAYOUT_COLUMNS = ("CGA final best (mean)", "CGA final best (min)", "runs reached",
+                  "generation-0 best (mean)", "generation-0 best (max)")
+
+
+def by_layout(runs: Sequence[RunResult]) -> dict[str, list[RunResult]]:
+    """Runs grouped by layout, in first-seen order."""
+    groups: dict[str, list[RunResult]] = {}
+    for r in runs:
+        groups.setdefault(r.layout, []).append(r)
+    return groups
+
+
+def layout_row(runs: Sequence[RunResult], baseline: BaselineResult | None) -> list[str]:
+    """:data:`LAYOUT_COLUMNS` for the runs of one layout, then its random baseline's
+    best and how many random programs reached the light."""
+    return [
+        f"{np.mean([r.fitness for r in runs]):.1f}", f"{min(r.fitness for r in runs):.1f}",
+        f"{sum(r.reached for r in runs)}/{len(runs)}", f"{np.mean([r.gen0_best for r in runs]):.1f}",
+        f"{max(r.gen0_best for r in runs):.1f}",
+        f"{baseline.best:.1f}" if baseline else "-", f"{baseline.reached}" if baseline else "-",
+    ]
+
+
 def write_summary(out: Path, config: ExperimentConfig, runs: Sequence[RunResult],
                   baselines: Sequence[BaselineResult]) -> None:
     """The Figure 3 plots, the per-run table and the per-configuration table."""
-    by_layout: dict[str, list[RunResult]] = {}
-    for r in runs:
-        by_layout.setdefault(r.layout, []).append(r)
-    for layout, rs in by_layout.items():
+    groups = by_layout(runs)
+    for layout, rs in groups.items():
         name = load_layout(layout).name
         plot_fitness([np.asarray(r.best_curve) for r in rs], out / f"fitness_{layout_slug(layout)}.png",
                      f"{name}: best fitness of {len(rs)} runs, population {config.ga.population}, "
@@ -559,18 +580,9 @@ def write_summary(out: Path, config: ExperimentConfig, runs: Sequence[RunResult]
     preface = (f"Simulated tests, seed {config.seed}, {config.ga.generations} generations, "
                f"population {config.ga.population}, success radius {config.robot.success_radius:g} units.\n\n")
     base = {b.layout: b for b in baselines}
-    agg_header = ["configuration", "CGA final best (mean)", "CGA final best (min)", "runs reached",
-                  "generation-0 best (mean)", "generation-0 best (max)",
-                  f"best of {config.baseline_programs} random", "random programs that reached"]
-    agg = []
-    for layout, rs in by_layout.items():
-        b = base.get(layout)
-        agg.append([
-            layout_slug(layout), f"{np.mean([r.fitness for r in rs]):.1f}", f"{min(r.fitness for r in rs):.1f}",
-            f"{sum(r.reached for r in rs)}/{len(rs)}", f"{np.mean([r.gen0_best for r in rs]):.1f}",
-            f"{max(r.gen0_best for r in rs):.1f}",
-            f"{b.best:.1f}" if b else "-", f"{b.reached}" if b else "-",
-        ])
+    agg_header = ["configuration", *LAYOUT_COLUMNS, f"best of {config.baseline_programs} random",
+                  "random programs that reached"]
+    agg = [[layout_slug(layout), *layout_row(rs, base.get(layout))] for layout, rs in groups.items()]
     write_tables(out, "configurations", agg_header, agg, preface)
     write_tables(out, "summary", header, rows, preface)  # written last: marks the experiment finished
 

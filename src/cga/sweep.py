@@ -33,11 +33,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from cga.config import build, load_toml
 from cga.errors import InputError
-from cga.experiment import ExperimentConfig, execute, layout_slug, plan
+from cga.experiment import LAYOUT_COLUMNS, ExperimentConfig, by_layout, execute, layout_row, layout_slug, plan
 from cga.report import write_tables
 
 __all__ = ["Sweep", "load_sweep", "run_sweep"]
@@ -120,20 +118,12 @@ def run_sweep(sweep: Sweep, out: Path, workers: int = 1,
         raise InputError(str(out), "", "holds a finished sweep; choose another --out (results are never overwritten)")
     plans = [plan(cfg, out / f"point-{i + 1:03d}") for i, cfg in enumerate(sweep.points)]
     results = execute(plans, workers, progress, executor)
-    header = ["point", *sweep.keys, "configuration", "runs reached", "CGA final best (mean)",
-              "CGA final best (min)", "time to light (mean s)", "generation-0 best (mean)", "random best"]
+    header = ["point", *sweep.keys, "configuration", *LAYOUT_COLUMNS, "best random", "random programs that reached"]
     rows = []
     for i, (ov, (runs, baselines)) in enumerate(zip(sweep.overrides, results)):
         base = {b.layout: b for b in baselines}
-        for layout in sweep.points[i].layouts:
-            rs = [r for r in runs if r.layout == layout]
-            ttl = [r.time_to_light_s for r in rs if r.time_to_light_s is not None]
-            values = ["|".join(map(str, ov[k])) if isinstance(ov.get(k), list) else ov.get(k, "") for k in sweep.keys]
-            rows.append([
-                i + 1, *values, layout_slug(layout), f"{sum(r.reached for r in rs)}/{len(rs)}",
-                f"{np.mean([r.fitness for r in rs]):.1f}", f"{min(r.fitness for r in rs):.1f}",
-                f"{np.mean(ttl):.1f}" if ttl else "-", f"{np.mean([r.gen0_best for r in rs]):.1f}",
-                f"{base[layout].best:.1f}" if layout in base else "-",
-            ])
+        values = ["|".join(map(str, ov[k])) if isinstance(ov.get(k), list) else ov.get(k, "") for k in sweep.keys]
+        for layout, rs in by_layout(runs).items():
+            rows.append([i + 1, *values, layout_slug(layout), *layout_row(rs, base.get(layout))])
     write_tables(out, "sweep", header, rows, f"Sweep of {len(sweep.points)} points.\n\n")
     return out

@@ -42,6 +42,7 @@ __all__ = [
     "Layout",
     "Arena",
     "BUILTIN_LAYOUTS",
+    "builtin_layout",
     "load_layout",
 ]
 
@@ -123,6 +124,13 @@ class Arena:
         return LIGHT
 
 
+def builtin_layout(name: str | int | Path) -> str | None:
+    """The built-in layout a name means (``"2"`` or ``"config2"`` -> ``"config2"``), or None."""
+    text = str(name)
+    text = {"1": "config1", "2": "config2", "3": "config3"}.get(text, text)
+    return text if text in BUILTIN_LAYOUTS else None
+
+
 def load_layout(name_or_path: str | int | Path) -> Arena:
     """An arena from a built-in layout (``1``, ``"config2"``) or a TOML file.
 
@@ -130,8 +138,8 @@ def load_layout(name_or_path: str | int | Path) -> Arena:
         InputError: for a missing or bad file, naming the key that is wrong.
     """
     text = str(name_or_path)
-    builtin = {"1": "config1", "2": "config2", "3": "config3"}.get(text, text)
-    if builtin in BUILTIN_LAYOUTS:
+    builtin = builtin_layout(text)
+    if builtin is not None:
         ref = resources.files("cga.world") / "layouts" / f"{builtin}.toml"
         with resources.as_file(ref) as p:
             data = load_toml(p)
