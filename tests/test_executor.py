@@ -13,19 +13,17 @@ from cga.world.robot import RobotModel
 from tests.helpers import asm
 
 ROBOT = RobotModel()
-OP = ROBOT.opcode_ticks  # 0.32 ticks per executed instruction and per loop pass
-
-
-def _null_genes(n: int) -> float:
-    """Time that n once-through all-Null genes take: one loop pass each."""
-    return n * OP
+OP = ROBOT.opcode_ticks  # 0.32 ticks per RCX opcode that the translation executes
+START = 8 * OP  # pwr, dir and three SetSensor (2 opcodes each) before gene 0
+END = OP  # Off(OUT_A+OUT_C) when the program halts
 
 
 def test_loop_counts(empty_arena: Arena) -> None:
     for repeat, passes in (("repeat (1)", 1), ("repeat (2)", 2), ("repeat (3)", 3)):
         r = run_program(asm(f"gene 0: {repeat} {{\n Wait(10);\n}}"), empty_arena)
         assert r.halted and not r.timed_out
-        assert r.time_ticks == pytest.approx(passes * (OP + OP + 10) + _null_genes(6), abs=1e-9)
+        # counted loops are written out: no loop bookkeeping; Null genes are empty
+        assert r.time_ticks == pytest.approx(START + passes * (OP + 10) + END, abs=1e-9)
         assert r.instructions == passes
 
 
@@ -44,8 +42,8 @@ def test_jump_skips_genes_and_target_7_halts(empty_arena: Arena) -> None:
     )
     r = run_program(prog, empty_arena, record=True)
     assert r.halted
-    # gene 0: pass + goto; gene 3: pass + Wait(20) + goto end (the repeat is cut short)
-    assert r.time_ticks == pytest.approx(2 * OP + 3 * OP + 20, abs=1e-9)
+    # gene 0: goto; gene 3: Wait(20) + goto end (the repeat is cut short)
+    assert r.time_ticks == pytest.approx(START + OP + (OP + 20) + OP + END, abs=1e-9)
     branches = [(e.a, e.b) for e in r.events if e.kind == EventKind.BRANCH]
     assert branches == [(0, 3), (3, 7)]
 
@@ -54,7 +52,7 @@ def test_a_jump_restarts_the_target_gene_with_a_fresh_loop_count(empty_arena: Ar
     # gene 0 (3 passes) jumps to gene 1 on its first pass; gene 1 runs twice, then gene 2 ...
     prog = asm("gene 0: repeat (3) {\n Wait(10);\n goto gene_1;\n}\ngene 1: repeat (2) {\n Wait(10);\n}\n")
     r = run_program(prog, empty_arena)
-    assert r.time_ticks == pytest.approx((2 * OP + 10 + OP) + 2 * (2 * OP + 10) + _null_genes(5), abs=1e-9)
+    assert r.time_ticks == pytest.approx(START + (OP + 10 + OP) + 2 * (OP + 10) + END, abs=1e-9)
 
 
 def test_consecutive_waits_add_up(empty_arena: Arena) -> None:
@@ -64,7 +62,9 @@ def test_consecutive_waits_add_up(empty_arena: Arena) -> None:
     d_one = math.dist((285.0, 285.0), (one.x, one.y))
     # the same straight run of 100 ticks; the second Wait opcode adds 0.32 ticks
     assert d_two - d_one == pytest.approx(ROBOT.wheel_speed * OP, abs=1e-9)
-    assert d_one == pytest.approx(ROBOT.wheel_speed * (100 + OP + 6 * OP) + 0.0, abs=0.03)
+    # both wheels forward from OnFwd(OUT_C)'s out opcode through Wait (1 opcode + 100
+    # ticks) and the final Off (1 opcode); the pivot before adds under 0.05 units
+    assert d_one == pytest.approx(ROBOT.wheel_speed * (100 + 2 * OP), abs=0.05)
 
 
 def test_calibration_sequence_through_the_executor_is_linear_in_the_wait(empty_arena: Arena) -> None:
@@ -72,24 +72,27 @@ def test_calibration_sequence_through_the_executor_is_linear_in_the_wait(empty_a
     for wait in (50, 100):
         r = run_program(asm(f"gene 0: repeat (1) {{\n OnRev(OUT_A);\n OnFwd(OUT_C);\n Wait({wait});\n Off(OUT_A);\n Off(OUT_C);\n}}"), empty_arena)
         turn[wait] = (r.heading_deg - 225.0) % 360.0
-        assert math.dist((285.0, 285.0), (r.x, r.y)) < 0.05     # "0 cm in x and y", up to the opcode times
+        # "0 cm in x and y", up to the pivots of 3 opcodes at half rate (7.5 units x 0.48 deg)
+        assert math.dist((285.0, 285.0), (r.x, r.y)) < 0.07
     assert turn[100] - turn[50] == pytest.approx(50.0, abs=1e-9)
-    # Wait(50) spins 50 deg, plus its own opcode and Off(OUT_A) at the full spin rate
-    # (0.32 deg each) and the half-rate pivots between OnRev/OnFwd and Off/Off (0.16 deg each)
-    assert turn[50] == pytest.approx(50.0 + 3 * OP, abs=1e-9)
+    # Wait(50) spins 50 deg, plus its own opcode and Off(OUT_A)'s at the full spin rate
+    # (0.32 deg each), plus the half-rate pivots: OnFwd(OUT_C)'s two opcodes (dir, out)
+    # before and Off(OUT_C)'s one after (0.16 deg each)
+    assert turn[50] == pytest.approx(50.0 + 2 * OP + 3 * OP / 2, abs=1e-9)
 
 
 def test_a_loop_with_no_wait_ends_at_the_timer(empty_arena: Arena) -> None:
     r = run_program(asm("gene 0: forever {\n OnFwd(OUT_A);\n OnRev(OUT_A);\n}"), empty_arena)
     assert r.timed_out and r.time_ticks == 25000.0
-    # a pass costs 3 opcodes (96 quanta): 26041 whole passes, then the pass cost and
-    # OnFwd exactly reach the timer
-    assert r.instructions == 26041 * 2 + 1
+    # a pass costs 5 opcodes (dir+out twice, the goto back: 160 quanta); after the 8
+    # start opcodes, 15623 whole passes, then OnFwd's 2 opcodes exactly reach the timer
+    assert (2_500_000 - 8 * 32) - 15623 * 160 == 2 * 32
+    assert r.instructions == 15623 * 2 + 1
 
 
 def test_a_jump_to_itself_ends_at_the_timer(empty_arena: Arena) -> None:
     r = run_program(asm("gene 0: repeat (1) {\n goto gene_0;\n}"), empty_arena)
-    assert r.timed_out and r.branches == 25000 * 100 // 64
+    assert r.timed_out and r.branches == (2_500_000 - 8 * 32) // 32  # one goto opcode each
 
 
 def test_a_program_without_motion_does_not_move(empty_arena: Arena) -> None:
@@ -101,16 +104,19 @@ def test_a_program_without_motion_does_not_move(empty_arena: Arena) -> None:
 def test_light_instruction_with_equal_readings_drives_straight_to_the_light(empty_arena: Arena) -> None:
     r = run_program(asm("gene 0: repeat (1) {\n if (S1 < S3) goto gene_1; else goto gene_1;\n}\ngene 1: forever {\n Wait(500);\n}"), empty_arena)
     assert abs(r.x) < 1e-9 and abs(r.y) < 1e-9 and r.reached and r.fitness == pytest.approx(180000.0)
-    assert r.time_to_light_s == pytest.approx((math.hypot(285, 285) - 20.0) / ROBOT.wheel_speed / 100 + 2 * OP / 100, abs=1e-6)
+    # both motors start at the end of chk, chk, dir AC, out AC
+    assert r.time_to_light_s == pytest.approx((math.hypot(285, 285) - 20.0) / ROBOT.wheel_speed / 100
+                                              + (START + 4 * OP) / 100, abs=1e-6)
 
 
 def test_light_instruction_turns_toward_the_brighter_beam() -> None:
     arena = Arena("empty", (), start=(285.0, 285.0, 235.0))
     r = run_program(asm("gene 0: repeat (1) {\n if (S1 < S3) goto gene_1; else goto end;\n}\ngene 1: repeat (1) {\n Null;\n}"), arena, record=True)
-    # facing 235 deg, S1 (265 deg) reads 20 and S3 (205 deg) reads 41: turn right by 30 deg, take gene 1
+    # facing 235 deg, S1 (265 deg) reads 20 and S3 (205 deg) reads 41: turn right, take gene 1.
+    # The spin runs from On(OUT_A+OUT_C) to Fwd(OUT_C): Wait(30) and two opcodes.
     branch = [e for e in r.events if e.kind == EventKind.BRANCH]
     assert [(e.a, e.b) for e in branch] == [(0, 1)]
-    assert r.heading_deg == pytest.approx(205.0, abs=1e-9)
+    assert r.heading_deg == pytest.approx(235.0 - (30 + 2 * OP), abs=1e-9)
 
 
 def test_bumped_branch(paper_arena: Arena) -> None:
@@ -122,7 +128,7 @@ def test_bumped_branch(paper_arena: Arena) -> None:
     r = run_program(prog, paper_arena, record=True)
     assert r.halted and r.contacts >= 1
     first_contact = next(e for e in r.events if e.kind == EventKind.CONTACT)
-    # Near the diagonal (the pivot between the two OnFwd tilts it by 0.16 deg), the robot
+    # Near the diagonal (the pivot between the two OnFwd tilts it by 0.32 deg), the robot
     # meets the central obstacle's top edge just beside its corner, in every configuration,
     # and stops there: the BUMPED branch then halts the program.
     assert first_contact.y == pytest.approx(168.75, abs=1e-9)

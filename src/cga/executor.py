@@ -16,15 +16,51 @@ it.  What it does, in the paper's words and ours:
   from its first instruction with a fresh loop count; the rest of the current gene
   is skipped.  When a gene finishes its loops, execution goes on with the next
   gene.  Past the last gene (or at target 7) the program halts.
+* Time is the RCX's.  The program runs as its NQC translation
+  (:mod:`cga.export.nqc`) runs on the brick: every bytecode that the translation
+  executes costs one opcode time (``RobotModel.opcode_ticks``, 3.2 ms), and a
+  ``Wait`` adds its duration.  An opcode's effect (a motor change, a sensor
+  read) lands at the end of its time.  The clock stops at 25000 ticks (§IV.C);
+  it counts whole 0.1 ms quanta, so that times add up exactly.  What each
+  instruction executes (``nqc -TRCX``; ``tests/export`` checks these counts
+  against the compiler's listings and ``tests/rcx`` runs the bytecode itself):
+
+  ==================  ==========================================  =======
+  instruction         NQC                                         opcodes
+  ==================  ==========================================  =======
+  (program start)     ``pwr``, ``dir ABC``, 3 x ``SetSensor``     8
+  Null, unassigned    nothing                                     0
+  Wait(n)             ``Wait(n);``                                1
+  Wait(Random(n))     ``Wait(Random(n));``                        1
+  OnFwd / OnRev(X)    ``dir X``, then ``out X, On``               2
+  Off(X)              ``out X, Off``                              1
+  goto gene t         ``goto gene_t;``                            1
+  BUMPED              ``if (SENSOR_2 == 1) goto t; goto f;``      2
+  BUMPED && S1<S3     the bumper's ``chk``, then if pressed the    2 or 3
+                      light ``chk``; then a ``goto``
+  S1<S3               below                                        5 to 8
+  end of a forever    ``goto gene_g;`` back to the gene's start   1
+  pass
+  counted pass        the body is written out 1, 2 or 3 times     0
+  (program end)       ``Off(OUT_A+OUT_C);``                       1
+  ==================  ==========================================  =======
+
 * The light instruction ``S1<S3`` (§IV.A): the robot turns in place toward the
-  brighter sensor's beam (by the beam angle, taking ``beam / spin rate`` ticks),
-  then drives forward on that line (both motors forward), and control goes to
-  the true target if ``S1 < S3``, else to the false target.  With equal readings
-  it does not turn.
-* Time: every executed instruction costs one RCX opcode time (3.2 ms) and every
-  pass through a loop costs one more, so even a program that never waits ends at
-  the timer; Waits add their duration.  The clock stops at 25000 ticks (§IV.C).
-  It counts whole 0.1 ms quanta, so that times add up exactly.
+  brighter sensor's beam, then drives forward on that line, and control goes to
+  the true target if ``S1 < S3``, else to the false target.  As NQC::
+
+      if (SENSOR_1 < SENSOR_3) {Fwd(OUT_A); Rev(OUT_C); On(OUT_A+OUT_C);
+                                Wait(turn); Fwd(OUT_C); goto gene_t;}
+      if (SENSOR_1 > SENSOR_3) {Rev(OUT_A); Fwd(OUT_C); On(OUT_A+OUT_C);
+                                Wait(turn); Fwd(OUT_A); goto gene_f;}
+      OnFwd(OUT_A+OUT_C); goto gene_f;
+
+  Each ``if`` is one ``chk`` that reads both sensors at once; the second reads
+  them again, one opcode later.  ``turn`` is the beam angle at the spin rate in
+  whole ticks (``RobotModel.turn_ticks``).
+* A program halts when control passes the last gene or reaches target 7; its
+  translation then switches both motors off.  ``halted`` means that happened
+  before the timer.
 """
 
 from __future__ import annotations
@@ -37,32 +73,68 @@ from cga.world.arena import Arena
 from cga.world.robot import RobotModel
 from cga.world.simulation import Simulation
 
-__all__ = ["run_program", "light_turn"]
+__all__ = ["run_program", "STARTUP_OPCODES"]
+
+#: ``pwr ABC, 7``, ``dir ABC, Fwd`` and ``sent``/``senm`` for each of the three
+#: sensors: what every translation runs before gene 0.
+STARTUP_OPCODES = 8
+_A, _C = 0, 1
 
 
-def light_turn(sim: Simulation, s1: int, s3: int) -> None:
-    """The light instruction's movement: turn toward the brighter beam, then go forward."""
-    if s1 != s3:
-        # S1 (left) brighter: spin counter-clockwise (left wheel back, right forward).
-        left = MotorMode.REV if s1 > s3 else MotorMode.FWD
-        sim.set_motor(0, left)
-        sim.set_motor(1, -left)
-        sim.spend_ticks(sim.robot.turn_ticks)
-    sim.set_motor(0, MotorMode.FWD)
-    sim.set_motor(1, MotorMode.FWD)
+def _spin(sim: Simulation, cost: int, clockwise: bool) -> None:
+    """Turn by the beam angle, then both motors forward (5 opcodes).
+
+    Clockwise: ``Fwd(OUT_A); Rev(OUT_C); On(OUT_A+OUT_C); Wait(turn); Fwd(OUT_C);``,
+    counter-clockwise the mirror image.
+    """
+    sim.spend(cost)
+    sim.set_direction(_A, clockwise)
+    sim.spend(cost)
+    sim.set_direction(_C, not clockwise)
+    sim.spend(cost)
+    sim.set_output(_A, True)
+    sim.set_output(_C, True)
+    sim.spend(cost)
+    sim.spend_ticks(sim.robot.turn_ticks)
+    sim.spend(cost)
+    sim.set_direction(_C if clockwise else _A, True)
 
 
-def _condition(sim: Simulation, op: Op) -> bool:
-    """Evaluate a branch instruction's condition, moving the robot for ``S1<S3``."""
-    if op is Op.IF_LIGHT:
-        s1, s3 = sim.light()
-        light_turn(sim, s1, s3)
-        return s1 < s3
-    if op is Op.IF_BUMPED:
-        return sim.bumped()
-    if not sim.bumped():
-        return False
+def _light(sim: Simulation, cost: int) -> bool:
+    """The light instruction (5 to 8 opcodes, the ``goto`` included): ``S1 < S3``."""
+    sim.spend(cost)  # chk: if (SENSOR_1 < SENSOR_3)
     s1, s3 = sim.light()
+    if s1 < s3:
+        _spin(sim, cost, clockwise=True)
+        sim.spend(cost)  # goto gene_t
+        return True
+    sim.spend(cost)  # chk: if (SENSOR_1 > SENSOR_3)
+    s1, s3 = sim.light()
+    if s1 > s3:
+        _spin(sim, cost, clockwise=False)
+    else:
+        sim.spend(cost)  # OnFwd(OUT_A+OUT_C): dir AC, Fwd
+        sim.set_direction(_A, True)
+        sim.set_direction(_C, True)
+        sim.spend(cost)  # out AC, On
+        sim.set_output(_A, True)
+        sim.set_output(_C, True)
+    sim.spend(cost)  # goto gene_f
+    return False
+
+
+def _condition(sim: Simulation, op: Op, cost: int) -> bool:
+    """Run a branch instruction's test and its ``goto``; True for the true target."""
+    if op is Op.IF_LIGHT:
+        return _light(sim, cost)
+    sim.spend(cost)  # chk: SENSOR_2 == 1
+    pressed = sim.bumped()
+    if op is Op.IF_BUMPED or not pressed:
+        sim.spend(cost)  # goto
+        return pressed
+    sim.spend(cost)  # chk: SENSOR_1 < SENSOR_3 (or >)
+    s1, s3 = sim.light()
+    sim.spend(cost)  # goto
     return s1 < s3 if op is Op.IF_BUMPED_LIGHT_RIGHT else s1 > s3
 
 
@@ -81,6 +153,7 @@ def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
     sim = Simulation(arena, robot, record)
     rnd = RandomStream(key)
     cost = robot.opcode_quanta
+    sim.spend(STARTUP_OPCODES * cost)
     executed = 0
     gene = 0
     while gene < N_GENES and not sim.expired:
@@ -88,24 +161,29 @@ def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
         next_gene = gene + 1
         passes = 0
         while (current.forever or passes < current.repeat) and not sim.expired:
-            sim.spend(cost)  # the loop's own bookkeeping
             jumped = False
             for code in current.codes:
                 ins = decode(code)
                 if ins.op is Op.NULL or sim.expired:
                     continue
-                sim.spend(cost)
                 executed += 1
                 if ins.op is Op.WAIT:
+                    sim.spend(cost)
                     sim.spend_ticks(ins.arg)
                 elif ins.op is Op.WAIT_RANDOM:
+                    sim.spend(cost)
                     sim.spend_ticks(rnd.randint(ins.arg))
                 elif ins.op is Op.MOTOR:
-                    sim.set_motor(ins.arg, ins.mode)
+                    if ins.mode != MotorMode.OFF:
+                        sim.spend(cost)  # dir X
+                        sim.set_direction(ins.arg, ins.mode == MotorMode.FWD)
+                    sim.spend(cost)  # out X
+                    sim.set_output(ins.arg, ins.mode != MotorMode.OFF)
                 elif ins.op is Op.JUMP:
+                    sim.spend(cost)  # goto
                     next_gene, jumped = ins.true_target, True
                 else:
-                    taken = _condition(sim, ins.op)
+                    taken = _condition(sim, ins.op, cost)
                     next_gene = ins.true_target if taken else ins.false_target
                     jumped = True
                 if jumped:
@@ -114,6 +192,12 @@ def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
             if jumped:
                 break
             passes += 1
+            if current.forever and not sim.expired:
+                sim.spend(cost)  # goto gene_g: back to the start of the loop
         gene = next_gene
+    if not sim.expired:
+        sim.spend(cost)  # end: Off(OUT_A+OUT_C)
+        sim.set_output(_A, False)
+        sim.set_output(_C, False)
     halted = not sim.expired
     return sim.result(halted, executed, rnd.draws)

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from cga.evaluation import Evaluation, Event, fitness
+from cga.executor import STARTUP_OPCODES
 from cga.fast.kernels import L, M
 from cga.ga import Scores
 from cga.isa import decode_table
@@ -94,6 +95,23 @@ def _flush(x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  #
 
 
 @njit(cache=True)
+def _drive(motor, on, fwd, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  # type: ignore[no-untyped-def]
+           rects, buf, width, height, speed, track, radius):
+    """Mirror of ``Simulation._drive``: give ``motor`` the sign of (``on``, ``fwd``),
+    integrating the motion first if the wheel changes."""
+    sign = (1 if fwd else -1) if on else 0
+    if sign != (ml if motor == 0 else mr):
+        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+            rects, buf, width, height, speed, track, radius)
+        if motor == 0:
+            ml = sign
+        else:
+            mr = sign
+    return ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev
+
+
+@njit(cache=True)
 def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_cycles):  # type: ignore[no-untyped-def]
     """Evaluate one program; results into ``out``, events into ``ev`` (may have 0 rows).
 
@@ -101,7 +119,9 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
     calls ``Simulation.flush``: a version that kept the state in arrays behind
     helper functions measured half as fast (numba cannot keep heap arrays in
     registers), and this is the hot loop.  The differential tests hold every line
-    of it to the reference.
+    of it to the reference.  ``pa``/``fa`` and ``pc``/``fc`` are the outputs' power
+    and direction (``Simulation.power``, ``Simulation.forward``), ``ml``/``mr`` the
+    wheels' signs.
 
     With ``skip_cycles``, a pass that starts in exactly the state (bit for bit) of an
     earlier pass of the same gene, with no random draw in between, is a cycle that
@@ -110,16 +130,20 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
     """
     width, height, speed, track, beam, reach, radius = (
         params[0], params[1], params[2], params[3], params[4], params[5], params[6])
-    turn_q, cost, timer = iparams[0], iparams[1], iparams[2]
+    turn_q, cost, timer, startup = iparams[0], iparams[1], iparams[2], iparams[3]
     buf = np.empty(8 * (rects.shape[0] + 1))
     # Snapshot of the state at the last pass start of each gene (for skip_cycles).
     snap_f = np.empty((7, 5))
-    snap_i = np.empty((7, 8), dtype=np.int64)
+    snap_i = np.empty((7, 12), dtype=np.int64)
     snap_ok = np.zeros(7, dtype=np.bool_)
     x, y, th = start[0], start[1], start[2]
     ml = 0
     mr = 0
-    clock = 0
+    pa = False
+    pc = False
+    fa = True
+    fc = True
+    clock = min(startup * cost, timer)
     moved_to = 0
     min_d = math.sqrt(x * x + y * y)
     ttl = 0.0 if min_d <= radius else -1.0
@@ -140,7 +164,9 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                         and snap_f[gene, 2] == th and snap_f[gene, 3] == min_d
                         and snap_f[gene, 4] == ttl and snap_i[gene, 0] == ml
                         and snap_i[gene, 1] == mr and snap_i[gene, 2] == clock - moved_to
-                        and snap_i[gene, 3] == draws):
+                        and snap_i[gene, 3] == draws and snap_i[gene, 8] == pa
+                        and snap_i[gene, 9] == pc and snap_i[gene, 10] == fa
+                        and snap_i[gene, 11] == fc):
                     period = clock - snap_i[gene, 4]
                     k = (timer - clock) // period - 1
                     if k >= 1:
@@ -165,77 +191,132 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                     snap_i[gene, 5] = contacts
                     snap_i[gene, 6] = branches
                     snap_i[gene, 7] = executed
-            clock = min(clock + cost, timer)
+                    snap_i[gene, 8] = pa
+                    snap_i[gene, 9] = pc
+                    snap_i[gene, 10] = fa
+                    snap_i[gene, 11] = fc
             jumped = False
             for j in range(1, 7):
                 code = prog[gene, j]
                 op = table[code, 0]
                 if op == _OP_NULL or clock >= timer:
                     continue
-                clock = min(clock + cost, timer)
                 executed += 1
                 if op == _OP_WAIT:
+                    clock = min(clock + cost, timer)
                     clock = min(clock + table[code, 1] * _QPT, timer)
                 elif op == _OP_WAIT_RANDOM:
+                    clock = min(clock + cost, timer)
                     state, z = _splitmix(state)
                     draws += 1
                     r = int(((z >> np.uint64(11)) * (1.0 / 9007199254740992.0)) * (table[code, 1] + 1))
                     clock = min(clock + r * _QPT, timer)
                 elif op == _OP_MOTOR:
+                    motor = table[code, 1]
                     mode = table[code, 2]
-                    if (ml if table[code, 1] == 0 else mr) != mode:
-                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
-                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                            rects, buf, width, height, speed, track, radius)
-                        if table[code, 1] == 0:
-                            ml = mode
+                    if mode != 0:
+                        clock = min(clock + cost, timer)  # dir X
+                        if motor == 0:
+                            fa = mode == 1
                         else:
-                            mr = mode
+                            fc = mode == 1
+                        ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                            motor, pa if motor == 0 else pc, fa if motor == 0 else fc, ml, mr,
+                            x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                            rects, buf, width, height, speed, track, radius)
+                    clock = min(clock + cost, timer)  # out X
+                    if motor == 0:
+                        pa = mode != 0
+                    else:
+                        pc = mode != 0
+                    ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                        motor, pa if motor == 0 else pc, fa if motor == 0 else fc, ml, mr,
+                        x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                        rects, buf, width, height, speed, track, radius)
                 elif op == _OP_JUMP:
+                    clock = min(clock + cost, timer)
                     next_gene = table[code, 3]
                     jumped = True
                 else:
                     taken = False
-                    need_light = True
-                    if op != _OP_IF_LIGHT:
-                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
-                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                            rects, buf, width, height, speed, track, radius)
-                        pressed = _bumper_pressed(x, y, th, reach, width, height, rects)
-                        need_light = pressed and op != _OP_IF_BUMPED
-                        taken = pressed
-                    if need_light:
-                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
-                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                            rects, buf, width, height, speed, track, radius)
-                        s1, s3 = _sensor_readings(x, y, th, beam, width, height, field)
-                        if op == _OP_IF_LIGHT:
-                            if s1 != s3:
-                                left = -1 if s1 > s3 else 1
-                                for motor, mode in ((0, left), (1, -left)):
-                                    if (ml if motor == 0 else mr) != mode:
-                                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
-                                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                            rects, buf, width, height, speed, track, radius)
-                                        if motor == 0:
-                                            ml = mode
-                                        else:
-                                            mr = mode
-                                clock = min(clock + turn_q, timer)
-                            for motor in (0, 1):
-                                if (ml if motor == 0 else mr) != 1:
-                                    x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
-                                        x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                        rects, buf, width, height, speed, track, radius)
-                                    if motor == 0:
-                                        ml = 1
-                                    else:
-                                        mr = 1
-                            taken = s1 < s3
-                        elif op == _OP_IF_BR:
-                            taken = s1 < s3
+                    if op == _OP_IF_LIGHT:
+                        # chk SENSOR_1 < SENSOR_3, then if false chk SENSOR_1 > SENSOR_3
+                        spin = 0  # +1 clockwise, -1 counter-clockwise, 0 straight on
+                        for attempt in range(2):
+                            clock = min(clock + cost, timer)
+                            x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+                                x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                rects, buf, width, height, speed, track, radius)
+                            s1, s3 = _sensor_readings(x, y, th, beam, width, height, field)
+                            if attempt == 0 and s1 < s3:
+                                taken = True
+                                spin = 1
+                                break
+                            if attempt == 1 and s1 > s3:
+                                spin = -1
+                        if spin != 0:
+                            cw = spin == 1
+                            clock = min(clock + cost, timer)
+                            fa = cw
+                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                rects, buf, width, height, speed, track, radius)
+                            clock = min(clock + cost, timer)
+                            fc = not cw
+                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                rects, buf, width, height, speed, track, radius)
+                            clock = min(clock + cost, timer)
+                            pa = True
+                            pc = True
+                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                rects, buf, width, height, speed, track, radius)
+                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                rects, buf, width, height, speed, track, radius)
+                            clock = min(clock + cost, timer)
+                            clock = min(clock + turn_q, timer)
+                            clock = min(clock + cost, timer)
+                            if cw:
+                                fc = True
+                                ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                    1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                    rects, buf, width, height, speed, track, radius)
+                            else:
+                                fa = True
+                                ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                    0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                    rects, buf, width, height, speed, track, radius)
                         else:
-                            taken = s1 > s3
+                            for step in range(2):  # OnFwd(OUT_A+OUT_C): dir AC, then out AC
+                                clock = min(clock + cost, timer)
+                                if step == 0:
+                                    fa = True
+                                    fc = True
+                                else:
+                                    pa = True
+                                    pc = True
+                                ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                    0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                    rects, buf, width, height, speed, track, radius)
+                                ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                    1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                    rects, buf, width, height, speed, track, radius)
+                    else:
+                        clock = min(clock + cost, timer)  # chk SENSOR_2 == 1
+                        x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+                            x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                            rects, buf, width, height, speed, track, radius)
+                        taken = _bumper_pressed(x, y, th, reach, width, height, rects)
+                        if taken and op != _OP_IF_BUMPED:
+                            clock = min(clock + cost, timer)  # chk SENSOR_1 < SENSOR_3 (or >)
+                            x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
+                                x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                rects, buf, width, height, speed, track, radius)
+                            s1, s3 = _sensor_readings(x, y, th, beam, width, height, field)
+                            taken = s1 < s3 if op == _OP_IF_BR else s1 > s3
+                    clock = min(clock + cost, timer)  # goto
                     next_gene = table[code, 3] if taken else table[code, 4]
                     jumped = True
                 if jumped:
@@ -246,7 +327,19 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
             if jumped:
                 break
             passes += 1
+            if rep == 0 and clock < timer:
+                clock = min(clock + cost, timer)  # goto gene_g
         gene = next_gene
+    if clock < timer:
+        clock = min(clock + cost, timer)  # end: Off(OUT_A+OUT_C)
+        pa = False
+        pc = False
+        ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+            0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+            rects, buf, width, height, speed, track, radius)
+        ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+            1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+            rects, buf, width, height, speed, track, radius)
     halted = clock < timer
     x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
         x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
@@ -319,8 +412,8 @@ class FastEvaluator:
         speed, track, beam, reach = r.as_tuple()
         self._params = np.array([arena.width, arena.height, speed, track, beam, reach,
                                  r.success_radius])
-        self._iparams = np.array([r.turn_ticks * QUANTA_PER_TICK, r.opcode_quanta, r.timer_quanta],
-                                 dtype=np.int64)
+        self._iparams = np.array([r.turn_ticks * QUANTA_PER_TICK, r.opcode_quanta, r.timer_quanta,
+                                  STARTUP_OPCODES], dtype=np.int64)
         self._field = np.array(r.light.as_tuple())
         assert candidate_capacity(len(arena.rects)) == 8 * (len(arena.rects) + 1)
 

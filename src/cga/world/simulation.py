@@ -3,8 +3,11 @@
 The controller (the chromosome executor, or any other) talks to the world through
 a narrow interface:
 
-* :meth:`Simulation.set_motor` sets OUT_A or OUT_C to forward, reverse or off;
-  the state persists until changed, as on the RCX;
+* :meth:`Simulation.set_output` and :meth:`Simulation.set_direction` switch
+  OUT_A or OUT_C on or off and set its direction, as the RCX's ``out`` and ``dir``
+  opcodes do; a wheel turns when its output is on, in its direction, and the
+  state persists until changed (:meth:`Simulation.set_motor` sets the wheel's
+  sign directly);
 * :meth:`Simulation.spend` lets time pass (an instruction's cost, a Wait);
 * :meth:`Simulation.light` and :meth:`Simulation.bumped` read the sensors.
 
@@ -53,6 +56,10 @@ class Simulation:
         self.th = math.radians(arena.start[2])
         #: Motor signs (-1, 0, 1) of OUT_A (left) and OUT_C (right).
         self.motors = [0, 0]
+        #: The RCX's view of each output: on (True) or off (brake), and forward or not.
+        #: Outputs start off and forward (``dir ABC, Fwd`` begins every NQC program).
+        self.power = [False, False]
+        self.forward = [True, True]
         #: Simulated time in quanta of 0.1 ms, including time not yet integrated.
         self.clock = 0
         self._moved_to = 0
@@ -87,6 +94,19 @@ class Simulation:
         if self.motors[motor] != mode:
             self.flush()
             self.motors[motor] = mode
+
+    def set_output(self, motor: int, on: bool) -> None:
+        """Switch output ``motor`` (0 = OUT_A, 1 = OUT_C) on or off (RCX ``out``)."""
+        self.power[motor] = on
+        self._drive(motor)
+
+    def set_direction(self, motor: int, forward: bool) -> None:
+        """Set output ``motor``'s direction (RCX ``dir``); it moves the wheel only if on."""
+        self.forward[motor] = forward
+        self._drive(motor)
+
+    def _drive(self, motor: int) -> None:
+        self.set_motor(motor, (1 if self.forward[motor] else -1) if self.power[motor] else 0)
 
     def light(self) -> tuple[int, int]:
         """Read ``(S1, S3)`` now, percent."""
