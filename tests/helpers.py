@@ -9,3 +9,19 @@ from cga.program import Program
 def asm(text: str) -> Program:
     """Assemble ``text`` (genes not given are once-through Null genes)."""
     return parse_text(text, "<test>")
+
+
+def require_tool(name: str) -> str:
+    """The path of an external tool (nqc, nbc); skip the test if it is missing, unless
+    ``CGA_REQUIRE_TOOLS=1`` (as CI sets it), which makes a missing tool a failure."""
+    import os
+    import shutil
+
+    import pytest
+
+    path = shutil.which(name)
+    if path is None:
+        if os.environ.get("CGA_REQUIRE_TOOLS") == "1":
+            pytest.fail(f"{name} is not installed, and CGA_REQUIRE_TOOLS=1")
+        pytest.skip(f"{name} is not installed (apt-get install {name})")
+    return path

@@ -18,6 +18,7 @@ import numpy as np
 
 from cga.errors import InputError
 from cga.executors import DependencyNotInstalled, open_executor
+from cga.world.robot import RobotModel
 
 __all__ = ["main"]
 
@@ -72,6 +73,36 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--trajectory", metavar="FILE.csv", help="write the trajectory as CSV")
     p.add_argument("--plot", metavar="FILE.png", help="plot the trajectory")
+
+    p = sub.add_parser("export", help="the program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks")
+    p.add_argument("program", help="program file (.scm, .json or text)")
+    p.add_argument("--target", choices=["nqc", "nxc", "pybricks"], default="nqc", help="language (default nqc)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write here (default: standard output)")
+    p.add_argument("--robot", metavar="FILE.toml", help="robot model (its turn time goes into the code)")
+    p.add_argument("--hub", default="primehub",
+                   help="pybricks: ev3, primehub, inventorhub, technichub, essentialhub or cityhub")
+    p.add_argument("--ports", metavar="FILE.toml", help="pybricks: ports and sensor kinds (see docs/deploy.md)")
+
+    p = sub.add_parser("verify", help="export to NQC, compile with nqc, run the bytecode in the virtual RCX, "
+                                      "and compare its trajectory with the simulator's")
+    p.add_argument("program", help="program file (.scm, .json or text)")
+    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file")
+    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream")
+    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML)")
+    p.add_argument("--rcx", metavar="FILE.rcx", help="run this compiled file instead of compiling the export")
+
+    p = sub.add_parser("calibrate", help="a robot model (TOML) from measurements of your robot (Section IV.A)")
+    p.add_argument("--programs", metavar="DIR", type=Path,
+                   help="write the calibration programs (spin, straight, timing) as NQC into DIR")
+    p.add_argument("--spin-wait", type=int, default=90, help="W of spin.nqc, ticks of 10 ms (default 90)")
+    p.add_argument("--spin-degrees", type=float, help="the angle spin.nqc turned the robot, degrees")
+    p.add_argument("--straight-wait", type=int, default=200, help="W of straight.nqc, ticks (default 200)")
+    p.add_argument("--straight-cm", type=float, help="the distance straight.nqc drove the robot, cm")
+    p.add_argument("--beam-angle", type=float, default=30.0,
+                   help="angle between heading and each light sensor's beam, degrees (default 30)")
+    p.add_argument("--timing-seconds", type=float,
+                   help="seconds between timing.nqc's two tones (default: keep 3.2 ms per opcode)")
+    p.add_argument("-o", "--output", metavar="FILE.toml", help="write the robot model here (default: stdout)")
 
     p = sub.add_parser("decode", help="print a program as readable NQC-like text")
     p.add_argument("program", help="program file (.scm, .json or text)")
@@ -249,6 +280,104 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _robot(path: str | None) -> RobotModel:
+    from cga.config import build, load_toml
+    from cga.world.robot import RobotModel
+
+    return build(RobotModel, load_toml(path), path) if path else RobotModel()
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from cga.config import load_toml
+    from cga.export import export
+    from cga.export.pybricks import setup_for
+    from cga.files import atomic_write_text
+    from cga.programfile import load_program_meta
+
+    program, meta = load_program_meta(args.program)
+    setup = None
+    if args.target == "pybricks":
+        setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
+    elif args.ports or args.hub != "primehub":
+        raise InputError("command line", "--hub/--ports", "only apply to --target pybricks")
+    text = export(program, args.target, meta, _robot(args.robot), setup)
+    if args.output:
+        atomic_write_text(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from cga.programfile import load_program
+    from cga.rcx.compiler import CompileError, CompilerMissing
+    from cga.rcx.image import load_rcx
+    from cga.rcx.verification import TOLERANCE, verify
+    from cga.rcx.vm import VMError
+    from cga.world.arena import load_layout
+
+    program = load_program(args.program)
+    arena = load_layout(args.config)
+    robot = _robot(args.robot)
+    if args.seed < 0:
+        raise InputError("command line", "--seed", "must not be negative")
+    key = int(np.random.SeedSequence(args.seed).generate_state(1, np.uint64)[0])
+    image = load_rcx(args.rcx) if args.rcx else None
+    try:
+        v = verify(program, arena, robot, key, image)
+    except CompilerMissing as exc:
+        print(f"cga: {exc}", file=sys.stderr)
+        return 2
+    except (CompileError, VMError) as exc:
+        print(f"cga: {exc}", file=sys.stderr)
+        return 1
+    print(f"{args.program} in {arena.name}, seed {args.seed}: {v.motions} motions compared, "
+          f"{v.opcodes} RCX opcodes run")
+    print(f"max deviation: position {v.max_position:.3g} units, heading {v.max_heading_deg:.3g} deg "
+          f"(tolerance {TOLERANCE:g})")
+    print(f"simulator: ({v.reference.x:.4f}, {v.reference.y:.4f}) at {v.reference.elapsed_s:.2f} s; "
+          f"virtual RCX: ({v.rcx.x:.4f}, {v.rcx.y:.4f}) at {v.rcx.elapsed_s:.2f} s")
+    if v.divergence:
+        print(f"diverged: {v.divergence}")
+    print("agree" if v.ok else "DIFFER")
+    return 0 if v.ok else 1
+
+
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    from cga.calibration import Measurements, calibrate, calibration_programs
+    from cga.config import to_toml
+    from cga.files import atomic_write_text
+
+    if args.programs:
+        args.programs.mkdir(parents=True, exist_ok=True)
+        for name, text in calibration_programs(args.spin_wait, args.straight_wait).items():
+            atomic_write_text(args.programs / name, text)
+        print(f"wrote spin.nqc, straight.nqc and timing.nqc to {args.programs}; run them on the robot "
+              f"(nqc -TRCX -d FILE), measure, then: cga calibrate --spin-degrees D --straight-cm C "
+              f"[--timing-seconds S] -o robot.toml")
+        if args.spin_degrees is None and args.straight_cm is None:
+            return 0
+    if args.spin_degrees is None or args.straight_cm is None:
+        raise InputError("command line", "--spin-degrees/--straight-cm", "both measurements are needed")
+    try:
+        m = Measurements(args.spin_wait, args.spin_degrees, args.straight_wait, args.straight_cm,
+                         args.beam_angle, args.timing_seconds)
+        robot = calibrate(m)
+    except ValueError as exc:
+        raise InputError("command line", "", str(exc)) from None
+    head = (f"# cga robot model from cga calibrate: spin.nqc Wait({m.spin_wait_ticks}) turned "
+            f"{m.spin_degrees:g} deg; straight.nqc Wait({m.straight_wait_ticks}) drove {m.straight_cm:g} cm;\n"
+            f"# beam angle {m.beam_angle_deg:g} deg; timing "
+            f"{'not measured (3.2 ms per opcode)' if m.timing_seconds is None else f'{m.timing_seconds:g} s'}.\n"
+            f"# Forward speed {robot.forward_speed_cm_s:.2f} cm/s; use it with --robot FILE.\n")
+    text = head + to_toml(robot)
+    if args.output:
+        atomic_write_text(args.output, text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
 def _cmd_decode(args: argparse.Namespace) -> int:
     from cga.assembly import to_text
     from cga.programfile import load_program, to_json, to_scheme
@@ -263,7 +392,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``cga`` console script."""
     args = _parser().parse_args(argv)
     commands = {"reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "evolve": _cmd_evolve,
-                "simulate": _cmd_simulate, "decode": _cmd_decode}
+                "simulate": _cmd_simulate, "decode": _cmd_decode, "export": _cmd_export,
+                "verify": _cmd_verify, "calibrate": _cmd_calibrate}
     try:
         return commands[args.command](args)
     except InputError as exc:

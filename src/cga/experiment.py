@@ -15,6 +15,7 @@ Runs are folders::
         log.csv              best, mean, min fitness per generation
         best_programs.scm    the best chromosome of every generation
         best.scm best.json best.txt       the final best program
+        best.nqc             it as NQC for the RCX (``cga verify`` checks the translation)
         trajectory.csv trajectory.png     its path (Figures 4-5)
         run.json             the run's record, written last
 
@@ -42,6 +43,7 @@ from cga.errors import InputError
 from cga.evaluator import EVALUATORS, PooledEvaluator, make_evaluator
 from cga.executors import local_pool
 from cga.executor import run_program
+from cga.export.nqc import to_nqc
 from cga.checkpoint import MANIFEST, Checkpointer, load_checkpoint
 from cga.files import atomic_write_bytes, atomic_write_text, remove_stray_temporaries
 from cga.ga import CyclicGA, GAConfig, GenerationRecord, random_population
@@ -263,6 +265,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     files = {"log.csv": _log_csv(history).encode(), "best_programs.scm": _best_programs(history).encode()}
     for suffix, text in save_formats(program, meta).items():
         files[f"best{suffix}"] = text.encode()
+    files["best.nqc"] = to_nqc(program, meta, cfg.robot).encode()
     files["trajectory.csv"] = trajectory_csv(evaluation).encode()
     title = f"{arena.name}, run {task.run}, generation {last.generation}"
     files["trajectory.png"] = render_trajectory(evaluation, arena, cfg.robot, title)

@@ -39,6 +39,7 @@ __all__ = [
     "parse_json",
     "read_text_file",
     "load_program",
+    "load_program_meta",
     "stamp_words",
 ]
 
@@ -250,6 +251,31 @@ def load_program(path: str | Path) -> Program:
     if suffix == ".json":
         return parse_json(text, name)
     return parse_text(text, name)
+
+
+_STAMP_RE = re.compile(r"\b(seed|layout|generation|fitness)\s+(-?[0-9][0-9.e+-]*)")
+
+
+def load_program_meta(path: str | Path) -> tuple[Program, Meta]:
+    """A program file and what it says of itself: JSON's ``meta``, or the stamp line
+    (``; cga-program format 1, seed 1, ...``) of a Scheme or text file.  Only
+    numbers are taken from a stamp; an unstamped file gives ``{}``."""
+    program = load_program(path)
+    text = read_text_file(path)
+    if Path(path).suffix.lower() == ".json":
+        meta = json.loads(text).get("meta", {})
+        return program, {k: v for k, v in meta.items() if isinstance(v, (int, float, str, list))}
+    first = text.lstrip().split("\n", 1)[0]
+    meta = {}
+    if first.startswith((";", "//")) and "format" in first:
+        for key, value in _STAMP_RE.findall(first):
+            try:
+                meta[key] = int(value) if key in ("seed", "generation") else float(value)
+            except ValueError:
+                continue
+            if key == "layout":
+                meta[key] = value
+    return program, meta
 
 
 def save_formats(program: Program, meta: Meta | None = None) -> dict[str, str]:

@@ -1,0 +1,97 @@
+"""The NQC translation (§VI): readable, golden for Figure 1, compiled by the real nqc."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cga.export.nqc import to_nqc
+from cga.ga import random_population
+from cga.program import Program
+from cga.programfile import parse_scheme_many
+from cga.rcx.compiler import CompileError, compile_nqc, list_nqc
+from cga.rcx.image import parse_rcx
+from cga.world.robot import RobotModel
+from tests.helpers import asm, require_tool
+
+DATA = Path(__file__).parent.parent / "data"
+GOLDEN = DATA / "golden"
+
+
+def test_figure1_export_is_the_golden_file_byte_for_byte(figure1: Program) -> None:
+    # regenerate after an intended change: cga export tests/data/figure1.scm -o tests/data/golden/figure1.nqc
+    assert to_nqc(figure1) == (GOLDEN / "figure1.nqc").read_text()
+
+
+def test_header_names_format_seed_generation_and_fitness(figure1: Program) -> None:
+    text = to_nqc(figure1, {"seed": 3, "spawn_key": [0, 1], "layout": "2", "generation": 350, "fitness": 179999.5})
+    head = text.splitlines()[:2]
+    assert head[0].startswith("// cga export, format 1: NQC")
+    assert head[1] == "// seed 3, layout 2, generation 350, fitness 179999.5"
+
+
+def test_wiring_and_sensor_setup(figure1: Program) -> None:
+    text = to_nqc(figure1)
+    setup = text[text.index("task main()"):text.index("gene_0:")]
+    assert "SetSensor(SENSOR_1, SENSOR_LIGHT);" in setup and "SetSensor(SENSOR_3, SENSOR_LIGHT);" in setup
+    assert "SetSensor(SENSOR_2, SENSOR_TOUCH);" in setup
+    assert "OUT_B" not in text
+
+
+def test_every_instruction_carries_its_machine_code_and_every_gene_its_loop_count(figure1: Program) -> None:
+    text = to_nqc(figure1)
+    for i, gene in enumerate(figure1.genes):
+        assert f"// gene {i}: loop count {gene.repeat:02b}" in text
+        for code in gene.codes:
+            assert f"// {code:09b}" in text
+
+
+def test_a_counted_gene_is_written_out_and_a_forever_gene_loops_back() -> None:
+    prog = asm("gene 0: repeat (3) {\n OnFwd(OUT_A);\n Wait(10);\n}\ngene 1: forever {\n Wait(20);\n}")
+    text = to_nqc(prog)
+    assert text.count("Wait(10);") == 3 and text.count("// pass ") == 3
+    assert re.search(r"gene_1:\n\s*Wait\(20\);[^\n]*\n(\s*//[^\n]*\n)*\s*goto gene_1;", text)
+
+
+def test_the_light_turn_uses_the_robot_models_turn_time() -> None:
+    prog = asm("gene 0: repeat (1) {\n if (S1 < S3) goto gene_1; else goto end;\n}")
+    assert "Wait(30); Fwd(OUT_C)" in to_nqc(prog)
+    assert "Wait(15); Fwd(OUT_C)" in to_nqc(prog, robot=RobotModel(spin_deg_per_tick=2.0))
+    assert "SPIN_RIGHT" not in to_nqc(asm("gene 0: repeat (1) {\n Wait(10);\n}"))
+
+
+def _programs() -> list[Program]:
+    evolved = parse_scheme_many((DATA / "evolved.scm").read_text())[::5]
+    rng = np.random.default_rng(41)
+    rand = [Program.from_array(a) for a in random_population(rng, 40)]
+    every_code = [Program.from_array(np.array([[r] + [c] * 6 for r in range(4)] + [[1] + [c] * 6] * 3))
+                  for c in range(0, 512, 7)]
+    return evolved + rand + every_code
+
+
+@pytest.mark.parametrize("target", ["RCX", "RCX2"])
+def test_exports_compile_with_nqc_within_the_rcx_limits(target: str) -> None:
+    require_tool("nqc")
+    programs = _programs()
+    assert len(programs) > 100
+    for i, program in enumerate(programs):
+        image = parse_rcx(compile_nqc(to_nqc(program), target), f"program {i}")
+        assert image.target_name == target
+        # one task, no subroutines, no variables (the RCX allows 10, 8 and 32)
+        assert [(f.kind, f.number) for f in image.fragments] == [(0, 0)]
+        assert [s.kind for s in image.symbols] == [0]
+        assert len(image.task().code) < 6000, "beyond the RCX's user memory"
+
+
+def test_rcx_and_rcx2_listings_are_the_same_bytecode(figure1: Program) -> None:
+    require_tool("nqc")
+    assert list_nqc(to_nqc(figure1), "RCX") == list_nqc(to_nqc(figure1), "RCX2")
+
+
+def test_a_compile_error_comes_back_with_nqcs_message() -> None:
+    require_tool("nqc")
+    with pytest.raises(CompileError, match="undefined label"):
+        compile_nqc("task main() { goto nowhere; }\n")
