@@ -84,3 +84,69 @@ def test_bad_layout_and_missing_file_exit_2(tmp_path) -> None:
 def test_bad_flag_value_exits_2() -> None:
     r = _run("reproduce", "--generations", "-3", "--out", "/tmp/never")
     assert r.returncode == 2 and "generations" in r.stderr
+
+
+# ------------------------------------------------------------------ export, verify
+def test_export_writes_the_golden_nqc_or_prints_it(tmp_path, capsys) -> None:
+    out = tmp_path / "f.nqc"
+    assert main(["export", str(DATA / "figure1.scm"), "-o", str(out)]) == 0
+    assert out.read_text() == (DATA / "golden" / "figure1.nqc").read_text()
+    assert main(["export", str(DATA / "figure1.scm"), "--target", "pybricks", "--hub", "ev3"]) == 0
+    assert capsys.readouterr().out == (DATA / "golden" / "figure1_ev3.py").read_text()
+
+
+def test_export_carries_the_stamp_of_a_program_file(tmp_path, capsys) -> None:
+    from cga.programfile import load_program, to_json
+
+    p = tmp_path / "best.json"
+    p.write_text(to_json(load_program(DATA / "figure1.scm"), {"seed": 5, "generation": 350, "fitness": 179999.9}))
+    assert main(["export", str(p), "--target", "nxc"]) == 0
+    assert capsys.readouterr().out.splitlines()[1] == "// seed 5, generation 350, fitness 179999.9"
+
+
+@pytest.mark.parametrize("argv", [
+    ["export", "missing.scm"],
+    ["export", str(DATA / "figure1.scm"), "--target", "nqc", "--hub", "ev3"],
+    ["export", str(DATA / "figure1.scm"), "--target", "pybricks", "--hub", "rcx"],
+    ["verify", str(DATA / "figure1.scm"), "--rcx", str(DATA / "figure1.scm")],
+    ["verify", str(DATA / "figure1.scm"), "--seed", "-1"],
+])
+def test_export_and_verify_bad_input_is_one_line_and_exit_2(argv, capsys) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("cga: ") and err.count("\n") == 1
+
+
+def test_verify_agrees_on_figure1(capsys) -> None:
+    from tests.helpers import require_tool
+
+    require_tool("nqc")
+    assert main(["verify", str(DATA / "figure1.scm"), "--config", "2", "--seed", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "max deviation: position 0 units, heading 0 deg" in out and out.rstrip().endswith("agree")
+
+
+def test_verify_exits_1_when_the_bytecode_does_something_else(tmp_path, capsys) -> None:
+    from cga.export.nqc import to_nqc
+    from cga.programfile import load_program
+    from cga.rcx.compiler import compile_nqc
+    from tests.helpers import require_tool
+
+    require_tool("nqc")
+    data = bytearray(compile_nqc(to_nqc(load_program(DATA / "figure1.scm"))))
+    wait200 = data.index(bytes([0x43, 0x02, 200, 0]))
+    data[wait200 + 2] = 201  # Wait(200) becomes Wait(201) on the "brick"
+    bad = tmp_path / "bad.rcx"
+    bad.write_bytes(bytes(data))
+    assert main(["verify", str(DATA / "figure1.scm"), "--rcx", str(bad)]) == 1
+    assert capsys.readouterr().out.rstrip().endswith("DIFFER")
+    data[wait200] = 0x23  # an opcode the virtual RCX does not have
+    bad.write_bytes(bytes(data))
+    assert main(["verify", str(DATA / "figure1.scm"), "--rcx", str(bad)]) == 1
+    assert f"address {wait200 - 16}: unknown opcode (0x23)" in capsys.readouterr().err
+
+
+def test_verify_without_nqc_says_how_to_install_it(monkeypatch, capsys) -> None:
+    monkeypatch.setenv("PATH", "/nonexistent")
+    assert main(["verify", str(DATA / "figure1.scm")]) == 2
+    assert "apt-get install nqc" in capsys.readouterr().err

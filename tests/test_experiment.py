@@ -27,12 +27,13 @@ def test_reproduce_writes_the_documented_folder(tmp_path) -> None:
                  "fitness_config1.png", "fitness_config2.png"):
         assert (out / name).is_file(), name
     run = out / "config2" / "run-2"
-    for name in ("log.csv", "best_programs.scm", "best.scm", "best.json", "best.txt", "trajectory.csv",
+    for name in ("log.csv", "best_programs.scm", "best.scm", "best.json", "best.txt", "best.nqc", "trajectory.csv",
                  "trajectory.png", "run.json"):
         assert (run / name).is_file(), name
     assert len((run / "log.csv").read_text().splitlines()) == 1 + 4      # header + generations 0..3
     assert (run / "best_programs.scm").read_text().count("((") == 4
     assert "seed 7" in (run / "best.txt").read_text().splitlines()[0]
+    assert "seed 7" in (run / "best.nqc").read_text().splitlines()[1]
     assert len(runs) == 4 and len(baselines) == 2 and all(b.programs == 100 for b in baselines)
     assert len((out / "summary.csv").read_text().splitlines()) == 1 + 4
     assert not list(out.rglob("*.tmp"))
