@@ -150,3 +150,14 @@ def test_verify_without_nqc_says_how_to_install_it(monkeypatch, capsys) -> None:
     monkeypatch.setenv("PATH", "/nonexistent")
     assert main(["verify", str(DATA / "figure1.scm")]) == 2
     assert "apt-get install nqc" in capsys.readouterr().err
+
+
+def test_export_pybricks_with_a_ports_file(tmp_path, capsys) -> None:
+    ports = tmp_path / "ports.toml"
+    ports.write_text('left_motor = "F"\nlight_mode = "reflection"\n')
+    assert main(["export", str(DATA / "figure1.scm"), "--target", "pybricks", "--ports", str(ports)]) == 0
+    out = capsys.readouterr().out
+    assert "left = Motor(Port.F, Direction.COUNTERCLOCKWISE)" in out and ".reflection()" in out
+    ports.write_text('left_motor = "F"\nbumper = "F"\n')
+    assert main(["export", str(DATA / "figure1.scm"), "--target", "pybricks", "--ports", str(ports)]) == 2
+    assert f"{ports}" in capsys.readouterr().err

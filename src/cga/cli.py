@@ -23,6 +23,13 @@ from cga.world.robot import RobotModel
 __all__ = ["main"]
 
 
+def _robot(path: str | None) -> RobotModel:
+    """The robot model in TOML file ``path``, or the paper's robot."""
+    from cga.config import build, load_toml
+
+    return build(RobotModel, load_toml(path), path) if path else RobotModel()
+
+
 def _add_experiment_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--settings", metavar="FILE.toml", help="experiment settings (TOML); flags override it")
     p.add_argument("--seed", type=int, help="the one seed at the top (default 1)")
@@ -115,9 +122,7 @@ _CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator",
 
 
 def _settings(args: argparse.Namespace, **extra: object):  # type: ignore[no-untyped-def]
-    from cga.config import build, load_toml
     from cga.experiment import ExperimentConfig, load_settings, replace_config
-    from cga.world.robot import RobotModel
 
     if getattr(args, "resume", None):
         given = [f"--{f}" for f in _CHANGING_FLAGS if getattr(args, f, None) is not None]
@@ -134,7 +139,7 @@ def _settings(args: argparse.Namespace, **extra: object):  # type: ignore[no-unt
         if value is not None:
             changes[name] = value
     if args.robot:
-        changes["robot"] = build(RobotModel, load_toml(args.robot), args.robot)
+        changes["robot"] = _robot(args.robot)
     try:
         return replace_config(config, **changes)
     except ValueError as exc:
@@ -245,17 +250,15 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from cga.config import build, load_toml
     from cga.executor import run_program
     from cga.programfile import load_program
     from cga.report import plot_trajectory, trajectory_csv
     from cga.files import atomic_write_text
     from cga.world.arena import load_layout
-    from cga.world.robot import RobotModel
 
     program = load_program(args.program)
     arena = load_layout(args.config)
-    robot = build(RobotModel, load_toml(args.robot), args.robot) if args.robot else RobotModel()
+    robot = _robot(args.robot)
     if args.seed < 0:
         raise InputError("command line", "--seed", "must not be negative")
     key = int(np.random.SeedSequence(args.seed).generate_state(1, np.uint64)[0])
@@ -278,13 +281,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
               f"fitness {result.fitness:.1f}\nmin distance to the light {result.min_distance:.2f}, "
               f"reached the light: {ttl}; {end} at {result.elapsed_s:.2f} s")
     return 0
-
-
-def _robot(path: str | None) -> RobotModel:
-    from cga.config import build, load_toml
-    from cga.world.robot import RobotModel
-
-    return build(RobotModel, load_toml(path), path) if path else RobotModel()
 
 
 def _cmd_export(args: argparse.Namespace) -> int:

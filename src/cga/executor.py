@@ -22,8 +22,9 @@ it.  What it does, in the paper's words and ours:
   ``Wait`` adds its duration.  An opcode's effect (a motor change, a sensor
   read) lands at the end of its time.  The clock stops at 25000 ticks (§IV.C);
   it counts whole 0.1 ms quanta, so that times add up exactly.  What each
-  instruction executes (``nqc -TRCX``; ``tests/export`` checks these counts
-  against the compiler's listings and ``tests/rcx`` runs the bytecode itself):
+  instruction executes (``nqc -TRCX``; ``tests/export/test_nqc.py`` checks the
+  straight-line counts against the compiler's listings, and
+  ``tests/rcx/test_equivalence.py`` runs the bytecode of every path):
 
   ==================  ==========================================  =======
   instruction         NQC                                         opcodes

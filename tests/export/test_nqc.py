@@ -95,3 +95,31 @@ def test_a_compile_error_comes_back_with_nqcs_message() -> None:
     require_tool("nqc")
     with pytest.raises(CompileError, match="undefined label"):
         compile_nqc("task main() { goto nowhere; }\n")
+
+
+@pytest.mark.parametrize(("text", "opcodes"), [
+    ("Null;", 0),
+    ("Code(011000101);", 0),
+    ("Wait(50);", 1),
+    ("Wait(Random(50));", 1),
+    ("OnFwd(OUT_A);", 2),
+    ("OnRev(OUT_C);", 2),
+    ("Off(OUT_A);", 1),
+    ("goto gene_1;", 1),
+])
+def test_straight_line_instructions_compile_to_the_executors_opcode_counts(text: str, opcodes: int) -> None:
+    # the executor's table (src/cga/executor.py): program start 8, program end 1
+    require_tool("nqc")
+    from cga.executor import STARTUP_OPCODES
+
+    listing = list_nqc(to_nqc(asm(f"gene 0: repeat (1) {{\n {text}\n}}")))
+    names = [line.split()[1] for line in listing.splitlines() if line[:3].isdigit()]
+    assert len(names) == STARTUP_OPCODES + opcodes + 1
+    assert names[-1] == "out"  # Off(OUT_A+OUT_C) at end:
+
+
+def test_a_forever_pass_costs_one_jump_back() -> None:
+    require_tool("nqc")
+    listing = list_nqc(to_nqc(asm("gene 0: forever {\n Wait(10);\n}")))
+    names = [line.split()[1] for line in listing.splitlines() if line[:3].isdigit()]
+    assert names[8:] == ["wait", "jmp", "out"]

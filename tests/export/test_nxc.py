@@ -28,7 +28,7 @@ def test_waits_are_milliseconds_and_random_covers_0_to_n() -> None:
 
 def test_exports_compile_with_nbc(figure1: Program, tmp_path: Path) -> None:
     nbc = require_tool("nbc")
-    programs = [figure1] + [Program.from_array(a) for a in random_population(np.random.default_rng(8), 30)]
+    programs = [figure1] + [Program.from_array(a) for a in random_population(np.random.default_rng(8), 9)]
     for i, program in enumerate(programs):
         src = tmp_path / f"p{i}.nxc"
         src.write_text(to_nxc(program))

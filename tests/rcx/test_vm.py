@@ -154,3 +154,33 @@ def test_the_exported_program_runs_to_the_timer_or_halts_with_motors_off() -> No
     assert vm.run() and sim.motors == [0, 0]
     # 8 start, 2+2 motors, 1 wait, 1 Off at the end
     assert vm.executed == 14 and sim.clock == 14 * 32 + 100 * 100
+
+
+def test_damaged_bytecode_stops_with_a_vm_error_or_runs_never_anything_else(figure1: Program) -> None:
+    # 400 images of Figure 1 with 1-3 bytes of code changed: each runs to its end or the
+    # (short) timer, or raises VMError; no IndexError, struct.error or endless loop
+    require_tool("nqc")
+    import numpy as np
+
+    from cga.errors import InputError
+    from cga.world.arena import load_layout
+
+    data = compile_nqc(to_nqc(figure1))
+    code_at, length = 16, parse_rcx(data).task().code.__len__()
+    rng = np.random.default_rng(2024)
+    robot = RobotModel(timer_ticks=300.0)
+    outcomes = {"ran": 0, "VMError": 0, "InputError": 0}
+    for _ in range(400):
+        bad = bytearray(data)
+        for pos in rng.integers(code_at, code_at + length, size=int(rng.integers(1, 4))):
+            bad[pos] = int(rng.integers(0, 256))
+        try:
+            image = parse_rcx(bytes(bad))
+            sim = Simulation(load_layout("2"), robot)
+            VirtualRCX(image, sim, RandomStream(1)).run()
+            outcomes["ran"] += 1
+        except VMError:
+            outcomes["VMError"] += 1
+        except InputError:
+            outcomes["InputError"] += 1
+    assert outcomes["ran"] > 0 and outcomes["VMError"] > 0
