@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cga.isa import HALT_TARGET, Instruction, Op, decode, format_bits
+from cga.isa import HALT_TARGET, Instruction, decode, format_bits
 from cga.program import Program
 
 __all__ = ["GeneBlock", "blocks", "code_comment", "label", "REPEAT_WORDS"]
@@ -79,8 +79,3 @@ def code_comment(ins: Instruction) -> str:
     if not ins.assigned:
         return f"{format_bits(ins.code)} unassigned: does nothing"
     return f"{format_bits(ins.code)} {ins.mnemonic}"
-
-
-def runs(ins: Instruction) -> bool:
-    """True for an instruction that does something (not Null, not unassigned)."""
-    return ins.op is not Op.NULL
