@@ -25,3 +25,10 @@ def require_tool(name: str) -> str:
             pytest.fail(f"{name} is not installed, and CGA_REQUIRE_TOOLS=1")
         pytest.skip(f"{name} is not installed (apt-get install {name})")
     return path
+
+
+def listed_opcodes(source: str, target: str = "RCX") -> list[str]:
+    """The opcode names of ``nqc -L``'s listing of NQC ``source``, in address order."""
+    from cga.rcx.compiler import list_nqc
+
+    return [line.split()[1] for line in list_nqc(source, target).splitlines() if line[:3].isdigit()]

@@ -12,13 +12,13 @@ from cga.calibration import TIMING_OPCODES, UNIT_CM, Measurements, calibrate, ca
 from cga.cli import main
 from cga.config import build, load_toml
 from cga.randomness import RandomStream
-from cga.rcx.compiler import compile_nqc, list_nqc
+from cga.rcx.compiler import compile_nqc
 from cga.rcx.image import parse_rcx
 from cga.rcx.vm import VirtualRCX
 from cga.world.arena import Arena
 from cga.world.robot import RobotModel
 from cga.world.simulation import Simulation
-from tests.helpers import require_tool
+from tests.helpers import listed_opcodes, require_tool
 
 TRUE = RobotModel(spin_deg_per_tick=1.3, wheel_track=12.5, opcode_ticks=0.41, beam_angle_deg=25)
 
@@ -59,7 +59,7 @@ def test_the_paper_robot_is_its_own_calibration() -> None:
 
 def test_the_timing_program_has_the_opcodes_it_claims() -> None:
     require_tool("nqc")
-    lines = [ln.split()[1] for ln in list_nqc(calibration_programs()["timing.nqc"]).splitlines() if ln[:3].isdigit()]
+    lines = listed_opcodes(calibration_programs()["timing.nqc"])
     first, last = lines.index("playt"), len(lines) - 1
     assert lines[last] == "playt" and last - first == TIMING_OPCODES
 

@@ -15,7 +15,7 @@ from cga.programfile import parse_scheme_many
 from cga.rcx.compiler import CompileError, compile_nqc, list_nqc
 from cga.rcx.image import parse_rcx
 from cga.world.robot import RobotModel
-from tests.helpers import asm, require_tool
+from tests.helpers import asm, listed_opcodes, require_tool
 
 DATA = Path(__file__).parent.parent / "data"
 GOLDEN = DATA / "golden"
@@ -112,14 +112,12 @@ def test_straight_line_instructions_compile_to_the_executors_opcode_counts(text:
     require_tool("nqc")
     from cga.executor import STARTUP_OPCODES
 
-    listing = list_nqc(to_nqc(asm(f"gene 0: repeat (1) {{\n {text}\n}}")))
-    names = [line.split()[1] for line in listing.splitlines() if line[:3].isdigit()]
+    names = listed_opcodes(to_nqc(asm(f"gene 0: repeat (1) {{\n {text}\n}}")))
     assert len(names) == STARTUP_OPCODES + opcodes + 1
     assert names[-1] == "out"  # Off(OUT_A+OUT_C) at end:
 
 
 def test_a_forever_pass_costs_one_jump_back() -> None:
     require_tool("nqc")
-    listing = list_nqc(to_nqc(asm("gene 0: forever {\n Wait(10);\n}")))
-    names = [line.split()[1] for line in listing.splitlines() if line[:3].isdigit()]
+    names = listed_opcodes(to_nqc(asm("gene 0: forever {\n Wait(10);\n}")))
     assert names[8:] == ["wait", "jmp", "out"]

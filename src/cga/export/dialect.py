@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from cga.export.blocks import blocks, code_comment, label
 from cga.isa import Instruction, Motor, MotorMode, Op
 from cga.program import Program
+from cga.programfile import stamp_words
 from cga.world.robot import RobotModel
 
 __all__ = ["Dialect", "write", "header_words"]
@@ -58,7 +59,7 @@ class Dialect:
 def header_words(meta: dict[str, object] | None) -> str:
     """``seed 1, layout 2, generation 350, fitness 179999.7``: what is known of a program."""
     meta = meta or {}
-    return ", ".join(f"{k} {meta[k]}" for k in ("seed", "layout", "generation", "fitness") if k in meta)
+    return stamp_words({k: meta[k] for k in ("seed", "layout", "generation", "fitness") if k in meta})
 
 
 def _line(statement: str, comment: str = "") -> str:

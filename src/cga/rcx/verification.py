@@ -71,8 +71,9 @@ def run_image(image: RcxImage, arena: Arena, robot: RobotModel, key: int) -> tup
     return sim.result(halted, vm.executed, rnd.draws), vm.executed
 
 
-def _heading_gap(a: float, b: float) -> float:
-    d = (math.degrees(a) - math.degrees(b)) % 360.0
+def _heading_gap(a_deg: float, b_deg: float) -> float:
+    """The angle between two headings, degrees (0..180)."""
+    d = (a_deg - b_deg) % 360.0
     return min(d, 360.0 - d)
 
 
@@ -88,15 +89,14 @@ def compare(reference: Evaluation, rcx: Evaluation) -> tuple[int, float, float, 
         if divergence is None and (abs(a.t - b.t) > 1e-9 or a.kind != b.kind):
             divergence = f"motion {i}: reference at t={a.t} ticks, virtual RCX at t={b.t} ticks"
         pos = max(pos, math.hypot(a.x - b.x, a.y - b.y))
-        head = max(head, _heading_gap(a.th, b.th))
+        head = max(head, _heading_gap(math.degrees(a.th), math.degrees(b.th)))
     if divergence is None and len(ref) != len(got):
         divergence = f"the reference has {len(ref)} motions, the virtual RCX {len(got)}"
     if divergence is None and (reference.halted, reference.time_ticks) != (rcx.halted, rcx.time_ticks):
         divergence = (f"the reference ends at {reference.time_ticks} ticks (halted: {reference.halted}), "
                       f"the virtual RCX at {rcx.time_ticks} ticks (halted: {rcx.halted})")
     pos = max(pos, math.hypot(reference.x - rcx.x, reference.y - rcx.y))
-    d = (reference.heading_deg - rcx.heading_deg) % 360.0
-    head = max(head, min(d, 360.0 - d))
+    head = max(head, _heading_gap(reference.heading_deg, rcx.heading_deg))
     return n, pos, head, divergence
 
 
