@@ -11,13 +11,15 @@ import json
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from cga.errors import InputError
 from cga.executors import DependencyNotInstalled, open_executor
+from cga.program import Program
+from cga.world.arena import Arena
 from cga.world.robot import RobotModel
 
 __all__ = ["main"]
@@ -249,11 +251,10 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_simulate(args: argparse.Namespace) -> int:
-    from cga.executor import run_program
+def _evaluation_inputs(args: argparse.Namespace) -> tuple[Program, Arena, RobotModel, int]:
+    """The program, layout, robot model and random key that ``simulate`` and ``verify``
+    take from ``PROGRAM --config --robot --seed``."""
     from cga.programfile import load_program
-    from cga.report import plot_trajectory, trajectory_csv
-    from cga.files import atomic_write_text
     from cga.world.arena import load_layout
 
     program = load_program(args.program)
@@ -261,7 +262,25 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     robot = _robot(args.robot)
     if args.seed < 0:
         raise InputError("command line", "--seed", "must not be negative")
-    key = int(np.random.SeedSequence(args.seed).generate_state(1, np.uint64)[0])
+    return program, arena, robot, int(np.random.SeedSequence(args.seed).generate_state(1, np.uint64)[0])
+
+
+def _emit(text: str, output: str | None) -> None:
+    """Write ``text`` atomically to ``output``, or to standard output."""
+    from cga.files import atomic_write_text
+
+    if output:
+        atomic_write_text(output, text)
+    else:
+        sys.stdout.write(text)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from cga.executor import run_program
+    from cga.report import plot_trajectory, trajectory_csv
+    from cga.files import atomic_write_text
+
+    program, arena, robot, key = _evaluation_inputs(args)
     if args.evaluator == "fast":
         from cga.fast import run_program_fast
 
@@ -287,7 +306,6 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from cga.config import load_toml
     from cga.export import export
     from cga.export.pybricks import setup_for
-    from cga.files import atomic_write_text
     from cga.programfile import load_program_meta
 
     program, meta = load_program_meta(args.program)
@@ -296,28 +314,17 @@ def _cmd_export(args: argparse.Namespace) -> int:
         setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
     elif args.ports or args.hub != "primehub":
         raise InputError("command line", "--hub/--ports", "only apply to --target pybricks")
-    text = export(program, args.target, meta, _robot(args.robot), setup)
-    if args.output:
-        atomic_write_text(args.output, text)
-    else:
-        sys.stdout.write(text)
+    _emit(export(program, args.target, meta, _robot(args.robot), setup), args.output)
     return 0
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
-    from cga.programfile import load_program
     from cga.rcx.compiler import CompileError, CompilerMissing
     from cga.rcx.image import load_rcx
     from cga.rcx.verification import TOLERANCE, verify
     from cga.rcx.vm import VMError
-    from cga.world.arena import load_layout
 
-    program = load_program(args.program)
-    arena = load_layout(args.config)
-    robot = _robot(args.robot)
-    if args.seed < 0:
-        raise InputError("command line", "--seed", "must not be negative")
-    key = int(np.random.SeedSequence(args.seed).generate_state(1, np.uint64)[0])
+    program, arena, robot, key = _evaluation_inputs(args)
     image = load_rcx(args.rcx) if args.rcx else None
     try:
         v = verify(program, arena, robot, key, image)
@@ -366,11 +373,7 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
             f"# beam angle {m.beam_angle_deg:g} deg; timing "
             f"{'not measured (3.2 ms per opcode)' if m.timing_seconds is None else f'{m.timing_seconds:g} s'}.\n"
             f"# Forward speed {robot.forward_speed_cm_s:.2f} cm/s; use it with --robot FILE.\n")
-    text = head + to_toml(robot)
-    if args.output:
-        atomic_write_text(args.output, text)
-    else:
-        sys.stdout.write(text)
+    _emit(head + to_toml(robot), args.output)
     return 0
 
 
@@ -379,8 +382,8 @@ def _cmd_decode(args: argparse.Namespace) -> int:
     from cga.programfile import load_program, to_json, to_scheme
 
     program = load_program(args.program)
-    render = {"text": to_text, "scheme": to_scheme, "json": to_json}[args.to]
-    sys.stdout.write(render(program))
+    renderers: dict[str, Callable[[Program], str]] = {"text": to_text, "scheme": to_scheme, "json": to_json}
+    sys.stdout.write(renderers[args.to](program))
     return 0
 
 

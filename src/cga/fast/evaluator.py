@@ -95,20 +95,17 @@ def _flush(x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  #
 
 
 @njit(cache=True)
-def _drive(motor, on, fwd, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  # type: ignore[no-untyped-def]
+def _drive(pa, fa, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,  # type: ignore[no-untyped-def]
            rects, buf, width, height, speed, track, radius):
-    """Mirror of ``Simulation._drive``: give ``motor`` the sign of (``on``, ``fwd``),
-    integrating the motion first if the wheel changes."""
-    sign = (1 if fwd else -1) if on else 0
-    if sign != (ml if motor == 0 else mr):
+    """Mirror of ``Simulation._drive`` for both outputs: give the wheels the signs of
+    their outputs' (power, direction), integrating the motion first if one changes."""
+    sa = (1 if fa else -1) if pa else 0
+    sc = (1 if fc else -1) if pc else 0
+    if sa != ml or sc != mr:
         x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
             x, y, th, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
             rects, buf, width, height, speed, track, radius)
-        if motor == 0:
-            ml = sign
-        else:
-            mr = sign
-    return ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev
+    return sa, sc, x, y, th, moved_to, min_d, ttl, contacts, n_ev
 
 
 @njit(cache=True)
@@ -221,8 +218,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                         else:
                             fc = mode == 1
                         ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                            motor, pa if motor == 0 else pc, fa if motor == 0 else fc, ml, mr,
-                            x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                            pa, fa, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
                             rects, buf, width, height, speed, track, radius)
                     clock = min(clock + cost, timer)  # out X
                     if motor == 0:
@@ -230,8 +226,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                     else:
                         pc = mode != 0
                     ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                        motor, pa if motor == 0 else pc, fa if motor == 0 else fc, ml, mr,
-                        x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                        pa, fa, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
                         rects, buf, width, height, speed, track, radius)
                 elif op == _OP_JUMP:
                     clock = min(clock + cost, timer)
@@ -254,55 +249,33 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
                                 break
                             if attempt == 1 and s1 > s3:
                                 spin = -1
-                        if spin != 0:
-                            cw = spin == 1
+                        # the turn (Fwd/Rev A, Rev/Fwd C, On AC, Wait, Fwd C/A) or OnFwd(OUT_A+OUT_C):
+                        # one opcode a step, the outputs' state after each step
+                        steps = 5 if spin != 0 else 2
+                        for step in range(steps):
                             clock = min(clock + cost, timer)
-                            fa = cw
-                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                                0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                rects, buf, width, height, speed, track, radius)
-                            clock = min(clock + cost, timer)
-                            fc = not cw
-                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                                1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                rects, buf, width, height, speed, track, radius)
-                            clock = min(clock + cost, timer)
-                            pa = True
-                            pc = True
-                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                                0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                rects, buf, width, height, speed, track, radius)
-                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                                1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                rects, buf, width, height, speed, track, radius)
-                            clock = min(clock + cost, timer)
-                            clock = min(clock + turn_q, timer)
-                            clock = min(clock + cost, timer)
-                            if cw:
-                                fc = True
-                                ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                                    1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                    rects, buf, width, height, speed, track, radius)
-                            else:
-                                fa = True
-                                ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                                    0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                    rects, buf, width, height, speed, track, radius)
-                        else:
-                            for step in range(2):  # OnFwd(OUT_A+OUT_C): dir AC, then out AC
-                                clock = min(clock + cost, timer)
+                            if spin == 0:
                                 if step == 0:
                                     fa = True
                                     fc = True
                                 else:
                                     pa = True
                                     pc = True
-                                ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                                    0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                    rects, buf, width, height, speed, track, radius)
-                                ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-                                    1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-                                    rects, buf, width, height, speed, track, radius)
+                            elif step == 0:
+                                fa = spin == 1
+                            elif step == 1:
+                                fc = spin != 1
+                            elif step == 2:
+                                pa = True
+                                pc = True
+                            elif step == 3:
+                                clock = min(clock + turn_q, timer)
+                            else:
+                                fa = True
+                                fc = True
+                            ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
+                                pa, fa, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+                                rects, buf, width, height, speed, track, radius)
                     else:
                         clock = min(clock + cost, timer)  # chk SENSOR_2 == 1
                         x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(
@@ -335,10 +308,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, skip_c
         pa = False
         pc = False
         ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-            0, pa, fa, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
-            rects, buf, width, height, speed, track, radius)
-        ml, mr, x, y, th, moved_to, min_d, ttl, contacts, n_ev = _drive(
-            1, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
+            pa, fa, pc, fc, ml, mr, x, y, th, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
             rects, buf, width, height, speed, track, radius)
     halted = clock < timer
     x, y, th, moved_to, min_d, ttl, contacts, n_ev = _flush(

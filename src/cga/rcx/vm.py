@@ -100,8 +100,6 @@ class VirtualRCX:
     rnd: RandomStream
     #: Opcodes executed so far.
     executed: int = 0
-    #: Power level of outputs A, B, C (0..7); NQC sets 7 at the start.
-    power: list[int] = field(default_factory=lambda: [_FULL_POWER] * 3)
     #: (type, mode) each input has been set up as.
     sensors: dict[int, tuple[int, int]] = field(default_factory=dict)
     #: Counts of each opcode executed, by name.
@@ -174,12 +172,10 @@ class VirtualRCX:
 
     # ------------------------------------------------------------ opcodes
     def _pwr(self, pc: int, op: int, a: bytes) -> int:
+        # NQC sets power 7 on every output at the start; the simulated robot has no other.
         level = self._value(pc, op, a[1], a[2])
         if level != _FULL_POWER:
             raise VMError(pc, op, f"power {level} is not modelled (the simulated robot runs at full power 7)")
-        for bit in range(3):
-            if a[0] >> bit & 1:
-                self.power[bit] = level
         return pc + 4
 
     def _dir(self, pc: int, op: int, a: bytes) -> int:
