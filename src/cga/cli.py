@@ -38,6 +38,8 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--generations", type=int, help="generations after generation 0 (default 350)")
     p.add_argument("--population", type=int, help="population size (default 64)")
     p.add_argument("--evaluator", choices=["fast", "reference"], help="evaluator (default fast)")
+    p.add_argument("--no-memo", action="store_true",
+                   help="simulate every evaluation, even one the fast evaluator's exact memo holds (same results, slower)")
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML) instead of the paper's robot")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="local worker processes (default: all cores)")
@@ -179,7 +181,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     with open_executor(1, args.scheduler) as executor:
         runs, baselines = reproduce(config, out, workers=max(1, args.workers),
-                                    progress=_progress(args.quiet, "reproduce"), executor=executor)
+                                    progress=_progress(args.quiet, "reproduce"), executor=executor,
+                                    memo=not args.no_memo)
     wall = time.perf_counter() - t0
     print((out / "summary.md").read_text())
     print((out / "configurations.md").read_text())
@@ -234,7 +237,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "settings.toml", to_toml(config))
     bar = Progress(config.ga.generations + 1, "evolve", enabled=not args.quiet)
-    task = RunTask(layout, 0, 1, config, str(out))
+    task = RunTask(layout, 0, 1, config, str(out), memo=not args.no_memo)
     if args.scheduler or args.workers <= 1:
         with open_executor(1, args.scheduler) as executor:
             if executor is None:
@@ -248,6 +251,9 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     ttl = "-" if result.time_to_light_s is None else f"{result.time_to_light_s:.1f} s"
     print(f"final best fitness {result.fitness:.1f} at ({result.x:.2f}, {result.y:.2f}); "
           f"reached the light: {'yes' if result.reached else 'no'} ({ttl}); results in {out}")
+    if output.memo_hits:
+        print(f"memo: {output.memo_hits} of {output.evaluations} evaluations "
+              f"({output.memo_hits / output.evaluations:.0%}) reused exactly, not simulated")
     return 0
 
 

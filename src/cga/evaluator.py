@@ -47,14 +47,19 @@ class ReferenceEvaluator:
         )
 
 
-def make_evaluator(name: str, arena: Arena, robot: RobotModel | None = None) -> Evaluate:
-    """The evaluator called ``name`` (one of :data:`EVALUATORS`)."""
+def make_evaluator(name: str, arena: Arena, robot: RobotModel | None = None, memo: bool = True,
+                   threads: int = 1) -> Evaluate:
+    """The evaluator called ``name`` (one of :data:`EVALUATORS`).
+
+    ``memo`` and ``threads`` are the fast evaluator's: look programs up in its exact
+    memo (:mod:`cga.fast.memo`) first, and split each batch over that many threads.
+    """
     if name == "reference":
         return ReferenceEvaluator(arena, robot)
     if name == "fast":
         from cga.fast import FastEvaluator
 
-        return FastEvaluator(arena, robot)
+        return FastEvaluator(arena, robot, memo=memo, threads=threads)
     raise ValueError(f"unknown evaluator {name!r} (choose from {', '.join(EVALUATORS)})")
 
 

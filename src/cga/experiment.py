@@ -149,6 +149,7 @@ class RunTask:
     run: int
     config: ExperimentConfig
     folder: str
+    memo: bool = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -219,14 +220,18 @@ class RunOutput:
 
     result: RunResult
     files: dict[str, bytes]
+    memo_hits: int = 0
+    evaluations: int = 0
 
 
 def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers: int = 1) -> RunOutput:
     """Do one run; return its record and its files (``write_run`` writes them).
 
     With ``workers > 1`` the individuals of each generation are spread over that
-    many local processes (worth it for a single run; for many runs, spreading the
-    runs is better).  The results do not depend on ``workers``.
+    many threads (the fast evaluator, whose kernel releases the GIL, and whose memo
+    then stays in this process) or local processes (the reference evaluator); worth
+    it for a single run; for many runs, spreading the runs is better.  The results
+    do not depend on ``workers``.
 
     The final best program's trajectory is recorded with the reference executor
     (the specification), with the key the GA scored it with; a difference from
@@ -238,7 +243,10 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     folder = Path(task.folder)
     identity = run_identity(task)
     observers = [_Ticker(tick), Checkpointer(folder, identity, cfg.checkpoint_every)]
-    evaluate = make_evaluator(cfg.evaluator, arena, cfg.robot)
+    threads = workers if cfg.evaluator == "fast" else 1
+    evaluate = make_evaluator(cfg.evaluator, arena, cfg.robot, task.memo, threads)
+    if threads > 1:
+        workers = 1
 
     def run(ga: CyclicGA) -> list[GenerationRecord]:
         if folder.is_dir():
@@ -282,7 +290,8 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     record = {"format": "cga-run", "version": FORMAT_VERSION, **asdict(result)}
     del record["folder"]
     files["run.json"] = (json.dumps(record, indent=1) + "\n").encode()
-    return RunOutput(result, files)
+    memo = getattr(evaluate, "memo", None)
+    return RunOutput(result, files, memo.hits if memo is not None else 0, last.evaluations)
 
 
 def write_run(folder: Path, output: RunOutput) -> RunResult:
@@ -308,9 +317,11 @@ def _load_run(path: Path) -> RunResult:
 
 def random_baseline(layout: str, slot: int, config: ExperimentConfig,
                     tick: Callable[[int], None] | None = None, batch: int = 64) -> BaselineResult:
-    """Evaluate ``config.baseline_programs`` random programs made as generation 0 is."""
+    """Evaluate ``config.baseline_programs`` random programs made as generation 0 is.
+
+    Random programs rarely agree on the slots they read, so the memo is off here."""
     arena = load_layout(layout)
-    evaluate = make_evaluator(config.evaluator, arena, config.robot)
+    evaluate = make_evaluator(config.evaluator, arena, config.robot, memo=False)
     rng = np.random.default_rng(np.random.SeedSequence(config.seed, spawn_key=(slot, _BASELINE_KEY)))
     best, best_d, reached, left = 0.0, math.inf, 0, config.baseline_programs
     while left > 0:
@@ -472,7 +483,7 @@ class Plan:
     jobs: tuple[Job, ...]
 
 
-def plan(config: ExperimentConfig, out: Path) -> Plan:
+def plan(config: ExperimentConfig, out: Path, memo: bool = True) -> Plan:
     """Check the folder, write ``settings.toml``, and list the work left to do."""
     out = Path(out)
     _check_folder(out, config)
@@ -481,7 +492,7 @@ def plan(config: ExperimentConfig, out: Path) -> Plan:
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "settings.toml", to_toml(config))
     tasks = tuple(
-        RunTask(layout, slot, run, config, str(out / layout_slug(layout) / f"run-{run}"))
+        RunTask(layout, slot, run, config, str(out / layout_slug(layout) / f"run-{run}"), memo)
         for slot, layout in enumerate(config.layouts)
         for run in range(1, config.runs + 1)
     )
@@ -521,7 +532,7 @@ def execute(plans: Sequence[Plan], workers: int = 1,
 
 def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
-              executor: Executor | None = None) -> tuple[list[RunResult], list[BaselineResult]]:
+              executor: Executor | None = None, memo: bool = True) -> tuple[list[RunResult], list[BaselineResult]]:
     """The paper's protocol: every layout x every run, plus the random baselines.
 
     Runs already finished in ``out`` (their ``run.json`` exists) are loaded, not
@@ -534,8 +545,10 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
         progress: ``progress(total_units, runs) -> tick`` makes the progress counter.
         executor: any ``concurrent.futures.Executor`` (a Dask cluster's) instead of
             local processes.
+        memo: let the fast evaluator reuse exact results (:mod:`cga.fast.memo`);
+            the results are the same either way.
     """
-    return execute([plan(config, out)], workers, progress, executor)[0]
+    return execute([plan(config, out, memo)], workers, progress, executor)[0]
 
 
 def _fmt(v: float | None, digits: int = 1) -> str:

@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 from cga.evaluation import MAX_FITNESS, Evaluation, EventKind  # noqa: E402
 from cga.files import atomic_write_bytes, atomic_write_text  # noqa: E402
 from cga.world.arena import Arena  # noqa: E402
-from cga.world.motion import pose_at, wheel_motion  # noqa: E402
+from cga.world.motion import heading_trig, pose_at, wheel_motion  # noqa: E402
 from cga.world.robot import RobotModel  # noqa: E402
 
 __all__ = ["trajectory_csv", "path_points", "plot_trajectory", "render_trajectory", "plot_fitness",
@@ -56,6 +56,7 @@ def path_points(evaluation: Evaluation, arena: Arena, robot: RobotModel) -> np.n
         raise ValueError("the evaluation was run without record=True")
     speed, track, _, _ = robot.as_tuple()
     x, y, th = arena.start[0], arena.start[1], math.radians(arena.start[2])
+    c, s = heading_trig(th)
     pts = [(x, y)]
     for e in evaluation.events:
         if e.kind == EventKind.BRANCH:
@@ -65,10 +66,11 @@ def path_points(evaluation: Evaluation, arena: Arena, robot: RobotModel) -> np.n
             span = (e.th - th) / w
             steps = max(2, int(abs(e.th - th) / math.radians(5.0)) + 1)
             for t in np.linspace(0.0, span, steps)[1:]:
-                px, py, _ = pose_at(x, y, th, v, w, float(t))
+                px, py, _, _, _ = pose_at(x, y, th, c, s, v, w, float(t))
                 pts.append((px, py))
         pts.append((e.x, e.y))
         x, y, th = e.x, e.y, e.th
+        c, s = heading_trig(th)
     return np.asarray(pts)
 
 

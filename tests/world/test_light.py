@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from cga.world.light import beam_hit, beam_reading, far_wall, near_wall, sensor_readings
+from cga.world.light import beam_directions, beam_hit, beam_reading, far_wall, near_wall, sensor_readings
 from cga.world.robot import LightField, RobotModel
 
 FIELD = LightField().as_tuple()
@@ -24,7 +24,7 @@ def test_corner_and_wall_values() -> None:
 
 
 def test_beam_hits_the_wall_it_faces() -> None:
-    hx, hy, length = beam_hit(150.0, 150.0, math.radians(210.0), 300.0, 300.0)
+    hx, hy, length = beam_hit(150.0, 150.0, math.cos(math.radians(210.0)), math.sin(math.radians(210.0)), 300.0, 300.0)
     assert hx == pytest.approx(0.0, abs=1e-12)
     assert hy == pytest.approx(150.0 - 150.0 * math.tan(math.radians(30.0)))
     assert length == pytest.approx(150.0 / math.cos(math.radians(30.0)))
@@ -34,23 +34,24 @@ def test_readings_at_the_centre_facing_west() -> None:
     # S1 (left, 210 deg) meets the left wall at y = 63.40 after 173.21 units:
     # 95 - 55 * 13.40 / 250 = 92.05, less 17.32 -> 74.73 -> 75.
     # S3 (right, 150 deg) meets it at y = 236.60: 95 - 55 * 186.60 / 250 = 53.95 - 17.32 -> 37.
-    s1, s3 = sensor_readings(150.0, 150.0, math.pi, BEAM, 300.0, 300.0, FIELD)
+    s1, s3 = sensor_readings(150.0, 150.0, *beam_directions(math.pi, BEAM), 300.0, 300.0, FIELD)
     assert (s1, s3) == (75, 37)
 
 
 def test_readings_next_to_the_light_facing_it() -> None:
     # (10, 10) facing 225 deg: S1 at 255 deg meets the bottom wall at x = 7.32 after 10.35
     # units: 100 - 5 * 7.32 / 50 = 99.27, less 1.04 -> 98.  Symmetric for S3.
-    assert sensor_readings(10.0, 10.0, math.radians(225), BEAM, 300.0, 300.0, FIELD) == (98, 98)
+    assert sensor_readings(10.0, 10.0, *beam_directions(math.radians(225), BEAM), 300.0, 300.0, FIELD) == (98, 98)
 
 
 def test_start_readings_are_equal() -> None:
     # §III.B: "the initial luminosities to the left and to the right were equal"
-    s1, s3 = sensor_readings(285.0, 285.0, math.radians(225), math.radians(RobotModel().beam_angle_deg), 300.0, 300.0, FIELD)
+    s1, s3 = sensor_readings(285.0, 285.0, *beam_directions(math.radians(225), math.radians(RobotModel().beam_angle_deg)),
+                             300.0, 300.0, FIELD)
     assert s1 == s3 == 31
 
 
 def test_reading_is_clamped_and_whole() -> None:
     # far corner facing away from the light: 10 % less 0.1 per unit is below zero
-    assert beam_reading(290.0, 290.0, math.radians(45.0), 300.0, 300.0, FIELD) == 9
-    assert beam_reading(5.0, 5.0, math.radians(45.0), 300.0, 300.0, FIELD) == 0
+    assert beam_reading(290.0, 290.0, math.cos(math.radians(45.0)), math.sin(math.radians(45.0)), 300.0, 300.0, FIELD) == 9
+    assert beam_reading(5.0, 5.0, math.cos(math.radians(45.0)), math.sin(math.radians(45.0)), 300.0, 300.0, FIELD) == 0

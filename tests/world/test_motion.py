@@ -8,13 +8,18 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from cga.world.arena import Arena, load_layout
-from cga.world.motion import (approach, bumper_pressed, candidate_capacity, first_contact, is_blocked,
-                              pose_at, wheel_motion)
+from cga.world.motion import (approach, bumper_pressed, candidate_capacity, first_contact, heading_trig,
+                              is_blocked, pose_at, wheel_motion)
 from cga.world.robot import RobotModel
 from cga.world.simulation import Simulation
 
 ROBOT = RobotModel()
 SPEED, TRACK = ROBOT.wheel_speed, ROBOT.wheel_track
+
+
+def _h(th: float) -> tuple[float, float, float]:
+    """A heading as the motion functions take it: the angle, its cosine and sine."""
+    return (th, *heading_trig(th))
 
 
 def _buf(arena: Arena) -> list[float]:
@@ -35,14 +40,14 @@ def test_spin_turns_one_degree_per_tick_in_place(ticks: int) -> None:
 
 def test_forward_speed_follows_from_the_spin_and_track() -> None:
     assert ROBOT.wheel_speed == pytest.approx(math.pi / 180 * 15 / 2)
-    x, y, th = pose_at(0.0, 0.0, 0.0, SPEED, 0.0, 100.0)
+    x, y, th = pose_at(0.0, 0.0, *_h(0.0), SPEED, 0.0, 100.0)[:3]
     assert (x, y, th) == (pytest.approx(13.0899693899575), 0.0, 0.0)
 
 
 def test_one_wheel_pivots_about_the_other() -> None:
     v, w = wheel_motion(1, 0, SPEED, TRACK)          # left forward, right off: clockwise pivot
     assert w < 0 and v == pytest.approx(SPEED / 2)
-    x, y, th = pose_at(100.0, 100.0, 0.0, v, w, 180.0 / math.degrees(-w) * 1.0)  # half a turn
+    x, y, th = pose_at(100.0, 100.0, *_h(0.0), v, w, 180.0 / math.degrees(-w) * 1.0)[:3]  # half a turn
     # pivoting about the right wheel at (100, 92.5): half a turn lands at (100, 85)
     assert (x, y) == (pytest.approx(100.0), pytest.approx(85.0))
     assert math.degrees(th) == pytest.approx(-180.0)
@@ -51,35 +56,35 @@ def test_one_wheel_pivots_about_the_other() -> None:
 def test_straight_run_into_an_obstacle_stops_at_the_contact_point() -> None:
     arena = Arena("one box", ((100.0, 130.0, 137.5, 167.5),))
     # heading west along y = 150 from x = 250: the box's right edge is at x = 137.5
-    t = first_contact(250.0, 150.0, math.pi, SPEED, 0.0, 5000.0, 300.0, 300.0, arena.rects, _buf(arena))
-    x, y, _ = pose_at(250.0, 150.0, math.pi, SPEED, 0.0, t)
+    t = first_contact(250.0, 150.0, *_h(math.pi), SPEED, 0.0, 5000.0, 300.0, 300.0, arena.rects, _buf(arena))
+    x, y, _ = pose_at(250.0, 150.0, *_h(math.pi), SPEED, 0.0, t)[:3]
     assert x == pytest.approx(137.5, abs=1e-9) and y == pytest.approx(150.0, abs=1e-9)
     assert t == pytest.approx((250.0 - 137.5) / SPEED)
-    assert bumper_pressed(x, y, math.pi, ROBOT.bumper_reach, 300.0, 300.0, arena.rects)
+    assert bumper_pressed(x, y, *heading_trig(math.pi), ROBOT.bumper_reach, 300.0, 300.0, arena.rects)
     # backing away is free
-    assert first_contact(x, y, math.pi, -SPEED, 0.0, 100.0, 300.0, 300.0, arena.rects, _buf(arena)) == 100.0
+    assert first_contact(x, y, *_h(math.pi), -SPEED, 0.0, 100.0, 300.0, 300.0, arena.rects, _buf(arena)) == 100.0
 
 
 def test_the_diagonal_hits_the_central_obstacle_at_its_corner() -> None:
     arena = load_layout(1)
     th = math.radians(225.0)
-    t = first_contact(285.0, 285.0, th, SPEED, 0.0, 1e6, 300.0, 300.0, arena.rects, _buf(arena))
-    x, y, _ = pose_at(285.0, 285.0, th, SPEED, 0.0, t)
+    t = first_contact(285.0, 285.0, *_h(th), SPEED, 0.0, 1e6, 300.0, 300.0, arena.rects, _buf(arena))
+    x, y, _ = pose_at(285.0, 285.0, *_h(th), SPEED, 0.0, t)[:3]
     assert (x, y) == (pytest.approx(168.75, abs=1e-9), pytest.approx(168.75, abs=1e-9))
 
 
 def test_walls_stop_the_robot_in_the_corner_of_the_light() -> None:
     empty = Arena("empty", ())
     th = math.radians(225.0)
-    t = first_contact(285.0, 285.0, th, SPEED, 0.0, 1e6, 300.0, 300.0, (), _buf(empty))
-    x, y, _ = pose_at(285.0, 285.0, th, SPEED, 0.0, t)
+    t = first_contact(285.0, 285.0, *_h(th), SPEED, 0.0, 1e6, 300.0, 300.0, (), _buf(empty))
+    x, y, _ = pose_at(285.0, 285.0, *_h(th), SPEED, 0.0, t)[:3]
     assert abs(x) < 1e-9 and abs(y) < 1e-9
 
 
 def test_an_arc_into_a_wall_stops_on_the_wall() -> None:
     v, w = wheel_motion(1, 0, SPEED, TRACK)
-    t = first_contact(295.0, 150.0, 0.0, v, w, 1e5, 300.0, 300.0, (), [0.0] * 8)
-    x, y, _ = pose_at(295.0, 150.0, 0.0, v, w, t)
+    t = first_contact(295.0, 150.0, *_h(0.0), v, w, 1e5, 300.0, 300.0, (), [0.0] * 8)
+    x, y, _ = pose_at(295.0, 150.0, *_h(0.0), v, w, t)[:3]
     # the pivot circle (centre (295, 142.5), radius 7.5) crosses x = 300 first
     assert x == pytest.approx(300.0, abs=1e-9) and 142.5 < y < 150.0
 
@@ -89,18 +94,18 @@ def test_touching_obstacles_are_one_solid() -> None:
     assert is_blocked(137.5, 120.0, 300.0, 300.0, rects)         # on the shared edge
     assert not is_blocked(137.5, 137.5, 300.0, 300.0, rects)     # on the outer boundary
     # sliding exactly along the seam is impossible: the robot stops where it enters
-    t = first_contact(137.5, 200.0, -math.pi / 2, SPEED, 0.0, 1e5, 300.0, 300.0, rects, [0.0] * 24)
-    _, y, _ = pose_at(137.5, 200.0, -math.pi / 2, SPEED, 0.0, t)
+    t = first_contact(137.5, 200.0, *_h(-math.pi / 2), SPEED, 0.0, 1e5, 300.0, 300.0, rects, [0.0] * 24)
+    _, y, _ = pose_at(137.5, 200.0, *_h(-math.pi / 2), SPEED, 0.0, t)[:3]
     assert y == pytest.approx(137.5, abs=1e-9)
 
 
 def test_approach_finds_the_closest_point_and_the_entry_time() -> None:
     # a straight pass at distance 10 from the light, radius 20
-    dmin, t_in = approach(-100.0, 10.0, 0.0, 1.0, 0.0, 300.0, 20.0)
+    dmin, t_in = approach(-100.0, 10.0, *_h(0.0), 1.0, 0.0, 300.0, 20.0)
     assert dmin == pytest.approx(10.0)
     assert t_in == pytest.approx(100.0 - math.sqrt(300.0))
     # an arc: circle of radius 5 centred at (30, 0) passes within 25 of the light
-    dmin, t_in = approach(35.0, 0.0, math.pi / 2, 5.0 * 0.01, 0.01, 2 * math.pi / 0.01, 20.0)
+    dmin, t_in = approach(35.0, 0.0, *_h(math.pi / 2), 5.0 * 0.01, 0.01, 2 * math.pi / 0.01, 20.0)
     assert dmin == pytest.approx(25.0) and t_in == -1.0
 
 
@@ -115,9 +120,9 @@ def test_motion_never_leaves_the_arena_or_enters_an_obstacle(x, y, th, left, rig
     if is_blocked(x, y, 300.0, 300.0, arena.rects):
         return
     v, w = wheel_motion(left, right, SPEED, TRACK)
-    t = first_contact(x, y, th, v, w, duration, 300.0, 300.0, arena.rects, _buf(arena))
+    t = first_contact(x, y, *_h(th), v, w, duration, 300.0, 300.0, arena.rects, _buf(arena))
     assert 0.0 <= t <= duration
     for frac in (0.25, 0.5, 0.75, 1.0):
-        px, py, _ = pose_at(x, y, th, v, w, t * frac)
+        px, py, _ = pose_at(x, y, *_h(th), v, w, t * frac)[:3]
         assert not is_blocked(px, py, 300.0, 300.0, arena.rects)
         assert all(math.isfinite(c) for c in (px, py))

@@ -17,7 +17,8 @@ from cga.world import light, motion
 __all__ = ["compile_module", "M", "L"]
 
 
-def compile_module(module: types.ModuleType, names: tuple[str, ...]) -> types.SimpleNamespace:
+def compile_module(module: types.ModuleType, names: tuple[str, ...],
+                   inline: tuple[str, ...] = ()) -> types.SimpleNamespace:
     """Compile ``names`` of ``module``; helpers see each other's compiled versions."""
     table: dict[str, Any] = dict(vars(module))
     out = {}
@@ -26,14 +27,16 @@ def compile_module(module: types.ModuleType, names: tuple[str, ...]) -> types.Si
         clone = types.FunctionType(f.__code__, table, f.__name__, f.__defaults__, f.__closure__)
         clone.__module__ = module.__name__
         clone.__qualname__ = f.__qualname__
-        out[name] = njit(cache=True)(clone)
+        out[name] = njit(cache=True, inline="always" if name in inline else "never")(clone)
     table.update(out)
     return types.SimpleNamespace(**out)
 
 
 M = compile_module(
     motion,
-    ("wheel_motion", "pose_at", "_in_obstacles", "is_blocked", "_insert", "_crossings",
+    ("heading_trig", "wheel_motion", "pose_at", "_in_obstacles", "is_blocked", "_insert", "_crossings",
      "first_contact", "bumper_pressed", "approach"),
+    inline=("heading_trig", "wheel_motion", "pose_at", "_insert"),
 )
-L = compile_module(light, ("near_wall", "far_wall", "beam_hit", "beam_reading", "sensor_readings"))
+L = compile_module(light, ("near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading",
+                           "sensor_readings"))

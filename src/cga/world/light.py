@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["near_wall", "far_wall", "beam_hit", "beam_reading", "sensor_readings"]
+__all__ = ["near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading", "sensor_readings"]
 
 
 def near_wall(d: float, size: float, field) -> float:  # type: ignore[no-untyped-def]
@@ -41,13 +41,22 @@ def far_wall(d: float, size: float, field) -> float:  # type: ignore[no-untyped-
     return field[3] + (field[4] - field[3]) * d / size
 
 
-def beam_hit(x: float, y: float, beam: float, width: float, height: float) -> tuple[float, float, float]:
-    """Where a beam from (x, y) at angle ``beam`` meets the wall, and how far it ran.
+def beam_directions(th: float, beam_angle: float) -> tuple[float, float, float, float]:
+    """``(cos, sin)`` of S1's beam (``th + beam_angle``), then of S3's (``th - beam_angle``).
+
+    They depend on the heading only, so a caller may keep them while the heading holds.
+    """
+    left = th + beam_angle
+    right = th - beam_angle
+    return math.cos(left), math.sin(left), math.cos(right), math.sin(right)
+
+
+def beam_hit(x: float, y: float, c: float, s: float, width: float, height: float) -> tuple[float, float, float]:
+    """Where a beam from (x, y) in direction ``(c, s)`` (cosine and sine of its angle)
+    meets the wall, and how far it ran.
 
     Returns ``(hx, hy, length)``, units.
     """
-    c = math.cos(beam)
-    s = math.sin(beam)
     sx = math.inf
     sy = math.inf
     if c > 0.0:
@@ -64,9 +73,9 @@ def beam_hit(x: float, y: float, beam: float, width: float, height: float) -> tu
     return x + length * c, y + length * s, length
 
 
-def beam_reading(x: float, y: float, beam: float, width: float, height: float, field) -> int:  # type: ignore[no-untyped-def]
-    """A light sensor's reading, whole percent 0..100, for a beam at angle ``beam``."""
-    hx, hy, length = beam_hit(x, y, beam, width, height)
+def beam_reading(x: float, y: float, c: float, s: float, width: float, height: float, field) -> int:  # type: ignore[no-untyped-def]
+    """A light sensor's reading, whole percent 0..100, for a beam in direction ``(c, s)``."""
+    hx, hy, length = beam_hit(x, y, c, s, width, height)
     # Which wall: the one the hit point lies on (the nearer line wins at a corner).
     dl = abs(hx)
     dr = abs(width - hx)
@@ -89,10 +98,11 @@ def beam_reading(x: float, y: float, beam: float, width: float, height: float, f
     return int(math.floor(value + 0.5))
 
 
-def sensor_readings(x: float, y: float, th: float, beam_angle: float, width: float,  # type: ignore[no-untyped-def]
-                    height: float, field) -> tuple[int, int]:
-    """``(S1, S3)``: the left and right light sensors, percent (beam angle in radians)."""
+def sensor_readings(x: float, y: float, c1: float, s1: float, c3: float, s3: float,  # type: ignore[no-untyped-def]
+                    width: float, height: float, field) -> tuple[int, int]:
+    """``(S1, S3)``: the left and right light sensors, percent, for the beam
+    directions of :func:`beam_directions`."""
     return (
-        beam_reading(x, y, th + beam_angle, width, height, field),
-        beam_reading(x, y, th - beam_angle, width, height, field),
+        beam_reading(x, y, c1, s1, width, height, field),
+        beam_reading(x, y, c3, s3, width, height, field),
     )

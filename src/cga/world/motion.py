@@ -7,7 +7,11 @@ or a spin in place, and is solved exactly.
 
 Conventions:
 
-* Pose ``(x, y, th)``: units, units, radians counter-clockwise from +x.
+* Pose ``(x, y, th)``: units, units, radians counter-clockwise from +x.  The
+  functions also take the heading's cosine and sine, ``c = cos(th)`` and
+  ``s = sin(th)``, computed once per heading by the caller (:func:`heading_trig`)
+  and handed on by :func:`pose_at`: a straight motion keeps its heading, and its
+  trigonometry is then never computed again.
 * ``v``: forward speed of the robot's centre, units per tick; ``w``: turn rate,
   radians per tick.  With wheel speeds ``vl``, ``vr``: ``v = (vl + vr) / 2`` and
   ``w = (vr - vl) / track``.
@@ -27,6 +31,7 @@ import math
 
 __all__ = [
     "EPS",
+    "heading_trig",
     "wheel_motion",
     "pose_at",
     "is_blocked",
@@ -48,13 +53,24 @@ def wheel_motion(left: int, right: int, wheel_speed: float, track: float) -> tup
     return 0.5 * (vl + vr), (vr - vl) / track
 
 
-def pose_at(x: float, y: float, th: float, v: float, w: float, t: float) -> tuple[float, float, float]:
-    """The pose after ``t`` ticks of constant ``(v, w)``, with no obstacles."""
+def heading_trig(th: float) -> tuple[float, float]:
+    """``(cos th, sin th)``: what the functions below take with a heading."""
+    return math.cos(th), math.sin(th)
+
+
+def pose_at(x: float, y: float, th: float, c: float, s: float, v: float, w: float,
+            t: float) -> tuple[float, float, float, float, float]:
+    """The pose after ``t`` ticks of constant ``(v, w)``, with no obstacles.
+
+    Returns ``(x, y, th, cos th, sin th)`` of the new pose.
+    """
     if w == 0.0:
-        return x + v * t * math.cos(th), y + v * t * math.sin(th), th
+        return x + v * t * c, y + v * t * s, th, c, s
     th1 = th + w * t
     r = v / w
-    return x + r * (math.sin(th1) - math.sin(th)), y - r * (math.cos(th1) - math.cos(th)), th1
+    c1 = math.cos(th1)
+    s1 = math.sin(th1)
+    return x + r * (s1 - s), y - r * (c1 - c), th1, c1, s1
 
 
 def _in_obstacles(x: float, y: float, rects) -> bool:  # type: ignore[no-untyped-def]
@@ -65,8 +81,9 @@ def _in_obstacles(x: float, y: float, rects) -> bool:  # type: ignore[no-untyped
             py = y + dy
             covered = False
             for i in range(len(rects)):
-                r = rects[i]
-                if r[0] <= px <= r[2] and r[1] <= py <= r[3]:
+                # rects[i][k], not a name for rects[i]: compiled, a named row would be
+                # an array view whose reference count costs more than the test
+                if rects[i][0] <= px <= rects[i][2] and rects[i][1] <= py <= rects[i][3]:
                     covered = True
                     break
             if not covered:
@@ -98,27 +115,27 @@ def _insert(buf, n: int, t: float, horizon: float) -> int:  # type: ignore[no-un
     return n + 1
 
 
-def _crossings(buf, n: int, c: float, vertical: bool, x: float, y: float, th: float,  # type: ignore[no-untyped-def]
-               v: float, w: float, horizon: float) -> int:
-    """Add the times in (0, horizon) when the path crosses the line x = c (or y = c)."""
+def _crossings(buf, n: int, line: float, vertical: bool, x: float, y: float, th: float,  # type: ignore[no-untyped-def]
+               c: float, s: float, v: float, w: float, horizon: float) -> int:
+    """Add the times in (0, horizon) when the path crosses the line x = line (or y = line)."""
     if w == 0.0:
-        d = v * (math.cos(th) if vertical else math.sin(th))
+        d = v * (c if vertical else s)
         p = x if vertical else y
         if d != 0.0:
-            n = _insert(buf, n, (c - p) / d, horizon)
+            n = _insert(buf, n, (line - p) / d, horizon)
         return n
     r = v / w
     period = _TWO_PI / abs(w)
     if vertical:
-        cx = x - r * math.sin(th)
-        k = (c - cx) / r
+        cx = x - r * s
+        k = (line - cx) / r
         if -1.0 <= k <= 1.0:
             a = math.asin(k)
             n = _insert(buf, n, ((a - th) / w) % period, horizon)
             n = _insert(buf, n, ((math.pi - a - th) / w) % period, horizon)
     else:
-        cy = y + r * math.cos(th)
-        k = (cy - c) / r
+        cy = y + r * c
+        k = (cy - line) / r
         if -1.0 <= k <= 1.0:
             a = math.acos(k)
             n = _insert(buf, n, ((a - th) / w) % period, horizon)
@@ -126,8 +143,8 @@ def _crossings(buf, n: int, c: float, vertical: bool, x: float, y: float, th: fl
     return n
 
 
-def first_contact(x: float, y: float, th: float, v: float, w: float, duration: float,  # type: ignore[no-untyped-def]
-                  width: float, height: float, rects, buf) -> float:
+def first_contact(x: float, y: float, th: float, c: float, s: float, v: float, w: float,  # type: ignore[no-untyped-def]
+                  duration: float, width: float, height: float, rects, buf) -> float:
     """Time in ``[0, duration]`` at which the motion is stopped by contact.
 
     Returns ``duration`` when nothing stops it.  ``buf`` is scratch space of
@@ -143,60 +160,61 @@ def first_contact(x: float, y: float, th: float, v: float, w: float, duration: f
         return duration
     if w == 0.0:
         horizon = duration
-        ex = x + v * duration * math.cos(th)
-        ey = y + v * duration * math.sin(th)
+        ex = x + v * duration * c
+        ey = y + v * duration * s
         bx0, bx1 = min(x, ex), max(x, ex)
         by0, by1 = min(y, ey), max(y, ey)
     else:
         horizon = min(duration, _TWO_PI / abs(w))
         r = v / w
-        cx = x - r * math.sin(th)
-        cy = y + r * math.cos(th)
+        cx = x - r * s
+        cy = y + r * c
         ar = abs(r)
         bx0, bx1, by0, by1 = cx - ar, cx + ar, cy - ar, cy + ar
     # The path stays inside its bounding box: if the box is free, nothing stops it.
     near = bx0 < EPS or by0 < EPS or bx1 > width - EPS or by1 > height - EPS
     if not near:
         for i in range(len(rects)):
-            rc = rects[i]
-            if not (rc[2] < bx0 - EPS or rc[0] > bx1 + EPS or rc[3] < by0 - EPS or rc[1] > by1 + EPS):
+            if not (rects[i][2] < bx0 - EPS or rects[i][0] > bx1 + EPS
+                    or rects[i][3] < by0 - EPS or rects[i][1] > by1 + EPS):
                 near = True
                 break
         if not near:
             return duration
     n = 0
-    n = _crossings(buf, n, 0.0, True, x, y, th, v, w, horizon)
-    n = _crossings(buf, n, width, True, x, y, th, v, w, horizon)
-    n = _crossings(buf, n, 0.0, False, x, y, th, v, w, horizon)
-    n = _crossings(buf, n, height, False, x, y, th, v, w, horizon)
+    n = _crossings(buf, n, 0.0, True, x, y, th, c, s, v, w, horizon)
+    n = _crossings(buf, n, width, True, x, y, th, c, s, v, w, horizon)
+    n = _crossings(buf, n, 0.0, False, x, y, th, c, s, v, w, horizon)
+    n = _crossings(buf, n, height, False, x, y, th, c, s, v, w, horizon)
     for i in range(len(rects)):
-        rc = rects[i]
-        if rc[2] < bx0 - EPS or rc[0] > bx1 + EPS or rc[3] < by0 - EPS or rc[1] > by1 + EPS:
+        if (rects[i][2] < bx0 - EPS or rects[i][0] > bx1 + EPS
+                or rects[i][3] < by0 - EPS or rects[i][1] > by1 + EPS):
             continue
-        n = _crossings(buf, n, rc[0], True, x, y, th, v, w, horizon)
-        n = _crossings(buf, n, rc[2], True, x, y, th, v, w, horizon)
-        n = _crossings(buf, n, rc[1], False, x, y, th, v, w, horizon)
-        n = _crossings(buf, n, rc[3], False, x, y, th, v, w, horizon)
+        n = _crossings(buf, n, rects[i][0], True, x, y, th, c, s, v, w, horizon)
+        n = _crossings(buf, n, rects[i][2], True, x, y, th, c, s, v, w, horizon)
+        n = _crossings(buf, n, rects[i][1], False, x, y, th, c, s, v, w, horizon)
+        n = _crossings(buf, n, rects[i][3], False, x, y, th, c, s, v, w, horizon)
     prev = 0.0
     for k in range(n + 1):
         t = buf[k] if k < n else horizon
         if t <= prev:
             continue
-        px, py, _ = pose_at(x, y, th, v, w, 0.5 * (prev + t))
+        px, py, _, _, _ = pose_at(x, y, th, c, s, v, w, 0.5 * (prev + t))
         if is_blocked(px, py, width, height, rects):
             return prev
         prev = t
     return duration
 
 
-def bumper_pressed(x: float, y: float, th: float, reach: float,  # type: ignore[no-untyped-def]
+def bumper_pressed(x: float, y: float, c: float, s: float, reach: float,  # type: ignore[no-untyped-def]
                    width: float, height: float, rects) -> bool:
-    """The front bump sensor: pressed when the point ``reach`` units ahead is blocked."""
-    return is_blocked(x + reach * math.cos(th), y + reach * math.sin(th), width, height, rects)
+    """The front bump sensor: pressed when the point ``reach`` units ahead is blocked
+    (``c``, ``s``: the heading's cosine and sine)."""
+    return is_blocked(x + reach * c, y + reach * s, width, height, rects)
 
 
-def approach(x: float, y: float, th: float, v: float, w: float, duration: float,
-             radius: float) -> tuple[float, float]:
+def approach(x: float, y: float, th: float, c: float, s: float, v: float, w: float,
+             duration: float, radius: float) -> tuple[float, float]:
     """How close the motion comes to the light at the origin.
 
     Returns:
@@ -212,8 +230,8 @@ def approach(x: float, y: float, th: float, v: float, w: float, duration: float,
     if v == 0.0 or duration <= 0.0:
         return d0, t_in
     if w == 0.0:
-        ux = v * math.cos(th)
-        uy = v * math.sin(th)
+        ux = v * c
+        uy = v * s
         a = ux * ux + uy * uy
         b = x * ux + y * uy
         ts = -b / a
@@ -234,10 +252,10 @@ def approach(x: float, y: float, th: float, v: float, w: float, duration: float,
         return min(dmin, d0), t_in
     r = v / w
     period = _TWO_PI / abs(w)
-    cx = x - r * math.sin(th)
-    cy = y + r * math.cos(th)
+    cx = x - r * s
+    cy = y + r * c
     rho = math.sqrt(cx * cx + cy * cy)
-    ex, ey, _ = pose_at(x, y, th, v, w, duration)
+    ex, ey, _, _, _ = pose_at(x, y, th, c, s, v, w, duration)
     dmin = min(d0, math.sqrt(ex * ex + ey * ey))
     if rho < EPS:
         return dmin, t_in

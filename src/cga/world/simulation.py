@@ -22,12 +22,13 @@ import math
 
 from cga.evaluation import Evaluation, Event, EventKind, fitness
 from cga.world.arena import Arena
-from cga.world.light import sensor_readings
+from cga.world.light import beam_directions, sensor_readings
 from cga.world.motion import (
     approach,
     bumper_pressed,
     candidate_capacity,
     first_contact,
+    heading_trig,
     pose_at,
     wheel_motion,
 )
@@ -54,6 +55,7 @@ class Simulation:
         self._field = robot.light.as_tuple()
         self.x, self.y = arena.start[0], arena.start[1]
         self.th = math.radians(arena.start[2])
+        self._c, self._s = heading_trig(self.th)
         #: Motor signs (-1, 0, 1) of OUT_A (left) and OUT_C (right).
         self.motors = [0, 0]
         #: The RCX's view of each output: on (True) or off (brake), and forward or not.
@@ -111,13 +113,14 @@ class Simulation:
     def light(self) -> tuple[int, int]:
         """Read ``(S1, S3)`` now, percent."""
         self.flush()
-        return sensor_readings(self.x, self.y, self.th, self._beam, self.arena.width,
+        c1, s1, c3, s3 = beam_directions(self.th, self._beam)
+        return sensor_readings(self.x, self.y, c1, s1, c3, s3, self.arena.width,
                                self.arena.height, self._field)
 
     def bumped(self) -> bool:
         """Read the front bump sensor now."""
         self.flush()
-        return bumper_pressed(self.x, self.y, self.th, self._reach, self.arena.width,
+        return bumper_pressed(self.x, self.y, self._c, self._s, self._reach, self.arena.width,
                               self.arena.height, self._rects)
 
     def branch(self, gene: int, target: int) -> None:
@@ -134,14 +137,16 @@ class Simulation:
         dt = (self.clock - self._moved_to) / QUANTA_PER_TICK
         left, right = self.motors
         v, w = wheel_motion(left, right, self._speed, self._track)
-        tc = first_contact(self.x, self.y, self.th, v, w, dt, self.arena.width,
+        tc = first_contact(self.x, self.y, self.th, self._c, self._s, v, w, dt, self.arena.width,
                            self.arena.height, self._rects, self._buf)
-        dmin, t_in = approach(self.x, self.y, self.th, v, w, tc, self.robot.success_radius)
+        dmin, t_in = approach(self.x, self.y, self.th, self._c, self._s, v, w, tc,
+                              self.robot.success_radius)
         if dmin < self.min_distance:
             self.min_distance = dmin
         if self.time_to_light < 0.0 and t_in >= 0.0:
             self.time_to_light = self._moved_to / QUANTA_PER_TICK + t_in
-        self.x, self.y, self.th = pose_at(self.x, self.y, self.th, v, w, tc)
+        self.x, self.y, self.th, self._c, self._s = pose_at(self.x, self.y, self.th, self._c, self._s,
+                                                              v, w, tc)
         self._moved_to = self.clock
         kind = EventKind.CONTACT if tc < dt else EventKind.MOVE
         if kind == EventKind.CONTACT:

@@ -1,0 +1,97 @@
+"""An exact memo of evaluations, keyed by the program slots an evaluation read.
+
+An evaluation depends on the program only through the slots it read before the
+timer ran out (a gene's loop count, an instruction's code), and on its key only
+through the ``Wait(Random)`` numbers it drew.  The kernel reports the slots in the
+order it first read them (:data:`cga.fast.evaluator.OUT_FIELDS` ``slots_read``).
+The order is itself a function of the values read: the first slot is always gene
+0's loop count, and which slot comes next depends only on what was read so far.
+So the evaluations that drew no random number form a decision tree (a trie):
+each inner node names the next slot read, each edge is a value of that slot, each
+leaf is a result.  A new program that walks to a leaf agrees with an earlier
+program on every slot that program read, and so has its result bit for bit; one
+that falls off the tree is simulated, and its path is added.
+
+Evolved programs read 6 to 19 of their 49 slots, and most of a generation's
+children differ from their parents only in slots that were never read, so most
+evaluations are found here.  The memo holds at most ``capacity`` results; when it
+is full it starts again empty (results do not depend on it, only speed does).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["EvaluationMemo"]
+
+
+class _Node:
+    """An inner node (``slot`` >= 0, ``children`` by value) or a leaf (``result``)."""
+
+    __slots__ = ("slot", "children", "result")
+
+    def __init__(self) -> None:
+        self.slot = -1
+        self.children: dict[int, _Node] = {}
+        self.result: np.ndarray | None = None
+
+
+class EvaluationMemo:
+    """Results of random-free evaluations in one arena with one robot.
+
+    Args:
+        capacity: most results held (each costs about 0.5 KB with its path).
+
+    Attributes:
+        lookups: programs looked up so far.
+        hits: of those, found here.
+    """
+
+    def __init__(self, capacity: int = 200_000) -> None:
+        if capacity < 1:
+            raise ValueError("capacity must be at least 1")
+        self.capacity = capacity
+        self.lookups = 0
+        self.hits = 0
+        self._root = _Node()
+        self._size = 0
+
+    @property
+    def size(self) -> int:
+        """Results held now."""
+        return self._size
+
+    def lookup(self, slots: list[int]) -> np.ndarray | None:
+        """The stored result of a program (its 49 slot values, ``7 * gene + position``), or None."""
+        self.lookups += 1
+        node = self._root
+        while node.result is None:
+            if node.slot < 0:
+                return None
+            child = node.children.get(slots[node.slot])
+            if child is None:
+                return None
+            node = child
+        self.hits += 1
+        return node.result
+
+    def store(self, slots: list[int], reads: np.ndarray, result: np.ndarray) -> None:
+        """Keep ``result`` of a program that drew no random number and read ``reads``
+        (slot numbers in the order first read)."""
+        if self._size >= self.capacity:
+            self._root = _Node()
+            self._size = 0
+        node = self._root
+        for slot in reads.tolist():
+            if node.slot < 0:
+                if node.result is not None:
+                    raise AssertionError("an evaluation read past a stored one's last slot")
+                node.slot = slot
+            elif node.slot != slot:
+                raise AssertionError(f"read order differs at slot {slot} (stored {node.slot})")
+            node = node.children.setdefault(slots[slot], _Node())
+        if node.slot >= 0:
+            raise AssertionError("an evaluation stopped where a stored one read on")
+        if node.result is None:
+            self._size += 1
+        node.result = result.copy()
