@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -38,11 +39,42 @@ def _cga(*args: str) -> list[str]:
     return [sys.executable, "-m", "cga.cli", *args]
 
 
+def _files(out: Path) -> set[tuple[str, int]]:
+    """The checkpoints and finished runs under ``out``, with their modification times:
+    what shows that a run made progress (files may vanish meanwhile)."""
+    seen = set()
+    for p in out.rglob("*") if out.exists() else ():
+        try:
+            if p.is_file() and (p.name.startswith("checkpoint") or p.name == "run.json"):
+                seen.add((str(p), p.stat().st_mtime_ns))
+        except FileNotFoundError:
+            pass
+    return seen
+
+
+def _kill_after_progress(proc: subprocess.Popen[bytes], out: Path, delay: float) -> bool:
+    """Wait until the command has written a checkpoint or a run under ``out``, then ``delay`` seconds
+    more, and SIGKILL it; False if it finished first.  Killing relative to progress,
+    not to the wall clock, keeps the test meaningful however fast the machine is."""
+    before = _files(out)
+    deadline = time.monotonic() + 120.0
+    while proc.poll() is None and time.monotonic() < deadline:
+        if _files(out) - before:
+            time.sleep(delay)
+            break
+        time.sleep(0.005)
+    if proc.poll() is not None:
+        return False
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    return True
+
+
 def _kill_and_resume(first: list[str], resume: list[str], out: Path, kills: int, seed: int,
-                     wait: tuple[float, float] = (1.5, 3.0)) -> tuple[int, int]:
-    """Start ``first``; SIGKILL it after a random wait; go on with ``resume`` until
-    ``kills`` kills are done, then let it finish.  Returns (kills, kills that
-    interrupted a write, as the temporary file they left shows)."""
+                     wait: tuple[float, float] = (0.0, 0.3)) -> tuple[int, int]:
+    """Start ``first``; SIGKILL it a random ``wait`` after it next wrote a checkpoint; go on
+    with ``resume`` until ``kills`` kills are done, then let it finish.  Returns (kills,
+    kills that interrupted a write, as the temporary file they left shows)."""
     env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.03"}
     rng = np.random.default_rng(seed)
     done = in_write = 0
@@ -50,11 +82,7 @@ def _kill_and_resume(first: list[str], resume: list[str], out: Path, kills: int,
     for _ in range(80):
         proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         if done < kills:
-            try:
-                proc.wait(timeout=float(rng.uniform(*wait)))
-            except subprocess.TimeoutExpired:
-                proc.send_signal(signal.SIGKILL)
-                proc.wait()
+            if _kill_after_progress(proc, out, float(rng.uniform(*wait))):
                 done += 1
                 in_write += any(out.rglob(".*.tmp"))
                 if (out / "settings.toml").exists() or (out / "sweep.toml").exists():
@@ -76,7 +104,7 @@ def test_kill_9_at_random_moments_then_resume_is_byte_identical(tmp_path) -> Non
     out = tmp_path / "killed"
     kills, in_write = _kill_and_resume(_cga(*first, "--out", str(out)),
                                        _cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"),
-                                       out, 12, 2026, wait=(0.8, 2.5))
+                                       out, 12, 2026)
     assert kills == 12
     assert in_write >= 1, "no kill landed inside a checkpoint write"
     assert not list(out.glob(".*.tmp"))

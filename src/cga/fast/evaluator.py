@@ -172,6 +172,12 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, reads,
     earlier pass of the same gene, with no random draw in between, is a cycle that
     repeats until the timer: whole cycles are skipped at once (the clock counts
     integer quanta, so the skip is exact), and the last, partial cycle runs as usual.
+    The time not yet integrated (``clock - moved_to``) belongs to that state, except
+    while both wheels stand still: integrating a stand-still moves nothing, so only
+    the time to the light could depend on when it is done, and it cannot once the
+    light was reached or while the robot is outside the radius.  (Sums of positions
+    that start positive are never -0.0, so adding a zero motion keeps them as they
+    are, bit for bit.)
     """
     prog = _borrowed(prog)
     table = _borrowed(table)
@@ -224,7 +230,10 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, reads,
                 if (snap_ok[gene] and snap_f[gene, 0] == x and snap_f[gene, 1] == y
                         and snap_f[gene, 2] == th and snap_f[gene, 3] == min_d
                         and snap_f[gene, 4] == ttl and snap_i[gene, 0] == ml
-                        and snap_i[gene, 1] == mr and snap_i[gene, 2] == clock - moved_to
+                        and snap_i[gene, 1] == mr
+                        and (snap_i[gene, 2] == clock - moved_to
+                             or (ml == 0 and mr == 0
+                                 and (ttl >= 0.0 or math.sqrt(x * x + y * y) > radius)))
                         and snap_i[gene, 3] == draws and snap_i[gene, 8] == pa
                         and snap_i[gene, 9] == pc and snap_i[gene, 10] == fa
                         and snap_i[gene, 11] == fc):
