@@ -10,7 +10,7 @@ from cga.export.nqc import to_nqc
 from cga.program import Program
 from cga.randomness import RandomStream
 from cga.rcx.compiler import compile_nqc, list_nqc
-from cga.rcx.image import parse_rcx
+from cga.rcx.image import Fragment, RcxImage, parse_rcx
 from cga.rcx.vm import OPCODES, VirtualRCX, VMError, jump_target
 from cga.world.arena import Arena
 from cga.world.robot import RobotModel
@@ -42,6 +42,8 @@ def _run(body: str, arena: Arena | None = None, robot: RobotModel | None = None,
 
 
 LONG = "\n".join(["Wait(1);"] * 40)
+#: An ``if`` whose body (33 waits, 132 bytes) makes ``nqc`` write a chk with offset 133.
+LONG_IF = "if (SENSOR_1 < SENSOR_3) {" + " Wait(1);" * 33 + " } Wait(2);"
 CORPUS = [
     "gene_0: OnFwd(OUT_A); OnRev(OUT_C); Off(OUT_A); Wait(50); Wait(Random(50));"
     " if (SENSOR_2 == 1) goto gene_0; goto end; end: Off(OUT_A+OUT_C);",
@@ -49,13 +51,27 @@ CORPUS = [
     # far jumps: chkl and jmpl
     f"top: if (SENSOR_1 < SENSOR_3) goto far; {LONG} far: Wait(2); goto top; {LONG} goto far;",
     "until (SENSOR_2 == 1);",
+    LONG_IF,
 ]
+
+
+def _listed_target(addr: int, name: str, operands: str) -> int:
+    """The jump target that ``nqc -L`` prints for the opcode at ``addr``.
+
+    The reference makes a ``chk`` offset unsigned (0..255, forward only), but the
+    listing adds it as a signed byte: an offset of 128..255 prints 256 too low.
+    """
+    listed = int(operands.rsplit(",", 1)[-1] if "," in operands else operands)
+    if name == "chk" and listed < addr + 6:
+        listed += 256
+    return listed
 
 
 def test_every_listed_opcode_has_the_vms_name_length_and_jump_target(figure1: Program) -> None:
     require_tool("nqc")
     sources = [to_nqc(figure1)] + [f"task main()\n{{\n{SETUP}\n{b}\n}}\n" for b in CORPUS]
     seen = set()
+    far_chk = False
     for source in sources:
         rows = _listing(source)
         code = parse_rcx(compile_nqc(source)).task().code
@@ -64,9 +80,20 @@ def test_every_listed_opcode_has_the_vms_name_length_and_jump_target(figure1: Pr
             assert OPCODES[raw[0]] == (name, len(raw)), f"{name} at {addr}"
             seen.add(name)
             if name in ("jmp", "jmpl", "chk", "chkl"):
-                listed = int(operands.rsplit(",", 1)[-1] if "," in operands else operands)
+                listed = _listed_target(addr, name, operands)
                 assert jump_target(code, addr) == listed, f"{name} at {addr}: {operands}"
+                far_chk |= name == "chk" and code[addr + 6] >= 128
     assert seen == {"pwr", "dir", "out", "sent", "senm", "wait", "chk", "chkl", "jmp", "jmpl"}
+    assert far_chk  # LONG_IF: a chk offset of 128..255 was compared
+
+
+@pytest.mark.parametrize(("heading", "taken"), [(235.0, True), (215.0, False)])  # S1 20 < S3 41, or not
+def test_a_chk_with_an_offset_above_127_jumps_forward(heading: float, taken: bool) -> None:
+    # chk 85 49 09 00 00 02 85: skip the 33 waits of the body, 133 bytes on, if S1 >= S3
+    require_tool("nqc")
+    vm, sim, _ = _run(LONG_IF, Arena("empty", (), start=(285.0, 285.0, heading)))
+    assert bytes.fromhex("85 49 09 00 00 02 85") in vm.image.task().code
+    assert sim.clock == vm.executed * 32 + (33 + 2 if taken else 2) * 100
 
 
 def test_out_and_dir_drive_the_wheels() -> None:
