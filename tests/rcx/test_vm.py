@@ -34,11 +34,28 @@ def _listing(source: str) -> list[tuple[int, str, str, bytes]]:
 def _run(body: str, arena: Arena | None = None, robot: RobotModel | None = None, key: int = 5,
          setup: str = SETUP) -> tuple[VirtualRCX, Simulation, RandomStream]:
     image = parse_rcx(compile_nqc(f"task main()\n{{\n{setup}\n{body}\n}}\n"))
+    return _execute(image, arena, robot, key)
+
+
+def _execute(image: RcxImage, arena: Arena | None = None, robot: RobotModel | None = None,
+             key: int = 5) -> tuple[VirtualRCX, Simulation, RandomStream]:
     sim = Simulation(arena or Arena("empty", ()), robot or RobotModel(), record=True)
     rnd = RandomStream(key)
     vm = VirtualRCX(image, sim, rnd)
     vm.halted = vm.run()  # type: ignore[attr-defined]
     return vm, sim, rnd
+
+
+#: What ``SETUP`` compiles to: light/percent on inputs 1 and 3, touch/boolean on 2.
+SETUP_CODE = "32 00 03 42 00 80 32 01 01 42 01 20 32 02 03 42 02 80"
+#: The robot at the start of the empty arena, turned so that S1 reads 20 and S3 41.
+S1_20_S3_41 = Arena("empty", (), start=(285.0, 285.0, 235.0))
+
+
+def _run_code(hex_code: str, arena: Arena | None = None,
+              robot: RobotModel | None = None) -> tuple[VirtualRCX, Simulation, RandomStream]:
+    """Run task 0 made of the bytes ``hex_code`` (written as ``nqc -L`` lists them)."""
+    return _execute(RcxImage(0, (Fragment(0, 0, bytes.fromhex(hex_code)),), ()), arena, robot)
 
 
 LONG = "\n".join(["Wait(1);"] * 40)
@@ -211,3 +228,134 @@ def test_damaged_bytecode_stops_with_a_vm_error_or_runs_never_anything_else(figu
         except InputError:
             outcomes["InputError"] += 1
     assert outcomes["ran"] > 0 and outcomes["VMError"] > 0
+
+
+# ---------------------------------------------------------------------------------------
+# Proudfoot's opcode reference ("RCX Internals"; bricks-rs/rcx opcodes.yaml), rule by rule,
+# on bytecode that nqc does not write for our exports but a hand-written program may.
+# Each test gives the bytes, the rule in a comment, and what the VM does with them.
+
+
+def test_out_with_both_mode_bits_turns_the_outputs_on() -> None:
+    # out: 0x80 on, 0x40 off, neither float; both bits set turns the outputs on.
+    vm, sim, _ = _run_code("21 45 21 c5")  # out AC off; out AC with 0xc0
+    assert sim.power == [True, True] and sim.motors == [1, 1]
+    vm, sim, _ = _run_code("21 85 21 c1")  # on, then 0xc0 on A alone: stays on
+    assert sim.power == [True, True]
+
+
+def test_dir_with_both_mode_bits_flips_the_directions() -> None:
+    # dir: 0x80 forward, 0x40 flip, neither reverse; both bits set flips, as 0x40 does.
+    vm, sim, _ = _run_code("21 85 e1 85 e1 c1")  # on AC, forward AC, 0xc0 on A
+    assert sim.forward == [False, True] and sim.motors == [-1, 1]
+    vm, sim, _ = _run_code("21 85 e1 05 e1 c5 e1 c1")  # reverse AC, flip AC, flip A again
+    assert sim.forward == [False, True]
+
+
+@pytest.mark.parametrize(("kind", "mode"), [(0, 0x00), (1, 0x20), (2, 0xA0), (3, 0x80), (4, 0xE0)])
+def test_sent_sets_the_types_default_mode(kind: int, mode: int) -> None:
+    # sent: setting a type also sets the mode to that type's default: none raw, touch
+    # boolean, temperature degrees C, light percent, rotation angle (mode << 5).
+    vm, _, _ = _run_code(f"42 01 40 32 01 {kind:02x}")  # edge-count mode first, then the type
+    assert vm.sensors == {1: (kind, mode)}
+
+
+def test_sent_alone_sets_up_a_light_sensor_to_be_read() -> None:
+    # SetSensorType(light) without SetSensorMode: percent mode, so the read is valid.
+    # chk Input(0) >= Input(2) jumps over "wait 1" to "wait 2" when S1 20 >= S3 41 (no).
+    vm, sim, _ = _run_code("42 00 00 32 00 03 32 02 03 85 49 09 00 00 02 05 43 02 01 00 43 02 02 00", S1_20_S3_41)
+    assert vm.halted and sim.clock == vm.executed * 32 + 300  # type: ignore[attr-defined]
+    require_tool("nqc")
+    vm, sim, _ = _run("if (SENSOR_1 < SENSOR_3) Wait(1); Wait(2);", S1_20_S3_41,
+                      setup="SetSensorType(SENSOR_1, SENSOR_TYPE_LIGHT); SetSensorType(SENSOR_3, SENSOR_TYPE_LIGHT);")
+    assert vm.histogram.get("senm") is None and sim.clock == vm.executed * 32 + 300
+
+
+def test_sent_after_senm_discards_the_mode() -> None:
+    # light percent, then SetSensorType(touch): the mode is boolean again, not percent
+    with pytest.raises(VMError, match=r"address 21: chk \(0x85\): input 1 is read before it is set up as light "
+                                      r"in percent mode \(it is set up as switch in boolean mode\)"):
+        _run_code(SETUP_CODE + " 32 00 01 85 49 09 00 00 02 05 43 02 01 00")
+
+
+@pytest.mark.parametrize("op", ["85", "95"])
+@pytest.mark.parametrize("high", [0x10, 0x20, 0x30])
+def test_chk_reads_the_first_source_from_bits_0_to_3(op: str, high: int) -> None:
+    # chk/chkl: bits 0-3 of the first operand byte are the first source, bits 6-7 the
+    # relation; bits 4-5 carry nothing.  >= with source 9 (sensor) and 4 or 5 more bits.
+    offset = "05" if op == "85" else "06 00"  # to the byte after the next wait
+    first = f"{0x49 | high:02x}"
+    for arena, skipped in ((S1_20_S3_41, False), (Arena("empty", (), start=(285.0, 285.0, 215.0)), True)):
+        vm, sim, _ = _run_code(f"{SETUP_CODE} {op} {first} 09 00 00 02 {offset} 43 02 01 00 43 02 02 00", arena)
+        assert sim.clock == vm.executed * 32 + (200 if skipped else 300), (arena.start, first)
+
+
+@pytest.mark.parametrize("op", ["85", "95"])
+@pytest.mark.parametrize(("operands", "message"), [
+    # first value: any source but 4 (random) and 8 (program slot)
+    ("04 09 0a 00 00", "first value: the reference allows any source but random and program slot"),
+    ("08 09 00 00 00", "first value: the reference allows any source but random and program slot"),
+    # second value: any source but 2 (constant), 4 (random) and 8 (program slot)
+    ("09 02 00 00 05", "second value: the reference allows any source but constant, random and program"),
+    ("02 04 05 00 0a", "second value: the reference allows any source but constant, random and program"),
+    ("02 08 05 00 00", "second value: the reference allows any source but constant, random and program"),
+])
+def test_chk_refuses_the_sources_the_reference_forbids(op: str, operands: str, message: str) -> None:
+    offset = "05" if op == "85" else "06 00"  # to the byte after the next wait
+    with pytest.raises(VMError, match=f"address 18: chkl? \\(0x{op}\\): .*{message}"):
+        _run_code(f"{SETUP_CODE} {op} {operands} {offset} 43 02 01 00", S1_20_S3_41)
+
+
+@pytest.mark.parametrize("level", ["08", "09", "ff"])
+def test_pwr_above_7_is_ignored(level: str) -> None:
+    # pwr: levels 0..7 set the power; any other level leaves it as it was.
+    vm, sim, _ = _run_code(f"13 05 02 07 21 85 13 05 02 {level} 43 02 0a 00")
+    assert vm.halted and vm.executed == 4 and sim.clock == 4 * 32 + 1000  # type: ignore[attr-defined]
+    assert sim.motors == [1, 1]
+
+
+def test_pwr_below_7_is_still_not_modelled() -> None:
+    with pytest.raises(VMError, match=r"address 0: pwr \(0x13\): power 6 is not modelled"):
+        _run_code("13 05 02 06")
+
+
+def test_pwr_refuses_a_sensor_as_the_level() -> None:
+    # pwr: the level comes from a variable, a constant or Random (sources 0, 2, 4) only.
+    with pytest.raises(VMError, match=r"address 18: pwr \(0x13\): .*the reference allows only variable, constant "
+                                      r"and random"):
+        _run_code(SETUP_CODE + " 13 05 09 00", S1_20_S3_41)
+
+
+@pytest.mark.parametrize(("data", "ticks"), [("ff ff", 0), ("00 80", 0), ("00 00", 0), ("ff 7f", 32767)])
+def test_wait_reads_a_signed_delay_and_a_negative_one_is_over_at_once(data: str, ticks: int) -> None:
+    # wait: the delay is a signed 16-bit count of 10 ms; a negative delay has already
+    # passed, so the wait ends at once (the opcode's own 3.2 ms still count).
+    vm, sim, _ = _run_code(f"43 02 {data} 43 02 01 00", robot=RobotModel(timer_ticks=40000.0))
+    assert vm.halted and sim.clock == 2 * 32 + (ticks + 1) * 100  # type: ignore[attr-defined]
+
+
+def test_nqc_writes_wait_minus_1_as_the_vm_reads_it() -> None:
+    require_tool("nqc")
+    vm, sim, _ = _run("Wait(-1); Wait(3);", setup="")
+    assert bytes.fromhex("43 02 ff ff 43 02 03 00") in vm.image.task().code
+    assert vm.halted and sim.clock == vm.executed * 32 + 300  # type: ignore[attr-defined]
+
+
+def test_wait_refuses_random_with_a_negative_maximum() -> None:
+    # Random(n) gives 0..n; the reference defines no range for n below 0.
+    with pytest.raises(VMError, match=r"address 0: wait \(0x43\): Random\(-2\) has no range"):
+        _run_code("43 04 fe ff")
+
+
+@pytest.mark.parametrize(("code", "message"), [
+    # allowed by the reference, but the simulated robot has no timers and the VM no variables
+    ("85 01 09 00 00 00 05", r"chk \(0x85\): operand source 1 \(timer\) is not modelled"),
+    ("85 49 01 00 00 00 05", r"chk \(0x85\): operand source 1 \(timer\) is not modelled"),
+    ("43 00 01 00", r"wait \(0x43\): operand source 0 \(variable\) is not modelled"),
+    # no such source on the RCX 1.0 firmware: 5, and the RCX 2.0 10 ms timer 26
+    ("85 05 09 00 00 00 05", r"chk \(0x85\): operand source 5 is not an RCX 1.0 source"),
+    ("43 1a 00 00", r"wait \(0x43\): operand source 26 is not an RCX 1.0 source"),
+])
+def test_sources_the_vm_does_not_model_are_named(code: str, message: str) -> None:
+    with pytest.raises(VMError, match=r"address 18: " + message):
+        _run_code(f"{SETUP_CODE} {code}", S1_20_S3_41)

@@ -12,10 +12,16 @@ reference executor follows (:mod:`cga.executor`).
 Opcodes (``../shared/reference/rcx-bytecode.md``; the tests check each against
 ``nqc -L`` listings): ``pwr`` 0x13, ``dir`` 0xe1, ``out`` 0x21, ``sent`` 0x32,
 ``senm`` 0x42, ``wait`` 0x43, ``chk`` 0x85, ``chkl`` 0x95, ``jmp`` 0x27,
-``jmpl`` 0x72.  Sources: 2 constant, 4 random, 9 sensor value.  Anything else
-(another opcode, a source, a float or partial-power output the simulator does not
-model, a sensor read before it was set up) stops the run with
-:class:`VMError`, naming the opcode and its address.
+``jmpl`` 0x72.  Sources: 2 constant, 4 random, 9 sensor value.
+
+What each opcode accepts follows Kekoa Proudfoot's opcode reference ("RCX
+Internals", the RCX 1.0 firmware), also for bytes that ``nqc`` never writes for
+our exports: a source the reference forbids for an operand is refused, naming
+the rule; what the reference defines but the simulator cannot represent
+(another opcode or source, float mode, partial power, a sensor read before it
+is set up as the robot has it) stops the run too.  Either way the error is a
+:class:`VMError` naming the opcode and its address, never a guess
+(``docs/model.md`` item 29 lists what is not modelled and why).
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ from cga.randomness import RandomStream
 from cga.rcx.image import RcxImage
 from cga.world.simulation import Simulation
 
-__all__ = ["VMError", "VirtualRCX", "OPCODES", "SENSOR_TYPES", "SENSOR_MODES", "jump_target"]
+__all__ = ["VMError", "VirtualRCX", "OPCODES", "SENSOR_TYPES", "SENSOR_MODES", "SOURCES", "jump_target"]
 
 #: Opcode byte -> (name, length in bytes).
 OPCODES: dict[int, tuple[str, int]] = {
@@ -43,10 +49,28 @@ OPCODES: dict[int, tuple[str, int]] = {
     0x72: ("jmpl", 3),
 }
 SENSOR_TYPES = {0: "none", 1: "switch", 2: "temperature", 3: "light", 4: "rotation"}
-SENSOR_MODES = {0x00: "raw", 0x20: "boolean", 0x80: "percent"}
+#: Mode byte (mode << 5, slope 0) -> name.
+SENSOR_MODES = {0x00: "raw", 0x20: "boolean", 0x40: "edge count", 0x60: "pulse count", 0x80: "percent",
+                0xA0: "celsius", 0xC0: "fahrenheit", 0xE0: "angle"}
+#: The mode ``sent`` gives each sensor type (the reference: a new type resets the mode).
+_DEFAULT_MODE = {0: 0x00, 1: 0x20, 2: 0xA0, 3: 0x80, 4: 0xE0}
 #: What the simulated robot has on each input: (type, mode) it must be set up as.
 _WIRED = {0: (3, 0x80), 1: (1, 0x20), 2: (3, 0x80)}
-_SRC_CONSTANT, _SRC_RANDOM, _SRC_SENSOR = 2, 4, 9
+#: Operand source -> name, the RCX 1.0 sources (``rcx-bytecode.md``).
+SOURCES = {0: "variable", 1: "timer", 2: "constant", 3: "motor status", 4: "random", 8: "program slot",
+           9: "sensor value", 10: "sensor type", 11: "sensor mode", 12: "raw sensor value",
+           13: "boolean sensor value", 14: "watch", 15: "message"}
+_SRC_VARIABLE, _SRC_CONSTANT, _SRC_RANDOM, _SRC_PROGRAM, _SRC_SENSOR = 0, 2, 4, 8, 9
+#: The sources the reference allows, per operand: (allowed sources, the rule in words).
+#: ``pwr``'s level and ``wait``'s delay come from a variable, a constant or Random only;
+#: ``chk``/``chkl`` may compare any source but these: no Random and no program slot on
+#: either side, and no constant as the second value.
+_ONLY_VALUES = frozenset({_SRC_VARIABLE, _SRC_CONSTANT, _SRC_RANDOM})
+_RULE_ONLY_VALUES = "the reference allows only variable, constant and random"
+_CHK_FIRST = frozenset(SOURCES) - {_SRC_RANDOM, _SRC_PROGRAM}
+_RULE_CHK_FIRST = "first value: the reference allows any source but random and program slot"
+_CHK_SECOND = frozenset(SOURCES) - {_SRC_CONSTANT, _SRC_RANDOM, _SRC_PROGRAM}
+_RULE_CHK_SECOND = "second value: the reference allows any source but constant, random and program slot"
 _RELATIONS = ("<=", ">=", "!=", "==")
 #: Output bits of the motor byte: A, B, C.  The robot's wheels are A (left) and C (right).
 _WHEEL_OF_BIT = {0: 0, 2: 1}
@@ -143,26 +167,40 @@ class VirtualRCX:
         return False
 
     # ------------------------------------------------------------ operands
-    def _value(self, pc: int, op: int, source: int, data: int) -> int:
-        """The value of operand (``source``, ``data``), reading sensors once per opcode."""
+    def _value(self, pc: int, op: int, source: int, data: int, allowed: frozenset[int], rule: str) -> int:
+        """The value of operand (``source``, ``data``), reading sensors once per opcode.
+
+        ``allowed`` holds the sources the reference permits for this operand and
+        ``rule`` says so in words; another source is refused with that rule.
+        """
+        if source not in SOURCES:
+            raise VMError(pc, op, f"operand source {source} is not an RCX 1.0 source")
+        if source not in allowed:
+            raise VMError(pc, op, f"operand source {source} ({SOURCES[source]}) is not allowed here: {rule}")
         if source == _SRC_CONSTANT:
             return data
         if source == _SRC_RANDOM:
+            # Random(n) draws 0..n; a negative n has no such range.
+            if data < 0:
+                raise VMError(pc, op, f"Random({data}) has no range (Random(n) draws 0..n)")
             return self.rnd.randint(data)
         if source == _SRC_SENSOR:
             if data not in _WIRED:
                 raise VMError(pc, op, f"input {data + 1} does not exist")
             if self.sensors.get(data) != _WIRED[data]:
                 want = _WIRED[data]
+                now = self.sensors.get(data)
+                have = ("not set up" if now is None else
+                        f"set up as {SENSOR_TYPES[now[0]]} in {SENSOR_MODES[now[1]]} mode")
                 raise VMError(pc, op, f"input {data + 1} is read before it is set up as "
-                                      f"{SENSOR_TYPES[want[0]]} in {SENSOR_MODES[want[1]]} mode")
+                                      f"{SENSOR_TYPES[want[0]]} in {SENSOR_MODES[want[1]]} mode (it is {have})")
             if data not in self._sample:
                 if data == 1:
                     self._sample[1] = int(self.sim.bumped())
                 else:
                     self._sample[0], self._sample[2] = self.sim.light()
             return self._sample[data]
-        raise VMError(pc, op, f"operand source {source} is not supported")
+        raise VMError(pc, op, f"operand source {source} ({SOURCES[source]}) is not modelled by the virtual RCX")
 
     @staticmethod
     def _wheels(pc: int, op: int, motors: int) -> list[int]:
@@ -172,39 +210,40 @@ class VirtualRCX:
 
     # ------------------------------------------------------------ opcodes
     def _pwr(self, pc: int, op: int, a: bytes) -> int:
-        # NQC sets power 7 on every output at the start; the simulated robot has no other.
-        level = self._value(pc, op, a[1], a[2])
-        if level != _FULL_POWER:
+        # The reference: the level (0..7) comes from a variable, a constant or Random, and a
+        # level outside 0..7 is ignored: the power stays as it was.  NQC sets power 7 on
+        # every output at the start; the simulated robot has no other.
+        level = self._value(pc, op, a[1], a[2], _ONLY_VALUES, _RULE_ONLY_VALUES)
+        if 0 <= level < _FULL_POWER:
             raise VMError(pc, op, f"power {level} is not modelled (the simulated robot runs at full power 7)")
         return pc + 4
 
     def _dir(self, pc: int, op: int, a: bytes) -> int:
+        # The reference: 0x80 forward, 0x40 flip, neither reverse, both flip.
         mode = a[0] & 0xC0
         for wheel in self._wheels(pc, op, a[0] & 0x3F):
             if mode == 0x80:
                 self.sim.set_direction(wheel, True)
             elif mode == 0x00:
                 self.sim.set_direction(wheel, False)
-            elif mode == 0x40:
-                self.sim.set_direction(wheel, not self.sim.forward[wheel])
             else:
-                raise VMError(pc, op, f"direction bits 0x{mode:02x} are undefined")
+                self.sim.set_direction(wheel, not self.sim.forward[wheel])
         return pc + 2
 
     def _out(self, pc: int, op: int, a: bytes) -> int:
+        # The reference: 0x80 on, 0x40 off, neither float, both on.
         mode = a[0] & 0xC0
-        if mode not in (0x40, 0x80):
-            raise VMError(pc, op, "float mode is not modelled (only on and off)" if mode == 0
-                          else f"output mode bits 0x{mode:02x} are undefined")
+        if mode == 0:
+            raise VMError(pc, op, "float mode is not modelled (only on and off)")
         for wheel in self._wheels(pc, op, a[0] & 0x3F):
-            self.sim.set_output(wheel, mode == 0x80)
+            self.sim.set_output(wheel, mode != 0x40)
         return pc + 2
 
     def _sent(self, pc: int, op: int, a: bytes) -> int:
+        # The reference: setting the type also sets the type's default mode.
         if a[0] > 2 or a[1] not in SENSOR_TYPES:
             raise VMError(pc, op, f"sensor {a[0]} type {a[1]} is not an RCX sensor setting")
-        mode = self.sensors.get(a[0], (0, 0))[1]
-        self.sensors[a[0]] = (a[1], mode)
+        self.sensors[a[0]] = (a[1], _DEFAULT_MODE[a[1]])
         return pc + 3
 
     def _senm(self, pc: int, op: int, a: bytes) -> int:
@@ -217,17 +256,22 @@ class VirtualRCX:
         return pc + 3
 
     def _wait(self, pc: int, op: int, a: bytes) -> int:
-        (data,) = struct.unpack("<H", a[1:3])
-        if a[0] not in (_SRC_CONSTANT, _SRC_RANDOM):
-            raise VMError(pc, op, f"wait from source {a[0]} is not supported")
-        self.sim.spend_ticks(self._value(pc, op, a[0], data))
+        # The reference: the delay is a signed 16-bit count of 10 ms from a variable, a
+        # constant or Random.  It says nothing more of a negative delay; a delay of d < 0
+        # ticks has passed before it starts, so the wait ends at once, as Wait(0) does
+        # (docs/model.md item 29: our reading, not measured on a brick).
+        (data,) = struct.unpack("<h", a[1:3])
+        ticks = self._value(pc, op, a[0], data, _ONLY_VALUES, _RULE_ONLY_VALUES)
+        self.sim.spend_ticks(max(ticks, 0))
         return pc + 4
 
     def _test(self, pc: int, op: int, a: bytes) -> bool:
-        relation, src1, src2 = a[0] >> 6, a[0] & 0x3F, a[1]
+        # The reference: bits 6-7 of the first byte are the relation, bits 0-3 the first
+        # value's source (bits 4-5 carry nothing); the second byte is the second source.
+        relation, src1, src2 = a[0] >> 6, a[0] & 0x0F, a[1]
         (data1,) = struct.unpack("<h", a[2:4])
-        v1 = self._value(pc, op, src1, data1)
-        v2 = self._value(pc, op, src2, a[4])
+        v1 = self._value(pc, op, src1, data1, _CHK_FIRST, _RULE_CHK_FIRST)
+        v2 = self._value(pc, op, src2, a[4], _CHK_SECOND, _RULE_CHK_SECOND)
         rel = _RELATIONS[relation]
         return (v1 <= v2 if rel == "<=" else v1 >= v2 if rel == ">=" else v1 != v2 if rel == "!=" else v1 == v2)
 
