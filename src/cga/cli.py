@@ -14,12 +14,10 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import numpy as np
-
 from cga.errors import InputError
 from cga.executors import DependencyNotInstalled, open_executor
 from cga.program import Program
-from cga.world.arena import Arena
+from cga.recorded import Recorded
 from cga.world.robot import RobotModel
 
 __all__ = ["main"]
@@ -27,9 +25,21 @@ __all__ = ["main"]
 
 def _robot(path: str | None) -> RobotModel:
     """The robot model in TOML file ``path``, or the paper's robot."""
-    from cga.config import build, load_toml
+    from cga.recorded import load_robot
 
-    return build(RobotModel, load_toml(path), path) if path else RobotModel()
+    return load_robot(path) if path else RobotModel()
+
+
+_PROGRAM_HELP = "program file (.scm, .json or text) or run folder (its best program)"
+
+
+def _add_recorded_options(p: argparse.ArgumentParser) -> None:
+    """PROGRAM and what overrides its record: the options of simulate, verify and view."""
+    p.add_argument("program", help=_PROGRAM_HELP)
+    p.add_argument("--config", help="layout: 1, 2, 3 or a layout TOML file (default: the recorded one, else 1)")
+    p.add_argument("--seed", type=int,
+                   help="seed of the evaluation's random stream (default: the recorded key, else seed 0)")
+    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML) (default: the run's, else the paper's)")
 
 
 def _add_experiment_options(p: argparse.ArgumentParser) -> None:
@@ -74,17 +84,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file (default 1)")
 
     p = sub.add_parser("simulate", help="run one program once")
-    p.add_argument("program", help="program file (.scm, .json or text)")
-    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file")
-    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream")
-    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML)")
+    _add_recorded_options(p)
     p.add_argument("--evaluator", choices=["fast", "reference"], default="reference")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--trajectory", metavar="FILE.csv", help="write the trajectory as CSV")
     p.add_argument("--plot", metavar="FILE.png", help="plot the trajectory")
 
     p = sub.add_parser("export", help="the program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks")
-    p.add_argument("program", help="program file (.scm, .json or text)")
+    p.add_argument("program", help=_PROGRAM_HELP)
     p.add_argument("--target", choices=["nqc", "nxc", "pybricks"], default="nqc", help="language (default nqc)")
     p.add_argument("-o", "--output", metavar="FILE", help="write here (default: standard output)")
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (its turn time goes into the code)")
@@ -94,10 +101,7 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("verify", help="export to NQC, compile with nqc, run the bytecode in the virtual RCX, "
                                       "and compare its trajectory with the simulator's")
-    p.add_argument("program", help="program file (.scm, .json or text)")
-    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file")
-    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream")
-    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML)")
+    _add_recorded_options(p)
     p.add_argument("--rcx", metavar="FILE.rcx", help="run this compiled file instead of compiling the export")
 
     p = sub.add_parser("calibrate", help="a robot model (TOML) from measurements of your robot (Section IV.A)")
@@ -251,18 +255,16 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     return 0
 
 
-def _evaluation_inputs(args: argparse.Namespace) -> tuple[Program, Arena, RobotModel, int]:
-    """The program, layout, robot model and random key that ``simulate`` and ``verify``
-    take from ``PROGRAM --config --robot --seed``."""
-    from cga.programfile import load_program
-    from cga.world.arena import load_layout
+def _recorded(args: argparse.Namespace) -> Recorded:
+    """What ``PROGRAM --config --robot --seed`` name: the program with its recorded
+    layout, robot and key, each unless the command line gives it."""
+    from cga.recorded import load_recorded
 
-    program = load_program(args.program)
-    arena = load_layout(args.config)
-    robot = _robot(args.robot)
-    if args.seed < 0:
-        raise InputError("command line", "--seed", "must not be negative")
-    return program, arena, robot, int(np.random.SeedSequence(args.seed).generate_state(1, np.uint64)[0])
+    return load_recorded(args.program, args.config, args.robot, args.seed)
+
+
+def _key_words(rec: Recorded, seed: int | None) -> str:
+    return f"seed {seed or 0}" if not rec.key_recorded else f"recorded key {rec.key}"
 
 
 def _emit(text: str, output: str | None) -> None:
@@ -280,7 +282,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from cga.report import plot_trajectory, trajectory_csv
     from cga.files import atomic_write_text
 
-    program, arena, robot, key = _evaluation_inputs(args)
+    rec = _recorded(args)
+    program, arena, robot, key = rec.program, rec.arena, rec.robot, rec.key
     if args.evaluator == "fast":
         from cga.fast import run_program_fast
 
@@ -292,7 +295,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.plot:
         plot_trajectory(result, arena, robot, args.plot, f"{Path(args.program).name} in {arena.name}")
     if args.json:
-        print(json.dumps({**result.summary(), "seed": args.seed, "config": args.config}))
+        print(json.dumps({**result.summary(), "seed": args.seed, "key": key, "config": rec.layout}))
     else:
         ttl = "never" if result.time_to_light_s is None else f"{result.time_to_light_s:.2f} s"
         end = "halted" if result.halted else "timer expired"
@@ -306,15 +309,15 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from cga.config import load_toml
     from cga.export import export
     from cga.export.pybricks import setup_for
-    from cga.programfile import load_program_meta
+    from cga.recorded import load_recorded
 
-    program, meta = load_program_meta(args.program)
+    rec = load_recorded(args.program, robot=args.robot)
     setup = None
     if args.target == "pybricks":
         setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
     elif args.ports or args.hub != "primehub":
         raise InputError("command line", "--hub/--ports", "only apply to --target pybricks")
-    _emit(export(program, args.target, meta, _robot(args.robot), setup), args.output)
+    _emit(export(rec.program, args.target, rec.meta, rec.robot, setup), args.output)
     return 0
 
 
@@ -324,17 +327,17 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from cga.rcx.verification import TOLERANCE, verify
     from cga.rcx.vm import VMError
 
-    program, arena, robot, key = _evaluation_inputs(args)
+    rec = _recorded(args)
     image = load_rcx(args.rcx) if args.rcx else None
     try:
-        v = verify(program, arena, robot, key, image)
+        v = verify(rec.program, rec.arena, rec.robot, rec.key, image)
     except CompilerMissing as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 2
     except (CompileError, VMError) as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 1
-    print(f"{args.program} in {arena.name}, seed {args.seed}: {v.motions} motions compared, "
+    print(f"{args.program} in {rec.arena.name}, {_key_words(rec, args.seed)}: {v.motions} motions compared, "
           f"{v.opcodes} RCX opcodes run")
     print(f"max deviation: position {v.max_position:.3g} units, heading {v.max_heading_deg:.3g} deg "
           f"(tolerance {TOLERANCE:g})")

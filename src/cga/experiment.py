@@ -14,7 +14,7 @@ Runs are folders::
       config1/run-1/
         log.csv              best, mean, min fitness per generation
         best_programs.scm    the best chromosome of every generation
-        best.scm best.json best.txt       the final best program
+        best.scm best.json best.txt       the final best program, stamped with its layout and random key
         best.nqc             it as NQC for the RCX (``cga verify`` checks the translation)
         trajectory.csv trajectory.png     its path (Figures 4-5)
         run.json             the run's record, written last
@@ -200,7 +200,8 @@ def _log_csv(history: Sequence[GenerationRecord]) -> str:
 
 
 def _best_programs(history: Sequence[GenerationRecord]) -> str:
-    return "".join(to_scheme(Program.from_array(r.best_program), {"generation": r.generation, "fitness": r.best})
+    return "".join(to_scheme(Program.from_array(r.best_program),
+                             {"generation": r.generation, "fitness": r.best, "key": r.best_key})
                    for r in history)
 
 
@@ -261,7 +262,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
             f"reference executor gives {evaluation.fitness!r}"
         )
     meta = {"seed": cfg.seed, "spawn_key": list(seed.spawn_key), "layout": task.layout,
-            "generation": last.generation, "fitness": last.best}
+            "generation": last.generation, "fitness": last.best, "key": last.best_key}
     files = {"log.csv": _log_csv(history).encode(), "best_programs.scm": _best_programs(history).encode()}
     for suffix, text in save_formats(program, meta).items():
         files[f"best{suffix}"] = text.encode()

@@ -253,7 +253,7 @@ def load_program(path: str | Path) -> Program:
     return parse_text(text, name)
 
 
-_STAMP_RE = re.compile(r"\b(seed|layout|generation|fitness)\s+(-?[0-9][0-9.e+-]*)")
+_STAMP_RE = re.compile(r"\b(seed|layout|generation|fitness|key)\s+(-?[0-9][0-9.e+-]*)")
 
 
 def load_program_meta(path: str | Path) -> tuple[Program, Meta]:
@@ -270,7 +270,7 @@ def load_program_meta(path: str | Path) -> tuple[Program, Meta]:
     if first.startswith((";", "//")) and "format" in first:
         for key, value in _STAMP_RE.findall(first):
             try:
-                meta[key] = int(value) if key in ("seed", "generation") else float(value)
+                meta[key] = int(value) if key in ("seed", "generation", "key") else float(value)
             except ValueError:
                 continue
             if key == "layout":

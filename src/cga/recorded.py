@@ -1,0 +1,128 @@
+"""A recorded program: a program file or a run folder, with its layout, robot and key.
+
+``cga simulate``, ``verify``, ``export`` and ``view`` take either a program file
+(``.scm``, ``.json``, text) or a run folder (``config2/run-1``, which holds
+``best.json``).  What was recorded with the program is used unless the command
+line says otherwise:
+
+* the **layout**: the ``layout`` of the file's stamp (JSON ``meta``), else 1;
+* the **robot model**: the ``settings.toml`` of the experiment the run belongs to
+  (the run folder's own, or one or two levels up), else the paper's robot;
+* the **random key** of ``Wait(Random(50))`` (§IV.B): the ``key`` of the stamp,
+  the one the GA scored the program with, else the key of seed 0.
+
+With all three, the reference executor gives the run's recorded figures
+(``run.json``, ``trajectory.csv``) exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cga.errors import InputError
+from cga.program import Program
+from cga.world.arena import Arena, load_layout
+from cga.world.robot import RobotModel
+
+__all__ = ["Recorded", "load_recorded", "load_robot", "seed_key", "RUN_PROGRAM"]
+
+#: The program file a run folder is read through (its ``meta`` holds the record).
+RUN_PROGRAM = "best.json"
+_RUN_PROGRAMS = (RUN_PROGRAM, "best.scm")
+#: ``settings.toml`` is looked for this many folders above a run folder (a
+#: reproduce's run lies at ``OUT/config1/run-1``, a sweep's one level deeper).
+_SETTINGS_DEPTH = 3
+
+
+@dataclass(frozen=True, slots=True)
+class Recorded:
+    """A program with what it is evaluated in.
+
+    Attributes:
+        program: the chromosome.
+        meta: what its file says of itself (seed, layout, generation, fitness, key).
+        source: the program file that was read.
+        folder: the run folder it is the best of (it holds ``run.json``), or None.
+        layout: the layout's name as given (``"2"`` or a TOML path).
+        arena: that layout.
+        robot: the robot model.
+        key: the evaluation's 64-bit random key.
+        key_recorded: the key is the recorded one (not from a seed).
+    """
+
+    program: Program
+    meta: dict[str, Any]
+    source: Path
+    folder: Path | None
+    layout: str
+    arena: Arena
+    robot: RobotModel
+    key: int
+    key_recorded: bool = field(default=False)
+
+
+def seed_key(seed: int) -> int:
+    """The 64-bit key that ``--seed S`` means: the first word of ``SeedSequence(S)``."""
+    if seed < 0:
+        raise InputError("command line", "--seed", "must not be negative")
+    return int(np.random.SeedSequence(seed).generate_state(1, np.uint64)[0])
+
+
+def load_robot(path: str | Path) -> RobotModel:
+    """The robot model in a TOML file (unknown keys rejected)."""
+    from cga.config import build, load_toml
+
+    return build(RobotModel, load_toml(path), str(path))
+
+
+def _program_file(path: Path) -> Path:
+    if not path.is_dir():
+        return path
+    for name in _RUN_PROGRAMS:
+        if (path / name).is_file():
+            return path / name
+    raise InputError(str(path), "", f"holds no {' or '.join(_RUN_PROGRAMS)}: not a cga run folder")
+
+
+def _settings_robot(folder: Path) -> RobotModel | None:
+    """The robot of the experiment whose run ``folder`` is, if its settings are found."""
+    from cga.experiment import load_settings
+
+    for parent in [folder, *folder.parents][:_SETTINGS_DEPTH]:
+        settings = parent / "settings.toml"
+        if settings.is_file():
+            return load_settings(settings).robot
+    return None
+
+
+def load_recorded(path: str | Path, config: str | None = None, robot: str | Path | None = None,
+                  seed: int | None = None) -> Recorded:
+    """Read a program file or a run folder, with its recorded layout, robot and key.
+
+    Args:
+        path: a program file, or a run folder (its ``best.json``).
+        config: a layout (``"1"``, ``"2"``, ``"3"`` or a TOML file) instead of the recorded one.
+        robot: a robot model file instead of the recorded one.
+        seed: take the key of this seed instead of the recorded one.
+
+    Raises:
+        InputError: naming the file and the key or line that is wrong.
+    """
+    from cga.programfile import load_program_meta
+
+    source = _program_file(Path(path))
+    program, meta = load_program_meta(source)
+    folder = source.parent if (source.parent / "run.json").is_file() else None
+    layout = config if config is not None else str(meta.get("layout", "1"))
+    arena = load_layout(layout)
+    model = load_robot(robot) if robot else (_settings_robot(folder) if folder else None) or RobotModel()
+    recorded = meta.get("key")
+    if seed is not None or recorded is None:
+        return Recorded(program, meta, source, folder, layout, arena, model, seed_key(seed or 0))
+    if isinstance(recorded, bool) or not isinstance(recorded, int) or not 0 <= recorded < 2**64:
+        raise InputError(str(source), "key 'key'", "the random key must be a whole number from 0 to 2**64 - 1")
+    return Recorded(program, meta, source, folder, layout, arena, model, recorded, True)
