@@ -90,6 +90,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--trajectory", metavar="FILE.csv", help="write the trajectory as CSV")
     p.add_argument("--plot", metavar="FILE.png", help="plot the trajectory")
 
+    p = sub.add_parser("view", help="a replay of a program or run in the browser (one HTML file), or the front "
+                                    "page (index.html) of a results folder")
+    _add_recorded_options(p)
+    p.add_argument("-o", "--output", metavar="FILE.html",
+                   help="write here (default: the run folder's replay.html, else PROGRAM's name with .html)")
+
     p = sub.add_parser("export", help="the program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks")
     p.add_argument("program", help=_PROGRAM_HELP)
     p.add_argument("--target", choices=["nqc", "nxc", "pybricks"], default="nqc", help="language (default nqc)")
@@ -222,6 +228,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_evolve(args: argparse.Namespace) -> int:
     from cga.experiment import RunTask, evolve_run, run_folder_default, write_run
+    from cga.view.frontpage import write_front_page
     from cga.files import atomic_write_text
     from cga.config import to_toml
     from cga.progress import Progress
@@ -249,6 +256,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
         # One run: spread the individuals of each generation over local processes.
         output = evolve_run(task, tick=bar.advance, workers=args.workers)
     result = write_run(out, output)
+    write_front_page(out)
     ttl = "-" if result.time_to_light_s is None else f"{result.time_to_light_s:.1f} s"
     print(f"final best fitness {result.fitness:.1f} at ({result.x:.2f}, {result.y:.2f}); "
           f"reached the light: {'yes' if result.reached else 'no'} ({ttl}); results in {out}")
@@ -349,6 +357,36 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     return 0 if v.ok else 1
 
 
+def _cmd_view(args: argparse.Namespace) -> int:
+    from cga.files import atomic_write_text
+    from cga.view.frontpage import RUN_REPLAY, view_folder
+    from cga.view.replay import record_replay, replay_page
+
+    folder = Path(args.program)
+    overrides = [f"--{f}" for f in ("config", "seed", "robot") if getattr(args, f) is not None]
+    if (folder / "summary.csv").is_file() or (folder / "sweep.csv").is_file():
+        if overrides or args.output:
+            raise InputError("command line", "", f"a results folder is shown as recorded; drop "
+                                                 f"{', '.join(overrides + (['-o'] if args.output else []))}")
+        t0 = time.perf_counter()
+        page = view_folder(folder)
+        print(f"wrote {page} in {time.perf_counter() - t0:.2f} s")
+        return 0
+    rec = _recorded(args)
+    if args.output:
+        out = Path(args.output)
+    elif rec.folder is not None and not overrides and folder.is_dir():
+        out = rec.folder / RUN_REPLAY
+    else:
+        out = Path(rec.source.stem + ".html")
+    name = rec.folder.name if rec.folder is not None else rec.source.name
+    title = f"{name} in {rec.arena.name}, {_key_words(rec, args.seed)}"
+    replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key)
+    atomic_write_text(out, replay_page(title, rec.arena, rec.robot, [replay]))
+    print(f"wrote {out}")
+    return 0
+
+
 def _cmd_calibrate(args: argparse.Namespace) -> int:
     from cga.calibration import Measurements, calibrate, calibration_programs
     from cga.config import to_toml
@@ -395,7 +433,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     commands = {"reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "evolve": _cmd_evolve,
                 "simulate": _cmd_simulate, "decode": _cmd_decode, "export": _cmd_export,
-                "verify": _cmd_verify, "calibrate": _cmd_calibrate}
+                "verify": _cmd_verify, "calibrate": _cmd_calibrate, "view": _cmd_view}
     try:
         return commands[args.command](args)
     except InputError as exc:

@@ -66,6 +66,8 @@ it.  What it does, in the paper's words and ours:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from cga.evaluation import Evaluation
 from cga.isa import MotorMode, Op, decode
 from cga.program import N_GENES, Program
@@ -73,6 +75,9 @@ from cga.randomness import RandomStream
 from cga.world.arena import Arena
 from cga.world.robot import RobotModel
 from cga.world.simulation import Simulation
+
+if TYPE_CHECKING:
+    from cga.trace import Trace
 
 __all__ = ["run_program", "STARTUP_OPCODES"]
 
@@ -140,7 +145,7 @@ def _condition(sim: Simulation, op: Op, cost: int) -> bool:
 
 
 def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
-                key: int = 0, record: bool = False) -> Evaluation:
+                key: int = 0, record: bool = False, trace: Trace | None = None) -> Evaluation:
     """Run ``program`` once and return its :class:`Evaluation`.
 
     Args:
@@ -149,9 +154,11 @@ def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
         robot: physical constants (default: the paper's robot).
         key: the evaluation's 64-bit random key (``Wait(Random(50))``).
         record: keep the trajectory events.
+        trace: report each instruction and sensor reading to it (:mod:`cga.trace`);
+            the events are then kept too.
     """
     robot = robot or RobotModel()
-    sim = Simulation(arena, robot, record)
+    sim = Simulation(arena, robot, record) if trace is None else trace.simulation(arena, robot)
     rnd = RandomStream(key)
     cost = robot.opcode_quanta
     sim.spend(STARTUP_OPCODES * cost)
@@ -163,10 +170,12 @@ def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
         passes = 0
         while (current.forever or passes < current.repeat) and not sim.expired:
             jumped = False
-            for code in current.codes:
+            for index, code in enumerate(current.codes):
                 ins = decode(code)
                 if ins.op is Op.NULL or sim.expired:
                     continue
+                if trace is not None:
+                    trace.step(sim.clock, gene, index)
                 executed += 1
                 if ins.op is Op.WAIT:
                     sim.spend(cost)
@@ -194,9 +203,13 @@ def run_program(program: Program, arena: Arena, robot: RobotModel | None = None,
                 break
             passes += 1
             if current.forever and not sim.expired:
+                if trace is not None:
+                    trace.step(sim.clock, gene, len(current.codes))
                 sim.spend(cost)  # goto gene_g: back to the start of the loop
         gene = next_gene
     if not sim.expired:
+        if trace is not None:
+            trace.step(sim.clock, N_GENES, 0)
         sim.spend(cost)  # end: Off(OUT_A+OUT_C)
         sim.set_output(_A, False)
         sim.set_output(_C, False)

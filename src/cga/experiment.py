@@ -11,12 +11,15 @@ Runs are folders::
       summary.md, summary.csv             one row per run (like Table 1)
       configurations.md, configurations.csv   CGA vs generation 0 vs random
       fitness_config1.png ...             Figure 3 for each configuration
+      index.html             the front page: the tables, the plots, a link to each replay
+      config1/replay.html    all runs of configuration 1 replayed together
       config1/run-1/
         log.csv              best, mean, min fitness per generation
         best_programs.scm    the best chromosome of every generation
         best.scm best.json best.txt       the final best program, stamped with its layout and random key
         best.nqc             it as NQC for the RCX (``cga verify`` checks the translation)
         trajectory.csv trajectory.png     its path (Figures 4-5)
+        replay.html          its path in motion, with the program running (``cga view``)
         run.json             the run's record, written last
 
 Seeds: one seed at the top.  Run ``r`` of the configuration in slot ``s`` uses
@@ -51,6 +54,9 @@ from cga.program import Program
 from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
 from cga.randomness import draw_keys
 from cga.report import csv_table, plot_fitness, render_trajectory, trajectory_csv, write_tables
+from cga.trace import Trace
+from cga.view.frontpage import RUN_REPLAY, write_front_page, write_layout_replay
+from cga.view.replay import Replay, replay_page
 from cga.world.arena import builtin_layout, load_layout
 from cga.world.robot import RobotModel
 
@@ -255,7 +261,8 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
         history = run(CyclicGA(cfg.ga, evaluate, seed, observers))
     last = history[-1]
     program = Program.from_array(last.best_program)
-    evaluation = run_program(program, arena, cfg.robot, last.best_key, record=True)
+    trace = Trace()
+    evaluation = run_program(program, arena, cfg.robot, last.best_key, trace=trace)
     if abs(evaluation.fitness - last.best) > 1e-6:
         raise RuntimeError(
             f"{task.folder}: the {cfg.evaluator} evaluator scored the final best {last.best!r} but the "
@@ -270,6 +277,8 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     files["trajectory.csv"] = trajectory_csv(evaluation).encode()
     title = f"{arena.name}, run {task.run}, generation {last.generation}"
     files["trajectory.png"] = render_trajectory(evaluation, arena, cfg.robot, title)
+    replay = Replay(f"run {task.run}", program, evaluation, trace)
+    files[RUN_REPLAY] = replay_page(title, arena, cfg.robot, [replay]).encode()
     result = RunResult(
         layout=task.layout, run=task.run, seed=cfg.seed, spawn_key=tuple(seed.spawn_key),
         generations=last.generation, gen0_best=history[0].best, fitness=evaluation.fitness,
@@ -588,7 +597,10 @@ def write_summary(out: Path, config: ExperimentConfig, runs: Sequence[RunResult]
                   "random programs that reached"]
     agg = [[layout_slug(layout), *layout_row(rs, base.get(layout))] for layout, rs in groups.items()]
     write_tables(out, "configurations", agg_header, agg, preface)
-    write_tables(out, "summary", header, rows, preface)  # written last: marks the experiment finished
+    write_tables(out, "summary", header, rows, preface)  # marks the experiment finished
+    for layout, rs in groups.items():
+        write_layout_replay(out / layout_slug(layout), [Path(r.folder) for r in rs])
+    write_front_page(out)
 
 
 def run_folder_default(root: Path, seed: int, what: str) -> Path:

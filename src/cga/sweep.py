@@ -37,6 +37,7 @@ from cga.config import build, load_toml
 from cga.errors import InputError
 from cga.experiment import LAYOUT_COLUMNS, ExperimentConfig, by_layout, execute, layout_row, layout_slug, plan
 from cga.report import write_tables
+from cga.view.frontpage import write_front_page
 
 __all__ = ["Sweep", "load_sweep", "run_sweep"]
 
@@ -126,4 +127,5 @@ def run_sweep(sweep: Sweep, out: Path, workers: int = 1,
         for layout, rs in by_layout(runs).items():
             rows.append([i + 1, *values, layout_slug(layout), *layout_row(rs, base.get(layout))])
     write_tables(out, "sweep", header, rows, f"Sweep of {len(sweep.points)} points.\n\n")
+    write_front_page(out)
     return out

@@ -1,0 +1,182 @@
+"""The front page of a results folder: ``index.html`` (issue 13).
+
+``cga reproduce``, ``cga evolve`` and ``cga sweep`` write it at the folder's root;
+``cga view FOLDER`` writes it (and any replay that is missing) for a folder made
+before.  It shows what the folder holds, read from its own files:
+
+* an experiment (``summary.csv``): the per-run table (Table 1's form, §V), the
+  per-configuration table, the Figure 3 fitness plots, and links to each run's
+  replay (``config2/run-1/replay.html``) and to one page per configuration that
+  replays all its runs together (``config2/replay.html``);
+* a sweep (``sweep.csv``): its table, with a link to each point's front page;
+* a single run (``run.json``, as ``cga evolve`` writes): its record, its
+  trajectory plot and its replay.
+
+Every link is relative and names a file that exists in the folder.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+from cga.errors import InputError
+from cga.files import atomic_write_text
+from cga.view.replay import record_replay, replay_page, tracks_of_page
+
+__all__ = ["front_page", "write_front_page", "write_run_replay", "write_layout_replay", "view_folder",
+           "RUN_REPLAY", "FRONT_PAGE"]
+
+RUN_REPLAY = "replay.html"
+FRONT_PAGE = "index.html"
+
+_STYLE = """body { font: 14px/1.4 system-ui, sans-serif; margin: 16px; color: #222; max-width: 1200px; }
+table { border-collapse: collapse; margin: 8px 0 16px; }
+th, td { border: 1px solid #ccc; padding: 2px 8px; text-align: right; }
+th { background: #f0f0f0; }
+img { max-width: 560px; margin: 4px; border: 1px solid #ddd; }
+pre { background: #f6f6f6; padding: 8px; }"""
+
+
+def _e(text: object) -> str:
+    return html.escape(str(text))
+
+
+def _link(folder: Path, target: str, text: str) -> str:
+    """A link to ``target`` (relative to ``folder``) if that file exists, else the text."""
+    return f'<a href="{_e(target)}">{_e(text)}</a>' if (folder / target).is_file() else _e(text)
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    head = "".join(f"<th>{_e(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>" for row in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def _csv(path: Path) -> tuple[list[str], list[list[str]]]:
+    rows = list(csv.reader(io.StringIO(path.read_text())))
+    return rows[0], rows[1:]
+
+
+def _runs(folder: Path) -> dict[str, list[Path]]:
+    """The run folders of an experiment folder, by layout folder, in run order."""
+    groups: dict[str, list[Path]] = {}
+    for run in sorted(folder.glob("*/run-*/run.json"), key=lambda p: (p.parent.parent.name, int(p.parent.name[4:]))):
+        groups.setdefault(run.parent.parent.name, []).append(run.parent)
+    return groups
+
+
+def _experiment(folder: Path) -> list[str]:
+    parts = []
+    header, rows = _csv(folder / "summary.csv")
+    preface = (folder / "summary.md").read_text().split("\n\n", 1)[0] if (folder / "summary.md").is_file() else ""
+    parts.append(f"<p>{_e(preface)}</p><h2>Runs</h2>")
+    linked = [[_e(c) for c in row] + [_link(folder, f"{row[0]}/run-{row[1]}/{RUN_REPLAY}", "replay")] for row in rows]
+    parts.append(_table([*header, "watch"], linked))
+    if (folder / "configurations.csv").is_file():
+        header, rows = _csv(folder / "configurations.csv")
+        parts.append("<h2>Configurations</h2>" + _table(header, [[_e(c) for c in row] for row in rows]))
+    plots = sorted(p.name for p in folder.glob("fitness_*.png"))
+    if plots:
+        parts.append("<h2>Best fitness per generation</h2>" + "".join(f'<img src="{_e(p)}" alt="{_e(p)}">' for p in plots))
+    parts.append("<h2>Replays</h2><ul>")
+    for layout, runs in _runs(folder).items():
+        links = ", ".join(_link(folder, f"{layout}/{r.name}/{RUN_REPLAY}", r.name) for r in runs)
+        parts.append(f"<li>{_link(folder, f'{layout}/{RUN_REPLAY}', f'{layout}: all {len(runs)} runs')}: {links}</li>")
+    parts.append("</ul>")
+    return parts
+
+
+def _sweep(folder: Path) -> list[str]:
+    header, rows = _csv(folder / "sweep.csv")
+    linked = [[_link(folder, f"point-{int(row[0]):03d}/{FRONT_PAGE}", row[0])] + [_e(c) for c in row[1:]] for row in rows]
+    return ["<h2>Points</h2>", _table(header, linked)]
+
+
+def _single_run(folder: Path) -> list[str]:
+    record = json.loads((folder / "run.json").read_text())
+    keys = ("layout", "run", "seed", "generations", "fitness", "x", "y", "min_distance", "reached",
+            "time_to_light_s", "gen0_best")
+    parts = [_table(list(keys), [[_e(record.get(k, "")) for k in keys]])]
+    parts.append(f"<p>{_link(folder, RUN_REPLAY, 'watch the replay')} &middot; "
+                 f"{_link(folder, 'best.txt', 'the program')} &middot; {_link(folder, 'log.csv', 'the log')}</p>")
+    if (folder / "trajectory.png").is_file():
+        parts.append('<img src="trajectory.png" alt="trajectory">')
+    return parts
+
+
+def front_page(folder: Path) -> str:
+    """The HTML of ``folder``'s front page (the folder's name is not in it: the
+    same results in two folders give the same bytes)."""
+    folder = Path(folder)
+    if (folder / "summary.csv").is_file():
+        title, parts = "cga experiment", _experiment(folder)
+    elif (folder / "sweep.csv").is_file():
+        title, parts = "cga sweep", _sweep(folder)
+    elif (folder / "run.json").is_file():
+        title, parts = "cga run", _single_run(folder)
+    else:
+        raise InputError(str(folder), "", "holds no summary.csv, sweep.csv or run.json: not a finished cga results folder")
+    for name in ("settings.toml", "sweep.toml"):
+        if (folder / name).is_file():
+            parts.append(f"<details><summary>{name}</summary><pre>{_e((folder / name).read_text())}</pre></details>")
+    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title>'
+            f"<style>{_STYLE}</style></head><body><h1>{_e(title)}</h1>\n" + "\n".join(parts) + "\n</body></html>\n")
+
+
+def write_front_page(folder: Path) -> Path:
+    """Write ``folder/index.html``; return its path."""
+    path = Path(folder) / FRONT_PAGE
+    atomic_write_text(path, front_page(Path(folder)))
+    return path
+
+
+def write_run_replay(run: Path) -> Path:
+    """Write a run folder's ``replay.html`` from its best program, recorded layout,
+    robot and key (for folders made before runs wrote it themselves)."""
+    from cga.recorded import load_recorded
+
+    rec = load_recorded(run)
+    note = "" if rec.key_recorded else ("this run's random key was not recorded (a folder from before it was); "
+                                        "the replay uses the key of seed 0 and may differ from trajectory.csv")
+    gen = rec.meta.get("generation", "?")
+    title = f"{rec.arena.name}, {run.name}, generation {gen}"
+    replay = record_replay(run.name, rec.program, rec.arena, rec.robot, rec.key, note)
+    path = run / RUN_REPLAY
+    atomic_write_text(path, replay_page(title, rec.arena, rec.robot, [replay]))
+    return path
+
+
+def write_layout_replay(layout_folder: Path, runs: Sequence[Path]) -> Path:
+    """Write ``config2/replay.html``: every run's track of one layout on one page,
+    taken from the runs' own replay pages."""
+    from cga.recorded import load_recorded
+
+    rec = load_recorded(runs[0])
+    tracks = [t for run in runs for t in tracks_of_page((run / RUN_REPLAY).read_text())]
+    title = f"{rec.arena.name}: {len(runs)} runs"
+    path = layout_folder / RUN_REPLAY
+    atomic_write_text(path, replay_page(title, rec.arena, rec.robot, tracks))
+    return path
+
+
+def view_folder(folder: Path) -> Path:
+    """Front pages for a results folder (and a sweep's points), with every replay
+    they link to that is missing; return the front page's path."""
+    folder = Path(folder)
+    if (folder / "sweep.csv").is_file():
+        for point in sorted(folder.glob("point-*/summary.csv")):
+            view_folder(point.parent)
+    elif (folder / "summary.csv").is_file():
+        for layout, runs in _runs(folder).items():
+            for run in runs:
+                if not (run / RUN_REPLAY).is_file():
+                    write_run_replay(run)
+            write_layout_replay(folder / layout, runs)
+    elif (folder / "run.json").is_file() and not (folder / RUN_REPLAY).is_file():
+        write_run_replay(folder)
+    return write_front_page(folder)

@@ -1,0 +1,136 @@
+"""The replay page: an evaluation moving in simulated time, in one HTML file (issue 13).
+
+The page is the template ``replay.html`` with ``replay.js`` and the data inlined:
+no network, no CDN, it opens from ``file://``.  The data of each track are the
+evaluation's motions (end time, exact end pose, motor signs, contact or not)
+and the executor's trace (:mod:`cga.trace`: the instruction started at each
+time, the sensor readings), as little-endian typed arrays in base64.  Motion
+between two events is one closed-form piece (segment, arc or spin), so the page
+computes the pose at any time exactly with :func:`cga.world.motion.pose_at`'s
+formula rather than sampling.
+
+Times in the data are clock quanta (0.1 ms; ``QUANTA_PER_TICK`` a tick), poses
+are units and radians, as in :mod:`cga.world.simulation`.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from dataclasses import dataclass
+from functools import cache
+from importlib.resources import files
+from typing import Any
+
+import numpy as np
+
+from cga.assembly import to_text
+from cga.evaluation import MAX_FITNESS, Evaluation, EventKind
+from cga.executor import run_program
+from cga.program import GENE_LENGTH, N_GENES, Program
+from cga.trace import LOOP_BACK, Trace
+from cga.world.arena import Arena
+from cga.world.robot import QUANTA_PER_TICK, RobotModel
+
+__all__ = ["Replay", "record_replay", "track_data", "replay_page", "tracks_of_page", "DATA_ID"]
+
+#: The id of the page's ``<script type="application/json">`` that holds the data.
+DATA_ID = "cga-data"
+_DATA_OPEN = f'<script type="application/json" id="{DATA_ID}">'
+
+
+@dataclass(frozen=True, slots=True)
+class Replay:
+    """One evaluation with its trace: what a track of the page shows."""
+
+    name: str
+    program: Program
+    evaluation: Evaluation
+    trace: Trace
+    note: str = ""
+
+
+def record_replay(name: str, program: Program, arena: Arena, robot: RobotModel, key: int,
+                  note: str = "") -> Replay:
+    """Run ``program`` with the reference executor, tracing it."""
+    trace = Trace()
+    evaluation = run_program(program, arena, robot, key, trace=trace)
+    return Replay(name, program, evaluation, trace, note)
+
+
+def _b64(values: Any, dtype: str) -> str:
+    return base64.b64encode(np.asarray(values, dtype=dtype).tobytes()).decode("ascii")
+
+
+def listing_lines(program: Program) -> tuple[list[str], list[list[int]]]:
+    """``cga decode``'s text as lines, and the line of each (gene, index): index 0-5
+    the instructions, :data:`cga.trace.LOOP_BACK` the gene's closing brace."""
+    lines = to_text(program).rstrip("\n").split("\n")
+    starts = [i for i, ln in enumerate(lines) if ln.startswith("gene ")]
+    assert len(starts) == N_GENES
+    table = [[s + 1 + i for i in range(GENE_LENGTH)] + [s + 1 + GENE_LENGTH] for s in starts]
+    assert all(lines[row[LOOP_BACK]] == "}" for row in table)
+    return lines, table
+
+
+def track_data(replay: Replay) -> dict[str, Any]:
+    """The JSON object of one track."""
+    ev = replay.evaluation
+    assert ev.events is not None
+    motions = [e for e in ev.events if e.kind != EventKind.BRANCH]
+    steps = replay.trace.steps
+    reads = replay.trace.reads
+    listing, table = listing_lines(replay.program)
+    return {
+        "name": replay.name,
+        "note": replay.note,
+        "listing": listing,
+        "line_of": table,
+        "end": round(ev.time_ticks * QUANTA_PER_TICK),
+        "motion_t": _b64([round(e.t * QUANTA_PER_TICK) for e in motions], "<i4"),
+        "motion_pose": _b64([(e.x, e.y, e.th) for e in motions], "<f8"),
+        "motion_state": _b64([(e.a, e.b, int(e.kind == EventKind.CONTACT)) for e in motions], "<i1"),
+        "step_t": _b64([s[0] for s in steps], "<i4"),
+        "step_at": _b64([(s[1], s[2]) for s in steps], "<u1"),
+        "read_t": _b64([r[0] for r in reads], "<i4"),
+        "read_value": _b64([(r[1], r[2], r[3]) for r in reads], "<u1"),
+        "result": {"fitness": ev.fitness, "x": ev.x, "y": ev.y, "reached": ev.reached,
+                   "halted": ev.halted, "elapsed_s": ev.elapsed_s, "time_to_light_s": ev.time_to_light_s,
+                   "contacts": ev.contacts, "instructions": ev.instructions},
+    }
+
+
+def _world(arena: Arena, robot: RobotModel) -> dict[str, Any]:
+    speed, track, beam, reach = robot.as_tuple()
+    return {
+        "arena": {"name": arena.name, "width": arena.width, "height": arena.height,
+                  "rects": [list(r) for r in arena.rects], "start": list(arena.start),
+                  "light": list(arena.light), "success_radius": robot.success_radius},
+        "robot": {"speed": speed, "track": track, "reach": reach, "quanta_per_tick": QUANTA_PER_TICK,
+                  "max_fitness": MAX_FITNESS},
+    }
+
+
+@cache
+def _template(name: str) -> str:
+    return files("cga.view").joinpath(name).read_text(encoding="utf-8")
+
+
+def replay_page(title: str, arena: Arena, robot: RobotModel, tracks: list[Replay] | list[dict[str, Any]]) -> str:
+    """The self-contained HTML page replaying ``tracks`` (replays, or their
+    :func:`track_data`) in one arena."""
+    data = {**_world(arena, robot), "title": title,
+            "tracks": [t if isinstance(t, dict) else track_data(t) for t in tracks]}
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    script = _template("replay.js").replace("</", "<\\/")
+    return (_template("replay.html").replace("{{TITLE}}", html.escape(title))
+            .replace("{{SCRIPT}}", script)
+            .replace("{{DATA}}", f"{_DATA_OPEN}{text}</script>"))
+
+
+def tracks_of_page(page: str) -> list[dict[str, Any]]:
+    """The tracks a replay page holds (to put several runs' tracks on one page)."""
+    start = page.index(_DATA_OPEN) + len(_DATA_OPEN)
+    data = json.loads(page[start:page.index("</script>", start)])
+    return list(data["tracks"])
