@@ -56,7 +56,7 @@ from cga.randomness import draw_keys
 from cga.report import csv_table, plot_fitness, render_trajectory, trajectory_csv, write_tables
 from cga.trace import Trace
 from cga.view.frontpage import RUN_REPLAY, write_front_page, write_layout_replay
-from cga.view.replay import Replay, replay_page
+from cga.view.replay import Replay, replay_page, run_title
 from cga.world.arena import builtin_layout, load_layout
 from cga.world.robot import RobotModel
 
@@ -275,7 +275,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
         files[f"best{suffix}"] = text.encode()
     files["best.nqc"] = to_nqc(program, meta, cfg.robot).encode()
     files["trajectory.csv"] = trajectory_csv(evaluation).encode()
-    title = f"{arena.name}, run {task.run}, generation {last.generation}"
+    title = run_title(arena, task.run, last.generation)
     files["trajectory.png"] = render_trajectory(evaluation, arena, cfg.robot, title)
     replay = Replay(f"run {task.run}", program, evaluation, trace)
     files[RUN_REPLAY] = replay_page(title, arena, cfg.robot, [replay]).encode()

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from cga.errors import InputError
 from cga.files import atomic_write_text
-from cga.view.replay import record_replay, replay_page, tracks_of_page
+from cga.view.replay import record_replay, replay_page, run_title, tracks_of_page
 
 __all__ = ["front_page", "write_front_page", "write_run_replay", "write_layout_replay", "view_folder",
            "RUN_REPLAY", "FRONT_PAGE"]
@@ -143,9 +143,9 @@ def write_run_replay(run: Path) -> Path:
     rec = load_recorded(run)
     note = "" if rec.key_recorded else ("this run's random key was not recorded (a folder from before it was); "
                                         "the replay uses the key of seed 0 and may differ from trajectory.csv")
-    gen = rec.meta.get("generation", "?")
-    title = f"{rec.arena.name}, {run.name}, generation {gen}"
-    replay = record_replay(run.name, rec.program, rec.arena, rec.robot, rec.key, note)
+    record = json.loads((run / "run.json").read_text())
+    title = run_title(rec.arena, record["run"], record["generations"])
+    replay = record_replay(f"run {record['run']}", rec.program, rec.arena, rec.robot, rec.key, note)
     path = run / RUN_REPLAY
     atomic_write_text(path, replay_page(title, rec.arena, rec.robot, [replay]))
     return path

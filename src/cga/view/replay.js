@@ -270,7 +270,8 @@
   }
   function pause() { if (!S.playing) return; S.q = now(); S.playing = false; ui.play.textContent = "Play"; render(); }
   function seek(seconds) {
-    const q = Math.max(0, Math.min(END, seconds * TICKS_PER_S * Q));
+    let q = Math.max(0, Math.min(END, seconds * TICKS_PER_S * Q));
+    if (Math.abs(q - Math.round(q)) < 1e-6) q = Math.round(q);  // a time given in seconds, to the quantum
     S.q = q; S.anchorQ = q; S.anchorWall = performance.now(); render();
   }
   function setSpeed(x) {

@@ -33,7 +33,7 @@ from cga.trace import LOOP_BACK, Trace
 from cga.world.arena import Arena
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 
-__all__ = ["Replay", "record_replay", "track_data", "replay_page", "tracks_of_page", "DATA_ID"]
+__all__ = ["Replay", "record_replay", "track_data", "replay_page", "tracks_of_page", "run_title", "DATA_ID"]
 
 #: The id of the page's ``<script type="application/json">`` that holds the data.
 DATA_ID = "cga-data"
@@ -49,6 +49,11 @@ class Replay:
     evaluation: Evaluation
     trace: Trace
     note: str = ""
+
+
+def run_title(arena: Arena, run: int, generation: int) -> str:
+    """The title of a run's plots and replay: ``configuration 2, run 1, generation 350``."""
+    return f"{arena.name}, run {run}, generation {generation}"
 
 
 def record_replay(name: str, program: Program, arena: Arena, robot: RobotModel, key: int,
