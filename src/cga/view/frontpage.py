@@ -26,9 +26,9 @@ from pathlib import Path
 
 from cga.errors import InputError
 from cga.files import atomic_write_text
-from cga.view.replay import record_replay, replay_page, run_title, tracks_of_page
+from cga.view.replay import record_replay, replay_page, run_title, tracks_text
 
-__all__ = ["front_page", "write_front_page", "write_run_replay", "write_layout_replay", "view_folder",
+__all__ = ["front_page", "write_front_page", "write_run_replay", "write_layout_replay", "view_folder", "run_folders",
            "RUN_REPLAY", "FRONT_PAGE"]
 
 RUN_REPLAY = "replay.html"
@@ -62,7 +62,7 @@ def _csv(path: Path) -> tuple[list[str], list[list[str]]]:
     return rows[0], rows[1:]
 
 
-def _runs(folder: Path) -> dict[str, list[Path]]:
+def run_folders(folder: Path) -> dict[str, list[Path]]:
     """The run folders of an experiment folder, by layout folder, in run order."""
     groups: dict[str, list[Path]] = {}
     for run in sorted(folder.glob("*/run-*/run.json"), key=lambda p: (p.parent.parent.name, int(p.parent.name[4:]))):
@@ -84,7 +84,7 @@ def _experiment(folder: Path) -> list[str]:
     if plots:
         parts.append("<h2>Best fitness per generation</h2>" + "".join(f'<img src="{_e(p)}" alt="{_e(p)}">' for p in plots))
     parts.append("<h2>Replays</h2><ul>")
-    for layout, runs in _runs(folder).items():
+    for layout, runs in run_folders(folder).items():
         links = ", ".join(_link(folder, f"{layout}/{r.name}/{RUN_REPLAY}", r.name) for r in runs)
         parts.append(f"<li>{_link(folder, f'{layout}/{RUN_REPLAY}', f'{layout}: all {len(runs)} runs')}: {links}</li>")
     parts.append("</ul>")
@@ -157,7 +157,7 @@ def write_layout_replay(layout_folder: Path, runs: Sequence[Path]) -> Path:
     from cga.recorded import load_recorded
 
     rec = load_recorded(runs[0])
-    tracks = [t for run in runs for t in tracks_of_page((run / RUN_REPLAY).read_text())]
+    tracks = [tracks_text((run / RUN_REPLAY).read_text()) for run in runs]
     title = f"{rec.arena.name}: {len(runs)} runs"
     path = layout_folder / RUN_REPLAY
     atomic_write_text(path, replay_page(title, rec.arena, rec.robot, tracks))
@@ -172,7 +172,7 @@ def view_folder(folder: Path) -> Path:
         for point in sorted(folder.glob("point-*/summary.csv")):
             view_folder(point.parent)
     elif (folder / "summary.csv").is_file():
-        for layout, runs in _runs(folder).items():
+        for layout, runs in run_folders(folder).items():
             for run in runs:
                 if not (run / RUN_REPLAY).is_file():
                     write_run_replay(run)

@@ -18,6 +18,8 @@ from __future__ import annotations
 import base64
 import html
 import json
+import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 from importlib.resources import files
@@ -33,11 +35,14 @@ from cga.trace import LOOP_BACK, Trace
 from cga.world.arena import Arena
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 
-__all__ = ["Replay", "record_replay", "track_data", "replay_page", "tracks_of_page", "run_title", "DATA_ID"]
+__all__ = ["Replay", "record_replay", "track_data", "replay_page", "tracks_of_page", "tracks_text", "run_title",
+           "DATA_ID"]
 
 #: The id of the page's ``<script type="application/json">`` that holds the data.
 DATA_ID = "cga-data"
 _DATA_OPEN = f'<script type="application/json" id="{DATA_ID}">'
+#: The template's slots: ``{{TITLE}}``, ``{{SCRIPT}}``, ``{{DATA}}`` (filled in one pass).
+_SLOT = re.compile(r"\{\{(TITLE|SCRIPT|DATA)\}\}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -122,20 +127,33 @@ def _template(name: str) -> str:
     return files("cga.view").joinpath(name).read_text(encoding="utf-8")
 
 
-def replay_page(title: str, arena: Arena, robot: RobotModel, tracks: list[Replay] | list[dict[str, Any]]) -> str:
-    """The self-contained HTML page replaying ``tracks`` (replays, or their
-    :func:`track_data`) in one arena."""
-    data = {**_world(arena, robot), "title": title,
-            "tracks": [t if isinstance(t, dict) else track_data(t) for t in tracks]}
-    text = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+def _json(value: Any) -> str:
+    """Compact JSON that can stand inside a ``<script>`` element."""
+    return json.dumps(value, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+
+
+def replay_page(title: str, arena: Arena, robot: RobotModel, tracks: Sequence[Replay | str]) -> str:
+    """The self-contained HTML page replaying ``tracks`` in one arena: replays, or
+    the tracks of other pages as :func:`tracks_text` gives them (not parsed again)."""
+    head = _json({**_world(arena, robot), "title": title, "tracks": []})
+    assert head.endswith("[]}")
+    parts = [t if isinstance(t, str) else _json(track_data(t)) for t in tracks]
+    text = head[:-2] + ",".join(parts) + "]}"
     script = _template("replay.js").replace("</", "<\\/")
-    return (_template("replay.html").replace("{{TITLE}}", html.escape(title))
-            .replace("{{SCRIPT}}", script)
-            .replace("{{DATA}}", f"{_DATA_OPEN}{text}</script>"))
+    fill = {"TITLE": html.escape(title), "SCRIPT": script, "DATA": f"{_DATA_OPEN}{text}</script>"}
+    return _SLOT.sub(lambda m: fill[m.group(1)], _template("replay.html"))
+
+
+def tracks_text(page: str) -> str:
+    """The JSON text of the tracks a replay page holds, comma-separated (to put several
+    runs' tracks on one page without parsing them): the tracks come last in the data."""
+    start = page.index(_DATA_OPEN) + len(_DATA_OPEN)
+    data = page[start:page.index("</script>", start)]
+    begin = data.index(',"tracks":[') + len(',"tracks":[')
+    assert data.endswith("]}")
+    return data[begin:-2]
 
 
 def tracks_of_page(page: str) -> list[dict[str, Any]]:
-    """The tracks a replay page holds (to put several runs' tracks on one page)."""
-    start = page.index(_DATA_OPEN) + len(_DATA_OPEN)
-    data = json.loads(page[start:page.index("</script>", start)])
-    return list(data["tracks"])
+    """The tracks a replay page holds, parsed."""
+    return list(json.loads("[" + tracks_text(page) + "]"))

@@ -1,0 +1,41 @@
+"""The replay page's data, without a browser (issue 13)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from cga.program import N_GENES
+from cga.recorded import load_recorded
+from cga.trace import LOOP_BACK
+from cga.view.replay import listing_lines, record_replay, replay_page, tracks_of_page, tracks_text
+from cga.world.arena import Arena
+
+DATA = Path(__file__).parent.parent / "data"
+
+
+def test_tracks_move_between_pages_unchanged_and_any_title_is_safe() -> None:
+    rec = load_recorded(DATA / "evolved_config2.json")
+    a = record_replay("a", rec.program, rec.arena, rec.robot, rec.key)
+    b = record_replay("b", rec.program, rec.arena, rec.robot, rec.key + 1)
+    arena = Arena("{{DATA}} </script><b>", rec.arena.rects)
+    one = replay_page("{{SCRIPT}} </script>", arena, rec.robot, [a])
+    two = replay_page("both", arena, rec.robot, [tracks_text(one), b])
+    assert [t["name"] for t in tracks_of_page(two)] == ["a", "b"]
+    assert tracks_of_page(two)[0] == tracks_of_page(one)[0]
+    assert tracks_of_page(two)[1] == tracks_of_page(replay_page("b", arena, rec.robot, [b]))[0]
+    # The user's names cannot end the data or the script early.
+    assert one.count("</script>") == 2 and "<b>" not in one
+    start = one.index('id="cga-data">') + len('id="cga-data">')
+    data = json.loads(one[start:one.index("</script>", start)])
+    assert data["arena"]["name"] == "{{DATA}} </script><b>" and data["arena"]["rects"] == [list(r) for r in arena.rects]
+
+
+def test_the_listing_lines_are_decodes_and_each_step_has_its_line(figure1) -> None:
+    from cga.assembly import to_text
+
+    lines, line_of = listing_lines(figure1)
+    assert "\n".join(lines) + "\n" == to_text(figure1)
+    assert len(line_of) == N_GENES
+    for g, row in enumerate(line_of):
+        assert lines[row[0] - 1].startswith(f"gene {g}:") and lines[row[LOOP_BACK]] == "}"
