@@ -25,7 +25,7 @@ def test_tracks_move_between_pages_unchanged_and_any_title_is_safe() -> None:
     assert tracks_of_page(two)[0] == tracks_of_page(one)[0]
     assert tracks_of_page(two)[1] == tracks_of_page(replay_page("b", arena, rec.robot, [b]))[0]
     # The user's names cannot end the data or the script early.
-    assert one.count("</script>") == 2 and "<b>" not in one
+    assert one.count("</script>") == 2 and "<b>" not in one and "&lt;/script&gt;" in one
     start = one.index('id="cga-data">') + len('id="cga-data">')
     data = json.loads(one[start:one.index("</script>", start)])
     assert data["arena"]["name"] == "{{DATA}} </script><b>" and data["arena"]["rects"] == [list(r) for r in arena.rects]

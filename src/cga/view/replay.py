@@ -128,8 +128,8 @@ def _template(name: str) -> str:
 
 
 def _json(value: Any) -> str:
-    """Compact JSON that can stand inside a ``<script>`` element."""
-    return json.dumps(value, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    """Compact JSON that can stand inside a ``<script>`` element (no ``<`` in it)."""
+    return json.dumps(value, separators=(",", ":"), allow_nan=False).replace("<", "\\u003c")
 
 
 def replay_page(title: str, arena: Arena, robot: RobotModel, tracks: Sequence[Replay | str]) -> str:
