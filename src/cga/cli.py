@@ -359,7 +359,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 def _cmd_view(args: argparse.Namespace) -> int:
     from cga.files import atomic_write_text
-    from cga.view.frontpage import RUN_REPLAY, view_folder
+    from cga.view.frontpage import view_folder, write_front_page, write_run_replay
     from cga.view.replay import record_replay, replay_page
 
     folder = Path(args.program)
@@ -373,12 +373,13 @@ def _cmd_view(args: argparse.Namespace) -> int:
         print(f"wrote {page} in {time.perf_counter() - t0:.2f} s")
         return 0
     rec = _recorded(args)
-    if args.output:
-        out = Path(args.output)
-    elif rec.folder is not None and not overrides and folder.is_dir():
-        out = rec.folder / RUN_REPLAY
-    else:
-        out = Path(rec.source.stem + ".html")
+    if rec.folder is not None and folder.is_dir() and not overrides and not args.output:
+        # A run folder as recorded: the same page the run wrote, and a cga evolve folder's front page.
+        print(f"wrote {write_run_replay(rec.folder)}")
+        if (rec.folder / "settings.toml").is_file():
+            print(f"wrote {write_front_page(rec.folder)}")
+        return 0
+    out = Path(args.output) if args.output else Path(rec.source.stem + ".html")
     name = rec.folder.name if rec.folder is not None else rec.source.name
     title = f"{name} in {rec.arena.name}, {_key_words(rec, args.seed)}"
     replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key)

@@ -22,6 +22,7 @@ import html
 import io
 import json
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 from cga.errors import InputError
@@ -140,12 +141,16 @@ def write_run_replay(run: Path) -> Path:
     robot and key (for folders made before runs wrote it themselves)."""
     from cga.recorded import load_recorded
 
+    from cga.report import trajectory_csv
+
     rec = load_recorded(run)
-    note = "" if rec.key_recorded else ("this run's random key was not recorded (a folder from before it was); "
-                                        "the replay uses the key of seed 0 and may differ from trajectory.csv")
     record = json.loads((run / "run.json").read_text())
     title = run_title(rec.arena, record["run"], record["generations"])
-    replay = record_replay(f"run {record['run']}", rec.program, rec.arena, rec.robot, rec.key, note)
+    replay = record_replay(f"run {record['run']}", rec.program, rec.arena, rec.robot, rec.key)
+    recorded = run / "trajectory.csv"
+    if not rec.key_recorded and not (recorded.is_file() and recorded.read_text() == trajectory_csv(replay.evaluation)):
+        replay = replace(replay, note="this run's random key was not recorded (a folder from before it was), and "
+                                      "with the key of seed 0 the replay differs from its trajectory.csv")
     path = run / RUN_REPLAY
     atomic_write_text(path, replay_page(title, rec.arena, rec.robot, [replay]))
     return path

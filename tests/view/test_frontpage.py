@@ -1,0 +1,72 @@
+"""Front pages of results folders: every link resolves (issue 13; the browser tests
+open them too)."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from cga.cli import main
+from cga.sweep import load_sweep, run_sweep
+from cga.view.replay import tracks_of_page
+
+
+def _links(page: Path) -> list[Path]:
+    targets = re.findall(r'(?:href|src)="([^"]+)"', page.read_text())
+    assert targets and not [t for t in targets if ":" in t or t.startswith("/")], "links must be relative"
+    return [page.parent / t for t in targets]
+
+
+def test_an_evolve_folder_gets_a_front_page_and_a_replay(tmp_path, capsys) -> None:
+    out = tmp_path / "run"
+    assert main(["evolve", "--config", "3", "--generations", "2", "--population", "8", "--workers", "1",
+                 "--quiet", "--out", str(out)]) == 0
+    links = _links(out / "index.html")
+    assert {p.name for p in links} >= {"replay.html", "trajectory.png", "best.txt"}
+    assert all(p.is_file() for p in links)
+    (out / "index.html").unlink()
+    before = (out / "replay.html").read_bytes()
+    assert main(["view", str(out)]) == 0
+    assert (out / "index.html").is_file() and (out / "replay.html").read_bytes() == before
+
+
+def test_a_sweep_links_each_points_front_page(tmp_path) -> None:
+    p = tmp_path / "sweep.toml"
+    p.write_text('[base]\nruns = 1\nbaseline_programs = 0\nlayouts = ["1"]\n[base.ga]\ngenerations = 1\n'
+                 'population = 8\n[grid]\nseed = [1, 2]\n')
+    out = run_sweep(load_sweep(p), tmp_path / "out")
+    points = [t for t in _links(out / "index.html")]
+    assert [t.relative_to(out).as_posix() for t in points] == ["point-001/index.html", "point-002/index.html"]
+    for page in points:
+        assert all(t.is_file() for t in _links(page))
+        assert any(t.name == "replay.html" and t.parent.name == "run-1" for t in _links(page))
+
+
+def test_a_folder_without_keys_says_when_its_replay_is_not_its_trajectory(tmp_path, capsys) -> None:
+    out = tmp_path / "exp"
+    assert main(["reproduce", "--generations", "2", "--runs", "3", "--layouts", "2", "--population", "12",
+                 "--baseline", "0", "--workers", "1", "--quiet", "--out", str(out)]) == 0
+    capsys.readouterr()
+    notes = {}
+    for run in sorted(out.glob("config2/run-*")):
+        best = json.loads((run / "best.json").read_text())
+        del best["meta"]["key"]
+        (run / "best.json").write_text(json.dumps(best))
+        (run / "replay.html").unlink()
+        assert main(["simulate", str(run), "--trajectory", str(tmp_path / "t.csv")]) == 0
+        notes[run.name] = (tmp_path / "t.csv").read_text() != (run / "trajectory.csv").read_text()
+    assert main(["view", str(out)]) == 0
+    for run in sorted(out.glob("config2/run-*")):
+        note = tracks_of_page((run / "replay.html").read_text())[0]["note"]
+        assert ("not recorded" in note) == notes[run.name], run
+        assert note == "" or "trajectory.csv" in note
+
+
+@pytest.mark.parametrize("argv", [["--config", "2"], ["-o", "x.html"]])
+def test_a_results_folder_is_viewed_as_recorded(tmp_path, capsys, argv) -> None:
+    (tmp_path / "summary.csv").write_text("configuration,test\n")
+    assert main(["view", str(tmp_path), *argv]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
