@@ -169,7 +169,8 @@
     [cx, cy] = toCanvas(p.x, p.y); ctx.lineTo(cx, cy);
     ctx.stroke();
     ctx.fillStyle = BUMP_COLOR;
-    const done = last < 0 ? -1 : (q >= tr.t[last] ? last : last - 1);
+    // A motion stopped by contact shows its bump from the moment it stopped.
+    const done = last < 0 ? -1 : (q >= tr.t0[last] + tr.moved[last] * Q ? last : last - 1);
     for (let i = 0; i <= done; i++) {
       if (tr.state[3 * i + 2]) { const [bx, by] = toCanvas(tr.pose[3 * i], tr.pose[3 * i + 1]); ctx.fillRect(bx - 2, by - 2, 4, 4); }
     }
