@@ -70,3 +70,17 @@ def test_a_results_folder_is_viewed_as_recorded(tmp_path, capsys, argv) -> None:
     (tmp_path / "summary.csv").write_text("configuration,test\n")
     assert main(["view", str(tmp_path), *argv]) == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_resuming_a_folder_whose_runs_have_no_replay_writes_them(tmp_path) -> None:
+    from cga.experiment import ExperimentConfig, reproduce
+    from cga.ga import GAConfig
+
+    config = ExperimentConfig(seed=4, runs=2, layouts=("1",), baseline_programs=0, checkpoint_every=0,
+                              ga=GAConfig(generations=1, population=8))
+    reproduce(config, tmp_path / "a")
+    first = {p: p.read_bytes() for p in (tmp_path / "a").rglob("*.html")}
+    for p in [*first, tmp_path / "a" / "summary.csv"]:
+        p.unlink()  # finished runs from before replays, in an unfinished experiment
+    reproduce(config, tmp_path / "a")
+    assert {p: p.read_bytes() for p in (tmp_path / "a").rglob("*.html")} == first

@@ -158,9 +158,13 @@ def write_run_replay(run: Path) -> Path:
 
 def write_layout_replay(layout_folder: Path, runs: Sequence[Path]) -> Path:
     """Write ``config2/replay.html``: every run's track of one layout on one page,
-    taken from the runs' own replay pages."""
+    taken from the runs' own replay pages (written first where a run from before
+    has none)."""
     from cga.recorded import load_recorded
 
+    for run in runs:
+        if not (run / RUN_REPLAY).is_file():
+            write_run_replay(run)
     rec = load_recorded(runs[0])
     tracks = [tracks_text((run / RUN_REPLAY).read_text()) for run in runs]
     title = f"{rec.arena.name}: {len(runs)} runs"
@@ -178,9 +182,6 @@ def view_folder(folder: Path) -> Path:
             view_folder(point.parent)
     elif (folder / "summary.csv").is_file():
         for layout, runs in run_folders(folder).items():
-            for run in runs:
-                if not (run / RUN_REPLAY).is_file():
-                    write_run_replay(run)
             write_layout_replay(folder / layout, runs)
     elif (folder / "run.json").is_file() and not (folder / RUN_REPLAY).is_file():
         write_run_replay(folder)
