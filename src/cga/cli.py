@@ -14,12 +14,10 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import numpy as np
-
 from cga.errors import InputError
 from cga.executors import DependencyNotInstalled, open_executor
 from cga.program import Program
-from cga.world.arena import Arena
+from cga.recorded import Recorded
 from cga.world.robot import RobotModel
 
 __all__ = ["main"]
@@ -27,9 +25,21 @@ __all__ = ["main"]
 
 def _robot(path: str | None) -> RobotModel:
     """The robot model in TOML file ``path``, or the paper's robot."""
-    from cga.config import build, load_toml
+    from cga.recorded import load_robot
 
-    return build(RobotModel, load_toml(path), path) if path else RobotModel()
+    return load_robot(path) if path else RobotModel()
+
+
+_PROGRAM_HELP = "program file (.scm, .json or text) or run folder (its best program)"
+
+
+def _add_recorded_options(p: argparse.ArgumentParser) -> None:
+    """PROGRAM and what overrides its record: the options of simulate, verify and view."""
+    p.add_argument("program", help=_PROGRAM_HELP)
+    p.add_argument("--config", help="layout: 1, 2, 3 or a layout TOML file (default: the recorded one, else 1)")
+    p.add_argument("--seed", type=int,
+                   help="seed of the evaluation's random stream (default: the recorded key, else seed 0)")
+    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML) (default: the run's, else the paper's)")
 
 
 def _add_experiment_options(p: argparse.ArgumentParser) -> None:
@@ -76,17 +86,20 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file (default 1)")
 
     p = sub.add_parser("simulate", help="run one program once")
-    p.add_argument("program", help="program file (.scm, .json or text)")
-    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file")
-    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream")
-    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML)")
+    _add_recorded_options(p)
     p.add_argument("--evaluator", choices=["fast", "reference"], default="reference")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--trajectory", metavar="FILE.csv", help="write the trajectory as CSV")
     p.add_argument("--plot", metavar="FILE.png", help="plot the trajectory")
 
+    p = sub.add_parser("view", help="a replay of a program or run in the browser (one HTML file), or the front "
+                                    "page (index.html) of a results folder")
+    _add_recorded_options(p)
+    p.add_argument("-o", "--output", metavar="FILE.html",
+                   help="write here (default: the run folder's replay.html, else PROGRAM's name with .html)")
+
     p = sub.add_parser("export", help="the program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks")
-    p.add_argument("program", help="program file (.scm, .json or text)")
+    p.add_argument("program", help=_PROGRAM_HELP)
     p.add_argument("--target", choices=["nqc", "nxc", "pybricks"], default="nqc", help="language (default nqc)")
     p.add_argument("-o", "--output", metavar="FILE", help="write here (default: standard output)")
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (its turn time goes into the code)")
@@ -96,10 +109,7 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("verify", help="export to NQC, compile with nqc, run the bytecode in the virtual RCX, "
                                       "and compare its trajectory with the simulator's")
-    p.add_argument("program", help="program file (.scm, .json or text)")
-    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file")
-    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream")
-    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML)")
+    _add_recorded_options(p)
     p.add_argument("--rcx", metavar="FILE.rcx", help="run this compiled file instead of compiling the export")
 
     p = sub.add_parser("calibrate", help="a robot model (TOML) from measurements of your robot (Section IV.A)")
@@ -221,6 +231,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_evolve(args: argparse.Namespace) -> int:
     from cga.experiment import RunTask, evolve_run, run_folder_default, write_run
+    from cga.view.frontpage import write_front_page
     from cga.files import atomic_write_text
     from cga.config import to_toml
     from cga.progress import Progress
@@ -248,6 +259,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
         # One run: spread the individuals of each generation over local processes.
         output = evolve_run(task, tick=bar.advance, workers=args.workers)
     result = write_run(out, output)
+    write_front_page(out)
     ttl = "-" if result.time_to_light_s is None else f"{result.time_to_light_s:.1f} s"
     print(f"final best fitness {result.fitness:.1f} at ({result.x:.2f}, {result.y:.2f}); "
           f"reached the light: {'yes' if result.reached else 'no'} ({ttl}); results in {out}")
@@ -257,18 +269,16 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     return 0
 
 
-def _evaluation_inputs(args: argparse.Namespace) -> tuple[Program, Arena, RobotModel, int]:
-    """The program, layout, robot model and random key that ``simulate`` and ``verify``
-    take from ``PROGRAM --config --robot --seed``."""
-    from cga.programfile import load_program
-    from cga.world.arena import load_layout
+def _recorded(args: argparse.Namespace) -> Recorded:
+    """What ``PROGRAM --config --robot --seed`` name: the program with its recorded
+    layout, robot and key, each unless the command line gives it."""
+    from cga.recorded import load_recorded
 
-    program = load_program(args.program)
-    arena = load_layout(args.config)
-    robot = _robot(args.robot)
-    if args.seed < 0:
-        raise InputError("command line", "--seed", "must not be negative")
-    return program, arena, robot, int(np.random.SeedSequence(args.seed).generate_state(1, np.uint64)[0])
+    return load_recorded(args.program, args.config, args.robot, args.seed)
+
+
+def _key_words(rec: Recorded, seed: int | None) -> str:
+    return f"seed {seed or 0}" if not rec.key_recorded else f"recorded key {rec.key}"
 
 
 def _emit(text: str, output: str | None) -> None:
@@ -286,7 +296,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from cga.report import plot_trajectory, trajectory_csv
     from cga.files import atomic_write_text
 
-    program, arena, robot, key = _evaluation_inputs(args)
+    rec = _recorded(args)
+    program, arena, robot, key = rec.program, rec.arena, rec.robot, rec.key
     if args.evaluator == "fast":
         from cga.fast import run_program_fast
 
@@ -298,7 +309,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.plot:
         plot_trajectory(result, arena, robot, args.plot, f"{Path(args.program).name} in {arena.name}")
     if args.json:
-        print(json.dumps({**result.summary(), "seed": args.seed, "config": args.config}))
+        print(json.dumps({**result.summary(), "seed": args.seed, "key": key, "config": rec.layout}))
     else:
         ttl = "never" if result.time_to_light_s is None else f"{result.time_to_light_s:.2f} s"
         end = "halted" if result.halted else "timer expired"
@@ -312,15 +323,15 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from cga.config import load_toml
     from cga.export import export
     from cga.export.pybricks import setup_for
-    from cga.programfile import load_program_meta
+    from cga.recorded import load_recorded
 
-    program, meta = load_program_meta(args.program)
+    rec = load_recorded(args.program, robot=args.robot)
     setup = None
     if args.target == "pybricks":
         setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
     elif args.ports or args.hub != "primehub":
         raise InputError("command line", "--hub/--ports", "only apply to --target pybricks")
-    _emit(export(program, args.target, meta, _robot(args.robot), setup), args.output)
+    _emit(export(rec.program, args.target, rec.meta, rec.robot, setup), args.output)
     return 0
 
 
@@ -330,17 +341,17 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from cga.rcx.verification import TOLERANCE, verify
     from cga.rcx.vm import VMError
 
-    program, arena, robot, key = _evaluation_inputs(args)
+    rec = _recorded(args)
     image = load_rcx(args.rcx) if args.rcx else None
     try:
-        v = verify(program, arena, robot, key, image)
+        v = verify(rec.program, rec.arena, rec.robot, rec.key, image)
     except CompilerMissing as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 2
     except (CompileError, VMError) as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 1
-    print(f"{args.program} in {arena.name}, seed {args.seed}: {v.motions} motions compared, "
+    print(f"{args.program} in {rec.arena.name}, {_key_words(rec, args.seed)}: {v.motions} motions compared, "
           f"{v.opcodes} RCX opcodes run")
     print(f"max deviation: position {v.max_position:.3g} units, heading {v.max_heading_deg:.3g} deg "
           f"(tolerance {TOLERANCE:g})")
@@ -350,6 +361,37 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         print(f"diverged: {v.divergence}")
     print("agree" if v.ok else "DIFFER")
     return 0 if v.ok else 1
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from cga.files import atomic_write_text
+    from cga.view.frontpage import view_folder, write_front_page, write_run_replay
+    from cga.view.replay import record_replay, replay_page
+
+    folder = Path(args.program)
+    overrides = [f"--{f}" for f in ("config", "seed", "robot") if getattr(args, f) is not None]
+    if (folder / "summary.csv").is_file() or (folder / "sweep.csv").is_file():
+        if overrides or args.output:
+            raise InputError("command line", "", f"a results folder is shown as recorded; drop "
+                                                 f"{', '.join(overrides + (['-o'] if args.output else []))}")
+        t0 = time.perf_counter()
+        page = view_folder(folder)
+        print(f"wrote {page} in {time.perf_counter() - t0:.2f} s")
+        return 0
+    rec = _recorded(args)
+    if rec.folder is not None and folder.is_dir() and not overrides and not args.output:
+        # A run folder as recorded: the same page the run wrote, and a cga evolve folder's front page.
+        print(f"wrote {write_run_replay(rec.folder)}")
+        if (rec.folder / "settings.toml").is_file():
+            print(f"wrote {write_front_page(rec.folder)}")
+        return 0
+    out = Path(args.output) if args.output else Path(rec.source.stem + ".html")
+    name = rec.folder.name if rec.folder is not None else rec.source.name
+    title = f"{name} in {rec.arena.name}, {_key_words(rec, args.seed)}"
+    replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key)
+    atomic_write_text(out, replay_page(title, rec.arena, rec.robot, [replay]))
+    print(f"wrote {out}")
+    return 0
 
 
 def _cmd_calibrate(args: argparse.Namespace) -> int:
@@ -398,7 +440,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     commands = {"reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "evolve": _cmd_evolve,
                 "simulate": _cmd_simulate, "decode": _cmd_decode, "export": _cmd_export,
-                "verify": _cmd_verify, "calibrate": _cmd_calibrate}
+                "verify": _cmd_verify, "calibrate": _cmd_calibrate, "view": _cmd_view}
     try:
         return commands[args.command](args)
     except InputError as exc:
