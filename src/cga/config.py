@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 import types
 import typing
 from pathlib import Path
 from typing import Any, TypeVar
 
-from cga.errors import InputError
+from cga.errors import InputError, last_line
 from cga.programfile import read_text_file
 
 __all__ = ["build", "load_toml", "to_toml"]
@@ -37,7 +38,7 @@ def load_toml(path: str | Path) -> dict[str, Any]:
             line = "line " + msg.split("(at line ", 1)[1].split(",", 1)[0]
             msg = msg.split(" (at line", 1)[0]
         elif "(at end of document)" in msg:
-            line = f"line {text.count(chr(10)) + (0 if text.endswith(chr(10)) else 1)}"
+            line = f"line {last_line(text)}"
             msg = msg.replace(" (at end of document)", "") + " at the end of the file"
         raise InputError(str(path), line, f"not valid TOML: {msg}") from None
     except RecursionError:
@@ -93,12 +94,23 @@ def _convert(value: Any, tp: Any, path: str, key: str) -> Any:
     raise TypeError(f"unsupported config type {tp!r}")  # pragma: no cover - programming error
 
 
+def _where(prefix: str, fields: dict[str, dataclasses.Field[Any]], message: str) -> str:
+    """The key a dataclass's own check names: its messages start with the field they
+    are about (``success_radius must be positive``); else the table, or the whole file."""
+    for word in re.findall(r"[A-Za-z_][A-Za-z0-9_]*", message):
+        if word in fields:
+            return f"key {prefix + word!r}"
+    return f"key {prefix.rstrip('.')!r}" if prefix else ""
+
+
 def build(cls: type[T], data: dict[str, Any], path: str = "<config>", prefix: str = "") -> T:
     """Make ``cls`` (a frozen dataclass) from a mapping.
 
-    Missing keys take the dataclass defaults; unknown keys and wrong types raise
-    :class:`InputError`; so does the dataclass's own ``__post_init__`` check,
-    which raises ``ValueError`` with a message.
+    Missing keys take the dataclass defaults (a key without one must be given);
+    unknown keys and wrong types raise :class:`InputError`; so does the
+    dataclass's own ``__post_init__`` check, which raises ``ValueError`` with a
+    message that starts with the field it is about.  Errors name the user's
+    dotted key, never a class.
     """
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
@@ -106,13 +118,14 @@ def build(cls: type[T], data: dict[str, Any], path: str = "<config>", prefix: st
         if name not in fields:
             known = ", ".join(sorted(fields))
             raise InputError(path, f"key {prefix + name!r}", f"unknown key (known: {known})")
+    for name, f in fields.items():
+        if name not in data and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise InputError(path, f"key {prefix + name!r}", "missing: this key is required")
     kwargs = {name: _convert(value, hints[name], path, prefix + name) for name, value in data.items()}
     try:
         return cls(**kwargs)
     except ValueError as exc:
-        raise InputError(path, f"key {prefix.rstrip('.') or cls.__name__!r}", str(exc)) from None
-    except TypeError as exc:
-        raise InputError(path, f"key {prefix.rstrip('.') or cls.__name__!r}", str(exc)) from None
+        raise InputError(path, _where(prefix, fields, str(exc)), str(exc)) from None
 
 
 def _toml_value(value: Any) -> str:

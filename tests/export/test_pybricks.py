@@ -31,8 +31,8 @@ def test_figure1_export_is_the_golden_file_byte_for_byte(figure1: Program, hub: 
 
 def _sources(figure1: Program) -> dict[str, str]:
     programs = [figure1] + [Program.from_array(a) for a in random_population(np.random.default_rng(3), 12)]
-    hubs = ["primehub", "ev3", "inventorhub", "technichub"]
-    return {f"p{i}_{hubs[i % 4]}.py": to_pybricks(p, setup=setup_for(hubs[i % 4])) for i, p in enumerate(programs)}
+    hubs = ["primehub", "ev3", "inventorhub"]
+    return {f"p{i}_{hubs[i % len(hubs)]}.py": to_pybricks(p, setup=setup_for(hubs[i % len(hubs)])) for i, p in enumerate(programs)}
 
 
 def test_exports_parse_as_python(figure1: Program) -> None:
@@ -190,3 +190,20 @@ def test_ports_and_sensor_kinds_are_configurable_and_checked() -> None:
         setup_for("primehub", {"wheel": "A"}, "ports.toml")
     with pytest.raises(InputError, match="unknown hub"):
         setup_for("rcx")
+
+
+@pytest.mark.parametrize("hub, ports", [("cityhub", "A, B"), ("essentialhub", "A, B"), ("technichub", "A, B, C, D")])
+def test_ports_the_hub_lacks_are_refused(hub: str, ports: str) -> None:
+    with pytest.raises(InputError) as err:
+        setup_for(hub, None, "--hub")
+    assert f"{hub} has ports {ports}" in err.value.message
+    with pytest.raises(InputError) as err:
+        setup_for("technichub", {"left_motor": "A", "right_motor": "B", "left_light": "C", "right_light": "D",
+                                 "bumper": "E"}, "ports.toml")
+    assert err.value.where == "key 'bumper'" and "technichub has ports A, B, C, D" in err.value.message
+
+
+def test_two_devices_on_one_port_name_the_key() -> None:
+    with pytest.raises(InputError) as err:
+        setup_for("primehub", {"bumper": "A"}, "ports.toml")
+    assert err.value.where == "key 'bumper'" and "left_motor" in err.value.message

@@ -24,14 +24,24 @@ from cga.isa import HALT_TARGET, Instruction, Motor, MotorMode, Op
 from cga.program import N_GENES, Program
 from cga.world.robot import RobotModel
 
-__all__ = ["PybricksSetup", "HUBS", "setup_for", "to_pybricks"]
+__all__ = ["PybricksSetup", "HUBS", "HUB_PORTS", "setup_for", "to_pybricks"]
 
 #: Hub name -> the module its devices come from.
 HUBS = {"ev3": "ev3devices", "primehub": "pupdevices", "inventorhub": "pupdevices",
         "technichub": "pupdevices", "essentialhub": "pupdevices", "cityhub": "pupdevices"}
-_PUP_PORTS = ("A", "B", "C", "D", "E", "F")
-_EV3_MOTOR_PORTS = ("A", "B", "C", "D")
-_EV3_SENSOR_PORTS = ("S1", "S2", "S3", "S4")
+#: Hub name -> (motor ports, sensor ports) the hub has.  A Powered Up port takes a
+#: motor or a sensor; the City Hub and the Essential Hub have two, the Technic Hub
+#: four, SPIKE Prime and Robot Inventor six.  The paper's robot has five devices.
+HUB_PORTS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "ev3": (("A", "B", "C", "D"), ("S1", "S2", "S3", "S4")),
+    "primehub": (("A", "B", "C", "D", "E", "F"),) * 2,
+    "inventorhub": (("A", "B", "C", "D", "E", "F"),) * 2,
+    "technichub": (("A", "B", "C", "D"),) * 2,
+    "essentialhub": (("A", "B"),) * 2,
+    "cityhub": (("A", "B"),) * 2,
+}
+_MOTORS = ("left_motor", "right_motor")
+_SENSORS = ("left_light", "right_light", "bumper")
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,17 +76,19 @@ class PybricksSetup:
         if self.hub not in HUBS:
             raise ValueError(f"hub must be one of {', '.join(HUBS)}")
         ev3 = self.hub == "ev3"
-        motors = _EV3_MOTOR_PORTS if ev3 else _PUP_PORTS
-        sensors = _EV3_SENSOR_PORTS if ev3 else _PUP_PORTS
-        for name in ("left_motor", "right_motor"):
-            if getattr(self, name) not in motors:
-                raise ValueError(f"{name} must be one of {', '.join(motors)} on {self.hub}")
-        for name in ("left_light", "right_light", "bumper"):
-            if getattr(self, name) not in sensors:
-                raise ValueError(f"{name} must be one of {', '.join(sensors)} on {self.hub}")
-        used = [self.left_motor, self.right_motor, self.left_light, self.right_light, self.bumper]
-        if len(set(used)) != len(used):
-            raise ValueError("two devices share a port")
+        motors, sensors = HUB_PORTS[self.hub]
+        for names, ports in ((_MOTORS, motors), (_SENSORS, sensors)):
+            for name in names:
+                if getattr(self, name) not in ports:
+                    raise ValueError(f"{name} on port {getattr(self, name)!r}: {self.hub} has ports "
+                                     f"{', '.join(ports)} for {'motors' if names is _MOTORS else 'sensors'}; "
+                                     f"the robot has {len(_MOTORS) + len(_SENSORS)} devices, each on its own port")
+        seen: dict[str, str] = {}
+        for name in _MOTORS + _SENSORS:
+            port = getattr(self, name)
+            if port in seen:
+                raise ValueError(f"{name} would share port {port} with {seen[port]} (two devices share a port)")
+            seen[port] = name
         if self.light_mode not in ("ambient", "reflection"):
             raise ValueError("light_mode must be ambient or reflection")
         if self.bumper_kind not in ("touch", "force") or (self.bumper_kind == "touch") != ev3:

@@ -122,8 +122,9 @@ class RobotModel:
             raise ValueError("bumper_reach must lie in (0, 1) units")
         if not 0 < self.timer_ticks <= 10**9:
             raise ValueError("timer_ticks must lie in (0, 10**9]")
-        if not self.wheel_track <= 1e6 or not self.spin_deg_per_tick <= 360.0 or not self.opcode_ticks <= 1e6:
-            raise ValueError("wheel_track, spin_deg_per_tick or opcode_ticks is absurdly large")
+        for name, most in (("wheel_track", 1e6), ("spin_deg_per_tick", 360.0), ("opcode_ticks", 1e6)):
+            if not getattr(self, name) <= most:
+                raise ValueError(f"{name} is absurdly large (at most {most:g})")
         if self.success_radius <= 0:
             raise ValueError("success_radius must be positive")
 
