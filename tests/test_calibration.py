@@ -84,3 +84,28 @@ def test_bad_measurements_are_one_line_and_exit_2(argv: list[str], capsys: pytes
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("cga: ") and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("flag, value", [("--spin-wait", "0"), ("--spin-wait", "99999"), ("--straight-wait", "0"),
+                                         ("--straight-wait", "32768")])
+def test_calibration_programs_refuse_waits_nqc_rejects(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                       flag: str, value: str) -> None:
+    assert main(["calibrate", "--programs", str(tmp_path / "cal"), flag, value]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and flag in err and "1..32767" in err
+    assert not (tmp_path / "cal").exists()
+
+
+def test_calibration_programs_at_the_limits_compile() -> None:
+    require_tool("nqc")
+    for name, text in calibration_programs(1, 32767).items():
+        compile_nqc(text, "RCX")
+    with pytest.raises(ValueError, match="spin_wait"):
+        calibration_programs(32768, 200)
+
+
+def test_the_printed_next_step_carries_the_waits(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["calibrate", "--programs", str(tmp_path / "cal"), "--spin-wait", "120", "--straight-wait", "300"]) == 0
+    out = capsys.readouterr().out
+    step = out[out.index("cga calibrate"):]
+    assert "--spin-wait 120" in step and "--straight-wait 300" in step

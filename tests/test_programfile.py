@@ -101,3 +101,45 @@ def test_utf8_bom_is_accepted(tmp_path, figure1_text: str, figure1: Program) -> 
     p = tmp_path / "bom.scm"
     p.write_bytes(b"\xef\xbb\xbf" + figure1_text.encode())
     assert load_program(p) == figure1
+
+
+# ------------------------------------------------------------------ issue 9
+@pytest.mark.parametrize("meta, key", [
+    ({"layout": "2\n#define x"}, "meta.layout"),
+    ({"fitness": "x"}, "meta.fitness"),
+    ({"fitness": True}, "meta.fitness"),
+    ({"seed": 1.5}, "meta.seed"),
+    ({"spawn_key": [0, "a"]}, "meta.spawn_key"),
+    ({"generation": -1}, "meta.generation"),
+    ({"colour": "red"}, "meta.colour"),
+])
+def test_json_meta_is_checked_key_by_key(figure1: Program, tmp_path, meta: dict, key: str) -> None:
+    from cga.programfile import load_program_meta
+
+    p = tmp_path / "p.json"
+    text = to_json(figure1).replace('"meta": {}', '"meta": ' + json.dumps(meta))
+    p.write_text(text)
+    with pytest.raises(InputError) as err:
+        load_program_meta(p)
+    assert err.value.where == f"key {key!r}"
+
+
+def test_meta_a_run_writes_is_accepted(figure1: Program, tmp_path) -> None:
+    from cga.programfile import load_program_meta
+
+    meta = {"seed": 1, "spawn_key": [1, 0], "layout": "runs/my layout.toml", "generation": 350, "fitness": 179999.4}
+    p = tmp_path / "p.json"
+    p.write_text(to_json(figure1, meta))
+    assert load_program_meta(p) == (figure1, meta)
+
+
+def test_a_truncated_file_is_reported_at_its_last_line(figure1_text: str) -> None:
+    text = figure1_text.rstrip()[:-1] + "\n"  # the closing parenthesis is gone
+    last = text.count("\n")
+    with pytest.raises(InputError) as err:
+        parse_scheme(text)
+    assert err.value.where == f"line {last}"
+    j = '{"format": "cga-program",\n"version": 1,\n\n\n\n\n\n"genes": [\n'
+    with pytest.raises(InputError) as err:
+        parse_json(j)
+    assert err.value.where == "line 8"

@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from cga.errors import LimitError
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 
 __all__ = ["Measurements", "calibrate", "calibration_programs", "TIMING_OPCODES", "UNIT_CM"]
@@ -39,6 +40,16 @@ UNIT_CM = 8 * 30.48 / 300.0
 #: Opcode times between the two tones of ``timing.nqc``.
 TIMING_OPCODES = 1001
 _TIMING_STATEMENTS = 1000
+#: The longest ``Wait`` NQC takes: its operand is a signed 16-bit constant, ticks.
+MAX_WAIT_TICKS = 32767
+
+
+def _wait_ticks(name: str, ticks: int) -> int:
+    """``ticks`` if a calibration program can ``Wait`` it (1..32767), else a
+    :class:`LimitError` naming ``name`` (``spin_wait``, ``straight_wait``)."""
+    if isinstance(ticks, bool) or not isinstance(ticks, int) or not 1 <= ticks <= MAX_WAIT_TICKS:
+        raise LimitError(name, f"must be whole ticks in 1..{MAX_WAIT_TICKS} (NQC's Wait), got {ticks!r}")
+    return ticks
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,8 +75,8 @@ class Measurements:
     timing_seconds: float | None = None
 
     def __post_init__(self) -> None:
-        if not 1 <= self.spin_wait_ticks <= 32767 or not 1 <= self.straight_wait_ticks <= 32767:
-            raise ValueError("the waits must be whole ticks in 1..32767, as NQC's Wait takes")
+        _wait_ticks("spin_wait", self.spin_wait_ticks)
+        _wait_ticks("straight_wait", self.straight_wait_ticks)
         if not 0 < self.spin_degrees < 3600:
             raise ValueError("spin_degrees must be positive (and under 10 turns)")
         if not 0 < self.straight_cm < 10_000:
@@ -100,7 +111,13 @@ def calibrate(m: Measurements, base: RobotModel | None = None) -> RobotModel:
 
 
 def calibration_programs(spin_wait: int = 90, straight_wait: int = 200) -> dict[str, str]:
-    """The three NQC programs of the method, by file name."""
+    """The three NQC programs of the method, by file name.
+
+    Raises:
+        LimitError: a wait NQC cannot take, naming ``spin_wait`` or ``straight_wait``.
+    """
+    _wait_ticks("spin_wait", spin_wait)
+    _wait_ticks("straight_wait", straight_wait)
     head = "// cga calibration program ({}): {}\n// Compile and download: nqc -TRCX -d {} (then press Run)\n"
     spin = (head.format("spin", "measure the angle the robot turns, degrees", "spin.nqc")
             + f"task main()\n{{\n  OnRev(OUT_A);\n  OnFwd(OUT_C);\n  Wait({spin_wait});\n"

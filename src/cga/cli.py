@@ -11,12 +11,13 @@ import json
 import os
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-from cga.errors import InputError
+from cga.errors import InputError, LimitError
 from cga.executors import DependencyNotInstalled, open_executor
 from cga.program import Program
 from cga.world.arena import Arena
@@ -30,6 +31,16 @@ def _robot(path: str | None) -> RobotModel:
     from cga.config import build, load_toml
 
     return build(RobotModel, load_toml(path), path) if path else RobotModel()
+
+
+@contextmanager
+def _robot_limits(path: str | None) -> Iterator[None]:
+    """A robot-model value that the generated code cannot take, as an error naming
+    the robot file (``--robot``) and the key."""
+    try:
+        yield
+    except LimitError as exc:
+        raise InputError(path or "the paper's robot model", f"key {exc.key!r}", exc.message) from None
 
 
 def _add_experiment_options(p: argparse.ArgumentParser) -> None:
@@ -314,7 +325,9 @@ def _cmd_export(args: argparse.Namespace) -> int:
         setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
     elif args.ports or args.hub != "primehub":
         raise InputError("command line", "--hub/--ports", "only apply to --target pybricks")
-    _emit(export(program, args.target, meta, _robot(args.robot), setup), args.output)
+    with _robot_limits(args.robot):
+        text = export(program, args.target, meta, _robot(args.robot), setup)
+    _emit(text, args.output)
     return 0
 
 
@@ -327,7 +340,8 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     program, arena, robot, key = _evaluation_inputs(args)
     image = load_rcx(args.rcx) if args.rcx else None
     try:
-        v = verify(program, arena, robot, key, image)
+        with _robot_limits(args.robot):
+            v = verify(program, arena, robot, key, image)
     except CompilerMissing as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 2
@@ -351,21 +365,27 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     from cga.config import to_toml
     from cga.files import atomic_write_text
 
-    if args.programs:
-        args.programs.mkdir(parents=True, exist_ok=True)
-        for name, text in calibration_programs(args.spin_wait, args.straight_wait).items():
-            atomic_write_text(args.programs / name, text)
-        print(f"wrote spin.nqc, straight.nqc and timing.nqc to {args.programs}; run them on the robot "
-              f"(nqc -TRCX -d FILE), measure, then: cga calibrate --spin-degrees D --straight-cm C "
-              f"[--timing-seconds S] -o robot.toml")
-        if args.spin_degrees is None and args.straight_cm is None:
-            return 0
-    if args.spin_degrees is None or args.straight_cm is None:
-        raise InputError("command line", "--spin-degrees/--straight-cm", "both measurements are needed")
     try:
+        if args.programs:
+            programs = calibration_programs(args.spin_wait, args.straight_wait)
+            args.programs.mkdir(parents=True, exist_ok=True)
+            for name, text in programs.items():
+                atomic_write_text(args.programs / name, text)
+            print(f"wrote spin.nqc, straight.nqc and timing.nqc to {args.programs}; run them on the robot "
+                  f"(nqc -TRCX -d FILE), measure, then: cga calibrate --spin-wait {args.spin_wait} "
+                  f"--straight-wait {args.straight_wait} --spin-degrees D --straight-cm C "
+                  f"[--timing-seconds S] -o robot.toml")
+            if args.spin_degrees is None and args.straight_cm is None:
+                return 0
+        if args.spin_degrees is None or args.straight_cm is None:
+            raise InputError("command line", "--spin-degrees/--straight-cm", "both measurements are needed")
         m = Measurements(args.spin_wait, args.spin_degrees, args.straight_wait, args.straight_cm,
                          args.beam_angle, args.timing_seconds)
         robot = calibrate(m)
+    except LimitError as exc:
+        raise InputError("command line", "--" + exc.key.replace("_", "-"), exc.message) from None
+    except InputError:
+        raise
     except ValueError as exc:
         raise InputError("command line", "", str(exc)) from None
     head = (f"# cga robot model from cga calibrate: spin.nqc Wait({m.spin_wait_ticks}) turned "

@@ -21,17 +21,20 @@ from __future__ import annotations
 import json
 import math
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from cga.assembly import parse_text, to_text
-from cga.errors import InputError
+from cga.errors import InputError, last_line
 from cga.isa import CODE_BITS, format_bits
 from cga.program import GENE_LENGTH, N_GENES, REPEAT_BITS, Gene, Program
 
 __all__ = [
     "FORMAT_VERSION",
     "MAX_FILE_BYTES",
+    "META_KEYS",
+    "check_meta",
     "to_scheme",
     "parse_scheme",
     "parse_scheme_many",
@@ -50,11 +53,50 @@ MAX_FILE_BYTES = 1 << 20
 Meta = dict[str, Any]
 
 
+def _is_count(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _is_words(v: Any) -> bool:
+    return isinstance(v, str) and 0 < len(v) <= 500 and v.isprintable()
+
+
+#: The keys a program's ``meta`` may hold, each with its check and what it must be.
+#: Meta values reach generated code (export headers, stamp lines), so every key is
+#: checked and unknown keys are refused: add a key here, in this one place.
+META_KEYS: dict[str, tuple[Callable[[Any], bool], str]] = {
+    "seed": (_is_count, "a whole number >= 0"),
+    "spawn_key": (lambda v: isinstance(v, list) and len(v) <= 16 and all(_is_count(x) for x in v),
+                  "a list of at most 16 whole numbers >= 0"),
+    "layout": (_is_words, "printable text on one line, 1 to 500 characters"),
+    "generation": (_is_count, "a whole number >= 0"),
+    "fitness": (_is_number, "a finite number"),
+}
+
+
+def check_meta(meta: Any, path: str = "program meta") -> Meta:
+    """``meta`` if every key is one of :data:`META_KEYS` and its value passes the
+    key's check; else :class:`InputError` naming ``path`` and ``meta.KEY``."""
+    if not isinstance(meta, dict):
+        raise InputError(path, "key 'meta'", "expected an object")
+    for k, v in meta.items():
+        if k not in META_KEYS:
+            raise InputError(path, f"key {'meta.' + str(k)[:40]!r}", f"unknown key (known: {', '.join(META_KEYS)})")
+        check, what = META_KEYS[k]
+        if not check(v):
+            raise InputError(path, f"key {'meta.' + k!r}", f"expected {what}, got {str(v)[:30]!r}")
+    return meta
+
+
 def stamp_words(meta: Meta | None) -> str:
-    """``seed 3, generation 350, fitness 179912.5`` from whatever ``meta`` holds."""
+    """``seed 3, generation 350, fitness 179912.5`` from what ``meta`` holds (checked)."""
     if not meta:
         return ""
-    return ", ".join(f"{k} {v}" for k, v in meta.items())
+    return ", ".join(f"{k} {v}" for k, v in check_meta(meta).items())
 
 
 # ------------------------------------------------------------------ Scheme
@@ -84,6 +126,7 @@ def parse_scheme(text: str, path: str = "<scheme>", first_line: int = 1) -> Prog
     """
     tokens: list[tuple[str, int]] = []
     line = first_line
+    end = first_line - 1 + last_line(text)  # a final newline starts no line of its own
     for m in _TOKEN_RE.finditer(text):
         tok = m.group(0)
         if tok[0] in " \t\r\n\f\v" or tok[0] == ";":
@@ -97,7 +140,7 @@ def parse_scheme(text: str, path: str = "<scheme>", first_line: int = 1) -> Prog
     def expect(what: str) -> int:
         nonlocal pos
         if pos >= len(tokens):
-            raise InputError(path, f"line {line}", f"file ends where {what!r} was expected")
+            raise InputError(path, f"line {min(line, end)}", f"file ends where {what!r} was expected")
         tok, ln = tokens[pos]
         if tok != what:
             raise InputError(path, f"line {ln}", f"expected {what!r}, got {tok[:20]!r}")
@@ -130,7 +173,7 @@ def parse_scheme(text: str, path: str = "<scheme>", first_line: int = 1) -> Prog
     if pos != len(tokens):
         raise InputError(path, f"line {tokens[pos][1]}", "text after the end of the program")
     if len(genes) != N_GENES:
-        raise InputError(path, f"line {line}", f"a program has {N_GENES} genes, this one has {len(genes)}")
+        raise InputError(path, f"line {min(line, end)}", f"a program has {N_GENES} genes, this one has {len(genes)}")
     return Program(tuple(genes))
 
 
@@ -159,7 +202,7 @@ def to_json(program: Program, meta: Meta | None = None) -> str:
         for g in program.genes
     ]
     body = ",\n    ".join(json.dumps(g) for g in genes)
-    meta_text = json.dumps(meta or {}, sort_keys=True, allow_nan=False)
+    meta_text = json.dumps(check_meta(meta or {}), sort_keys=True, allow_nan=False)
     return (
         f'{{"format": "cga-program", "version": {FORMAT_VERSION},\n'
         f' "genes": [\n    {body}\n ],\n "meta": {meta_text}}}\n'
@@ -181,11 +224,14 @@ def parse_json(text: str, path: str = "<json>") -> Program:
     try:
         data = json.loads(text, parse_constant=_reject_constant)
     except json.JSONDecodeError as exc:
-        raise InputError(path, f"line {exc.lineno}", f"not valid JSON: {exc.msg}") from None
+        raise InputError(path, f"line {min(exc.lineno, last_line(text))}", f"not valid JSON: {exc.msg}") from None
     except (ValueError, RecursionError) as exc:
         raise InputError(path, "", f"not valid JSON: {str(exc)[:80]}") from None
     if not isinstance(data, dict):
         raise InputError(path, "", "expected a JSON object at the top")
+    if data.get("format") == "cga-run":
+        raise InputError(path, "key 'format'", "this is a run record (run.json), not a program: "
+                                               "the run's program is best.json beside it")
     unknown = set(data) - {"format", "version", "genes", "meta"}
     if unknown:
         raise InputError(path, f"key {sorted(unknown)[0]!r}", "unknown key")
@@ -193,12 +239,7 @@ def parse_json(text: str, path: str = "<json>") -> Program:
         raise InputError(path, "key 'format'", "expected \"cga-program\"")
     if data.get("version") != FORMAT_VERSION:
         raise InputError(path, "key 'version'", f"format version {str(data.get('version'))[:20]} is not supported (expected {FORMAT_VERSION})")
-    meta = data.get("meta", {})
-    if not isinstance(meta, dict):
-        raise InputError(path, "key 'meta'", "expected an object")
-    for k, v in meta.items():
-        if isinstance(v, float) and not math.isfinite(v):
-            raise InputError(path, f"key 'meta.{k}'", "not a finite number")
+    check_meta(data.get("meta", {}), path)
     genes = data.get("genes")
     if not isinstance(genes, list) or len(genes) != N_GENES:
         raise InputError(path, "key 'genes'", f"expected a list of {N_GENES} genes")
@@ -263,8 +304,7 @@ def load_program_meta(path: str | Path) -> tuple[Program, Meta]:
     program = load_program(path)
     text = read_text_file(path)
     if Path(path).suffix.lower() == ".json":
-        meta = json.loads(text).get("meta", {})
-        return program, {k: v for k, v in meta.items() if isinstance(v, (int, float, str, list))}
+        return program, json.loads(text).get("meta", {})  # checked by parse_json
     first = text.lstrip().split("\n", 1)[0]
     meta = {}
     if first.startswith((";", "//")) and "format" in first:

@@ -121,3 +121,60 @@ def test_a_forever_pass_costs_one_jump_back() -> None:
     require_tool("nqc")
     names = listed_opcodes(to_nqc(asm("gene 0: forever {\n Wait(10);\n}")))
     assert names[8:] == ["wait", "jmp", "out"]
+
+
+# ------------------------------------------------------------------ issue 9: values within the target's limits
+def _spinning(turn_ticks: float) -> RobotModel:
+    """A robot whose light instruction turns for ``turn_ticks`` ticks (30 degrees)."""
+    return RobotModel(spin_deg_per_tick=30.0 / turn_ticks)
+
+
+@pytest.mark.parametrize("spin", [1e-9, 0.0005])
+def test_a_turn_past_nqcs_wait_is_refused_naming_the_key(figure1: Program, spin: float) -> None:
+    from cga.errors import LimitError
+
+    with pytest.raises(LimitError) as err:
+        to_nqc(figure1, robot=RobotModel(spin_deg_per_tick=spin))
+    assert err.value.key == "spin_deg_per_tick" and "32767" in err.value.message
+
+
+def test_the_longest_turn_nqc_takes_compiles(figure1: Program) -> None:
+    from cga.errors import LimitError
+
+    require_tool("nqc")
+    text = to_nqc(figure1, robot=_spinning(32767))
+    assert "Wait(32767)" in text
+    compile_nqc(text, "RCX")
+    with pytest.raises(LimitError):
+        to_nqc(figure1, robot=_spinning(32768))
+
+
+def test_the_other_targets_refuse_an_absurd_turn(figure1: Program) -> None:
+    from cga.errors import LimitError
+    from cga.export.nxc import to_nxc
+    from cga.export.pybricks import to_pybricks
+
+    for write in (to_nxc, to_pybricks):
+        with pytest.raises(LimitError, match="spin_deg_per_tick"):
+            write(figure1, None, RobotModel(spin_deg_per_tick=1e-9))
+
+
+@pytest.mark.parametrize("command", ["export", "verify"])
+def test_cli_names_the_robot_file_and_key(tmp_path, figure1: Program, capsys, command: str) -> None:
+    from cga.cli import main
+
+    robot = tmp_path / "robot.toml"
+    robot.write_text("spin_deg_per_tick = 0.0005\n")
+    assert main([command, str(DATA / "figure1.scm"), "--robot", str(robot)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{robot}: key 'spin_deg_per_tick'" in err and "32767" in err
+
+
+def test_header_values_that_would_break_the_code_are_refused(figure1: Program) -> None:
+    from cga.errors import InputError
+
+    for meta, key in (({"layout": "2\ntask main() {}"}, "meta.layout"), ({"fitness": "x"}, "meta.fitness"),
+                      ({"colour": 1}, "meta.colour")):
+        with pytest.raises(InputError) as err:
+            to_nqc(figure1, meta)
+        assert err.value.where == f"key {key!r}"

@@ -13,10 +13,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from cga.errors import LimitError
 from cga.isa import HALT_TARGET, Instruction, decode, format_bits
 from cga.program import Program
+from cga.world.robot import RobotModel
 
-__all__ = ["GeneBlock", "blocks", "code_comment", "label", "REPEAT_WORDS"]
+__all__ = ["GeneBlock", "blocks", "code_comment", "label", "turn_ticks", "REPEAT_WORDS"]
 
 #: The paper's words for a loop count (§IV.B).
 REPEAT_WORDS = {1: "once", 2: "twice", 3: "three times", 0: "forever"}
@@ -79,3 +81,18 @@ def code_comment(ins: Instruction) -> str:
     if not ins.assigned:
         return f"{format_bits(ins.code)} unassigned: does nothing"
     return f"{format_bits(ins.code)} {ins.mnemonic}"
+
+
+def turn_ticks(robot: RobotModel, most: int, target: str) -> int:
+    """The light instruction's turn, ticks of 10 ms (``robot.turn_ticks``), checked
+    against the longest wait the target can write (``most`` ticks).
+
+    Raises:
+        LimitError: naming ``spin_deg_per_tick``, the turn it gives and the limit.
+    """
+    turn = robot.turn_ticks
+    if turn > most:
+        raise LimitError("spin_deg_per_tick", f"{robot.spin_deg_per_tick:g} deg per tick makes the light "
+                                              f"instruction's {robot.beam_angle_deg}-degree turn {turn} ticks; "
+                                              f"{target} waits at most {most} ticks")
+    return turn

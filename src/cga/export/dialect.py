@@ -13,10 +13,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from cga.export.blocks import blocks, code_comment, label
+from cga.export.blocks import blocks, code_comment, label, turn_ticks
 from cga.isa import Instruction, Motor, MotorMode, Op
 from cga.program import Program
-from cga.programfile import stamp_words
+from cga.programfile import check_meta, stamp_words
 from cga.world.robot import RobotModel
 
 __all__ = ["Dialect", "write", "header_words"]
@@ -41,6 +41,8 @@ class Dialect:
             macros (the light instruction's turn, then both wheels forward), given
             the turn in ticks.
         bumped: the condition "the front bumper is pressed".
+        max_wait: the longest wait ``wait`` can write, ticks (NQC: 32767).
+        name: the language's name in refusals.
     """
 
     title: str
@@ -54,11 +56,13 @@ class Dialect:
     spin_right: Callable[[int], str]
     spin_left: Callable[[int], str]
     bumped: str
+    max_wait: int
+    name: str
 
 
 def header_words(meta: dict[str, object] | None) -> str:
     """``seed 1, layout 2, generation 350, fitness 179999.7``: what is known of a program."""
-    meta = meta or {}
+    meta = check_meta(meta or {})
     return stamp_words({k: meta[k] for k in ("seed", "layout", "generation", "fitness") if k in meta})
 
 
@@ -115,7 +119,7 @@ def write(program: Program, d: Dialect, meta: dict[str, object] | None = None,
         out.append(f"// {known}")
     out += [f"// {n}" if n else "//" for n in d.notes]
     if any(ins.op is Op.IF_LIGHT for g in genes for ins in g.body):
-        turn = robot.turn_ticks
+        turn = turn_ticks(robot, d.max_wait, d.name)
         out += [
             "",
             f"// The light instruction (S1<S3) turns {robot.beam_angle_deg} degrees toward the brighter",

@@ -41,6 +41,8 @@ NQC = Dialect(
     spin_right=lambda t: f"Fwd(OUT_A); Rev(OUT_C); On(OUT_A+OUT_C); Wait({t}); Fwd(OUT_C)",
     spin_left=lambda t: f"Rev(OUT_A); Fwd(OUT_C); On(OUT_A+OUT_C); Wait({t}); Fwd(OUT_A)",
     bumped="SENSOR_2 == 1",
+    max_wait=32767,  # Wait's operand is a signed 16-bit constant (rcx-bytecode.md: 0x43 wait)
+    name="NQC",
 )
 
 

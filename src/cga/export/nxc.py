@@ -42,6 +42,8 @@ NXC = Dialect(
     spin_right=lambda t: f"OnFwd(OUT_A, 100); OnRev(OUT_C, 100); Wait({10 * t}); OnFwd(OUT_C, 100)",
     spin_left=lambda t: f"OnRev(OUT_A, 100); OnFwd(OUT_C, 100); Wait({10 * t}); OnFwd(OUT_A, 100)",
     bumped="SENSOR_2 == 1",
+    max_wait=(2**32 - 1) // 10,  # Wait(unsigned long ms), 10 ms a tick
+    name="NXC",
 )
 
 

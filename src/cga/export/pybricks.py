@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from cga.errors import InputError
-from cga.export.blocks import GeneBlock, blocks, code_comment
+from cga.export.blocks import GeneBlock, blocks, code_comment, turn_ticks
 from cga.export.dialect import header_words
 from cga.isa import HALT_TARGET, Instruction, Motor, MotorMode, Op
 from cga.program import N_GENES, Program
@@ -40,6 +40,8 @@ HUB_PORTS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "essentialhub": (("A", "B"),) * 2,
     "cityhub": (("A", "B"),) * 2,
 }
+#: The longest wait, ticks: ``wait(ms)`` takes a MicroPython small int (31 bits).
+MAX_WAIT_TICKS = (2**30 - 1) // 10
 _MOTORS = ("left_motor", "right_motor")
 _SENSORS = ("left_light", "right_light", "bumper")
 
@@ -175,6 +177,7 @@ def to_pybricks(program: Program, meta: dict[str, object] | None = None, robot: 
     port = (lambda p: f"Port.{p}")
     bumper_class = "TouchSensor" if s.bumper_kind == "touch" else "ForceSensor"
     known = header_words(meta)
+    turn = turn_ticks(robot, MAX_WAIT_TICKS, "Pybricks")
     genes = blocks(program)
     uses_random = any(ins.op is Op.WAIT_RANDOM for g in genes for ins in g.body)
     out = [f"# cga export, format {version}: Pybricks MicroPython for the {s.hub} hub"]
@@ -197,7 +200,7 @@ def to_pybricks(program: Program, meta: dict[str, object] | None = None, robot: 
         f"light_left = ColorSensor({port(s.left_light)})",
         f"light_right = ColorSensor({port(s.right_light)})",
         f"bumper = {bumper_class}({port(s.bumper)})",
-        f"TURN_MS = {10 * robot.turn_ticks}  # the light instruction's turn: {robot.beam_angle_deg} degrees",
+        f"TURN_MS = {10 * turn}  # the light instruction's turn: {robot.beam_angle_deg} degrees",
         "",
         "",
         "def s1() -> int:",
