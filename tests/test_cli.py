@@ -161,3 +161,172 @@ def test_export_pybricks_with_a_ports_file(tmp_path, capsys) -> None:
     ports.write_text('left_motor = "F"\nbumper = "F"\n')
     assert main(["export", str(DATA / "figure1.scm"), "--target", "pybricks", "--ports", str(ports)]) == 2
     assert f"{ports}" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ issue 9: messages that name what was given
+def test_export_to_a_folder_names_the_folder_and_exits_2(tmp_path, capsys) -> None:
+    assert main(["export", str(DATA / "figure1.scm"), "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(tmp_path) in err and "folder" in err
+    assert ".tmp" not in err and "--resume" not in err and not list(tmp_path.iterdir())
+
+
+def test_a_closed_standard_output_exits_quietly() -> None:
+    import os
+
+    r, w = os.pipe()
+    os.close(r)  # the reader is gone before cga writes: every write is EPIPE
+    try:
+        p = subprocess.run([sys.executable, "-m", "cga.cli", "decode", str(DATA / "figure1.scm")],
+                           stdout=w, stderr=subprocess.PIPE, text=True)
+    finally:
+        os.close(w)
+    assert p.stderr == "" and p.returncode == 141
+
+
+@pytest.mark.parametrize("address", ["foo", "tcp://", "tcp://host:notaport", "tcp://host:70000", "http://h:1"])
+def test_a_malformed_scheduler_address_is_one_line_before_anything_is_written(tmp_path, address) -> None:
+    out = tmp_path / "out"
+    r = _run("evolve", "--generations", "1", "--quiet", "--scheduler", address, "--out", str(out))
+    assert r.returncode == 2 and "Traceback" not in r.stderr and r.stderr.count("\n") == 1
+    assert "--scheduler" in r.stderr and repr(address) in r.stderr
+    assert not out.exists()
+
+
+def test_an_unreachable_scheduler_names_the_address(tmp_path) -> None:
+    import os
+
+    env = {**os.environ, "DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "1s"}
+    r = subprocess.run([sys.executable, "-m", "cga.cli", "sweep", str(tmp_path / "s.toml"), "--quiet",
+                        "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "out")],
+                       capture_output=True, text=True, env=env)
+    assert r.returncode == 2  # the sweep file is missing: that is found first
+    (tmp_path / "s.toml").write_text("[base]\nruns = 1\nbaseline_programs = 0\n[base.ga]\ngenerations = 1\n"
+                                     "population = 4\n[grid]\nseed = [1]\n")
+    r = subprocess.run([sys.executable, "-m", "cga.cli", "sweep", str(tmp_path / "s.toml"), "--quiet",
+                        "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "out")],
+                       capture_output=True, text=True, env=env)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in r.stderr
+    assert "results folder" not in r.stderr
+
+
+@pytest.mark.parametrize("command", [["evolve", "--generations", "1"], ["reproduce", "--generations", "1"]])
+def test_out_naming_an_existing_file_exits_2(tmp_path, command) -> None:
+    f = tmp_path / "afile"
+    f.write_text("mine\n")
+    r = _run(*command, "--quiet", "--out", str(f))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and str(f) in r.stderr and "not a folder" in r.stderr
+    assert f.read_text() == "mine\n"
+
+
+@pytest.mark.parametrize("value", ["-4", "0"])
+def test_workers_must_be_at_least_one(value) -> None:
+    r = _run("reproduce", "--workers", value, "--out", "/tmp/never-written")
+    assert r.returncode == 2 and "--workers" in r.stderr and "at least 1" in r.stderr
+
+
+def test_an_empty_config_is_no_such_layout_not_a_directory() -> None:
+    r = _run("simulate", str(DATA / "figure1.scm"), "--config", "")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1
+    assert "Is a directory" not in r.stderr and "no such layout" in r.stderr
+
+
+@pytest.mark.parametrize(("suffix", "magic"), [(".svg", b"<?xml"), (".pdf", b"%PDF"), (".png", b"\x89PNG")])
+def test_plot_honours_the_suffix(tmp_path, capsys, suffix, magic) -> None:
+    out = tmp_path / f"t{suffix}"
+    assert main(["simulate", str(DATA / "figure1.scm"), "--plot", str(out)]) == 0
+    assert out.read_bytes().startswith(magic)
+
+
+def test_plot_with_an_unknown_suffix_is_refused_before_running(tmp_path, capsys) -> None:
+    out = tmp_path / "t.xyz"
+    assert main(["simulate", str(DATA / "figure1.scm"), "--plot", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--plot" in err and "'.xyz'" in err and ".svg" in err and not out.exists()
+
+
+def test_decode_keeps_the_header_in_every_format(tmp_path, capsys) -> None:
+    from cga.programfile import load_program, load_program_meta, to_json
+
+    meta = {"seed": 5, "layout": "2", "generation": 350, "fitness": 179999.9}
+    src = tmp_path / "best.json"
+    src.write_text(to_json(load_program(DATA / "figure1.scm"), meta))
+    for fmt, suffix in (("json", ".json"), ("scheme", ".scm"), ("text", ".txt")):
+        assert main(["decode", str(src), "--to", fmt]) == 0
+        copy = tmp_path / f"copy{suffix}"
+        copy.write_text(capsys.readouterr().out)
+        program, got = load_program_meta(copy)
+        assert program == load_program(src)
+        assert {k: got[k] for k in ("seed", "generation", "fitness")} == {"seed": 5, "generation": 350,
+                                                                        "fitness": 179999.9}, fmt
+
+
+def test_decoding_a_run_record_says_what_the_file_is(tmp_path, capsys) -> None:
+    run = tmp_path / "run.json"
+    run.write_text(json.dumps({"format": "cga-run", "version": 1, "best_curve": [1.0], "fitness": 1.0}))
+    assert main(["decode", str(run)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown key" not in err and "run record" in err and "best.json" in err
+
+
+# ------------------------------------------------------------------ issue 9: help
+_SUBCOMMANDS = ("reproduce", "sweep", "evolve", "simulate", "decode", "export", "verify", "calibrate")
+
+
+@pytest.mark.parametrize("command", _SUBCOMMANDS)
+def test_each_subcommand_help_has_a_summary_defaults_and_exit_codes(command, capsys) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main([command, "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    summary = " ".join(out.split("\n\n")[1].split())
+    assert 20 < len(summary) <= 80 and summary.endswith(".") and ". " not in summary
+    assert "exit status: 0" in out.replace("\n", " ") and "2 bad input" in out.replace("\n", " ")
+    from cga.cli import _parser
+
+    sub = _parser()._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
+    for action in sub._actions:
+        if action.default not in (None, False, argparse_SUPPRESS) and action.option_strings:
+            assert action.help and "default" in action.help, (command, action.option_strings)
+
+
+argparse_SUPPRESS = "==SUPPRESS=="
+
+
+def test_version(capsys) -> None:
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0 and capsys.readouterr().out.strip() == f"cga {version('cga')}"
+
+
+def test_simulate_and_evolve_default_to_the_same_evaluator() -> None:
+    from cga.cli import _parser
+    from cga.experiment import ExperimentConfig
+
+    args = _parser().parse_args(["simulate", "p.scm"])
+    assert args.evaluator == ExperimentConfig().evaluator
+
+
+def test_the_readme_synopsis_lists_every_option() -> None:
+    import re
+
+    from cga.cli import _parser
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    block = readme.split("## Commands", 1)[1].split("```", 2)[1]
+    subs = _parser()._subparsers._group_actions[0].choices  # type: ignore[union-attr]
+    entries: dict[str, str] = {}
+    for line in block.strip().splitlines():
+        if line.startswith("cga "):
+            command = line.split()[1]
+        entries[command] = entries.get(command, "") + " " + line  # indented lines continue the entry
+    assert "--version" in entries
+    for command, sub in subs.items():
+        listed = set(re.findall(r"(?<![\w-])(--?[a-z][\w-]*)", entries[command]))
+        for action in sub._actions:
+            opts = [o for o in action.option_strings if o not in ("-h", "--help")]
+            if opts:
+                assert listed & set(opts), (command, opts)

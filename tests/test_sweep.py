@@ -60,3 +60,14 @@ def test_bad_sweep_names_the_key(tmp_path, text: str, words: str) -> None:
     with pytest.raises(InputError) as err:
         load_sweep(p)
     assert "bad.toml" in str(err.value) and words in str(err.value)
+
+
+def test_a_huge_grid_is_refused_before_its_points_are_built(tmp_path) -> None:
+    p = tmp_path / "huge.toml"
+    keys = ["seed", "ga.population", "ga.generations", "ga.elites", "runs", "ga.bit_flip_rate",
+            "ga.replace_rate", "ga.crossover_rate", "baseline_programs", "checkpoint_every"]
+    p.write_text("[grid]\n" + "".join(f'"{k}" = [{", ".join(str(i + 2) for i in range(10))}]\n' for k in keys))
+    assert p.stat().st_size < 1000
+    with pytest.raises(InputError) as err:
+        load_sweep(p)
+    assert err.value.where == "key 'grid'" and "10000000000 points" in err.value.message

@@ -11,7 +11,7 @@ import json
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -43,6 +43,15 @@ def _robot_limits(path: str | None) -> Iterator[None]:
         raise InputError(path or "the paper's robot model", f"key {exc.key!r}", exc.message) from None
 
 
+#: What an exit status means, for every command's --help.
+def _exits(one: str) -> str:
+    return (f"exit status: 0 success, 1 {one}, 2 bad input (one line on stderr naming the file and the "
+            "line or key, or the flag), 130 interrupted, 141 standard output closed (a pipe's reader quit)")
+
+
+_RUN_FAILED = "the work failed (a worker died past its retries, or a results file could not be written)"
+
+
 def _add_experiment_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--settings", metavar="FILE.toml", help="experiment settings (TOML); flags override it")
     p.add_argument("--seed", type=int, help="the one seed at the top (default 1)")
@@ -51,7 +60,7 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--evaluator", choices=["fast", "reference"], help="evaluator (default fast)")
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML) instead of the paper's robot")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
-                   help="local worker processes (default: all cores)")
+                   help="local worker processes, at least 1 (default: all cores)")
     p.add_argument("--out", type=Path, help="results folder (default results/<what>-seed<S>-<time>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
@@ -61,62 +70,76 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--force", action="store_true", help="replace a finished results folder given with --out")
 
 
+def _command(sub: argparse._SubParsersAction, name: str, summary: str, one: str) -> argparse.ArgumentParser:  # type: ignore[type-arg]
+    """A subcommand whose --help gives its one-line summary, options and exit statuses."""
+    return sub.add_parser(name, help=summary.rstrip("."), description=summary, epilog=_exits(one))
+
+
 def _parser() -> argparse.ArgumentParser:
+    from importlib.metadata import version
+
     ap = argparse.ArgumentParser(prog="cga", description="Cyclic genetic algorithms that evolve multi-loop robot programs.")
+    ap.add_argument("--version", action="version", version=f"cga {version('cga')}")
     sub = ap.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("reproduce", help="the paper's experiment: 3 configurations x 5 runs x 350 generations")
+    p = _command(sub, "reproduce", "The paper's experiment: 3 configurations x 5 runs x 350 generations.", _RUN_FAILED)
     _add_experiment_options(p)
     p.add_argument("--runs", type=int, help="runs per configuration (default 5)")
     p.add_argument("--layouts", help="comma-separated layouts: 1,2,3 or TOML files (default 1,2,3)")
     p.add_argument("--baseline", type=int, help="random programs per configuration (default 22400; 0 for none)")
 
-    p = sub.add_parser("sweep", help="many experiments from one TOML file: a folder per point, one table")
+    p = _command(sub, "sweep", "Many experiments from one TOML file: a folder per point, one table.", _RUN_FAILED)
     p.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file (see docs/cluster.md)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local worker processes (default: all cores)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="local worker processes, at least 1 (default: all cores)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
     p.add_argument("--out", type=Path, help="results folder (default results/sweep-<time>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in --out")
     p.add_argument("--force", action="store_true", help="replace a finished sweep folder given with --out")
 
-    p = sub.add_parser("evolve", help="one run of the GA in one layout")
+    p = _command(sub, "evolve", "One run of the GA in one layout.", _RUN_FAILED)
     _add_experiment_options(p)
     p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file (default 1)")
 
-    p = sub.add_parser("simulate", help="run one program once")
+    p = _command(sub, "simulate", "Run one program once and print where it ended.",
+                 "a file could not be written")
     p.add_argument("program", help="program file (.scm, .json or text)")
-    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file")
-    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream")
-    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML)")
-    p.add_argument("--evaluator", choices=["fast", "reference"], default="reference")
+    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream (default 0)")
+    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML; default the paper's robot)")
+    p.add_argument("--evaluator", choices=["fast", "reference"], default="fast",
+                   help="evaluator (default fast, as evolve's; both give the same result)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--trajectory", metavar="FILE.csv", help="write the trajectory as CSV")
-    p.add_argument("--plot", metavar="FILE.png", help="plot the trajectory")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="plot the trajectory, in the format the suffix names (.png, .svg, .pdf, ...)")
 
-    p = sub.add_parser("export", help="the program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks")
+    p = _command(sub, "export", "The program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks.",
+                 "the output could not be written")
     p.add_argument("program", help="program file (.scm, .json or text)")
     p.add_argument("--target", choices=["nqc", "nxc", "pybricks"], default="nqc", help="language (default nqc)")
     p.add_argument("-o", "--output", metavar="FILE", help="write here (default: standard output)")
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (its turn time goes into the code)")
     p.add_argument("--hub", default="primehub",
-                   help="pybricks: ev3, primehub, inventorhub, technichub, essentialhub or cityhub")
+                   help="pybricks: ev3, primehub or inventorhub (default primehub)")
     p.add_argument("--ports", metavar="FILE.toml", help="pybricks: ports and sensor kinds (see docs/deploy.md)")
 
-    p = sub.add_parser("verify", help="export to NQC, compile with nqc, run the bytecode in the virtual RCX, "
-                                      "and compare its trajectory with the simulator's")
+    p = _command(sub, "verify", "Check the NQC export: the virtual RCX's trajectory against the simulator's.",
+                 "the trajectories differ, or nqc or the virtual RCX failed")
     p.add_argument("program", help="program file (.scm, .json or text)")
-    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file")
-    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream")
-    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML)")
+    p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream (default 0)")
+    p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML; default the paper's robot)")
     p.add_argument("--rcx", metavar="FILE.rcx", help="run this compiled file instead of compiling the export")
 
-    p = sub.add_parser("calibrate", help="a robot model (TOML) from measurements of your robot (Section IV.A)")
+    p = _command(sub, "calibrate", "A robot model (TOML) from measurements of your robot (Section IV.A).",
+                 "a file could not be written")
     p.add_argument("--programs", metavar="DIR", type=Path,
                    help="write the calibration programs (spin, straight, timing) as NQC into DIR")
-    p.add_argument("--spin-wait", type=int, default=90, help="W of spin.nqc, ticks of 10 ms (default 90)")
+    p.add_argument("--spin-wait", type=int, default=90, help="W of spin.nqc, ticks of 10 ms, 1..32767 (default 90)")
     p.add_argument("--spin-degrees", type=float, help="the angle spin.nqc turned the robot, degrees")
-    p.add_argument("--straight-wait", type=int, default=200, help="W of straight.nqc, ticks (default 200)")
+    p.add_argument("--straight-wait", type=int, default=200, help="W of straight.nqc, ticks, 1..32767 (default 200)")
     p.add_argument("--straight-cm", type=float, help="the distance straight.nqc drove the robot, cm")
     p.add_argument("--beam-angle", type=float, default=30.0,
                    help="angle between heading and each light sensor's beam, degrees (default 30)")
@@ -124,10 +147,40 @@ def _parser() -> argparse.ArgumentParser:
                    help="seconds between timing.nqc's two tones (default: keep 3.2 ms per opcode)")
     p.add_argument("-o", "--output", metavar="FILE.toml", help="write the robot model here (default: stdout)")
 
-    p = sub.add_parser("decode", help="print a program as readable NQC-like text")
+    p = _command(sub, "decode", "Print a program as readable NQC-like text, or convert it, keeping its header.",
+                 "standard output could not be written")
     p.add_argument("program", help="program file (.scm, .json or text)")
-    p.add_argument("--to", choices=["text", "scheme", "json"], default="text", help="output format")
+    p.add_argument("--to", choices=["text", "scheme", "json"], default="text", help="output format (default text)")
     return ap
+
+
+def _check_flags(args: argparse.Namespace) -> None:
+    """Flags that are wrong whatever the files say, refused before anything is read or written."""
+    from cga.executors import check_address
+
+    workers = getattr(args, "workers", None)
+    if workers is not None and workers < 1:
+        raise InputError("command line", "--workers", f"must be at least 1, got {workers}")
+    if getattr(args, "scheduler", None) is not None:
+        try:
+            check_address(args.scheduler)
+        except ValueError as exc:
+            raise InputError("command line", "--scheduler", str(exc)) from None
+    plot = getattr(args, "plot", None)
+    if plot is not None:
+        from cga.report import figure_format
+
+        try:
+            figure_format(plot)
+        except ValueError as exc:
+            raise InputError("command line", "--plot", str(exc)) from None
+
+
+def _results_folder(out: Path) -> Path:
+    """``--out``/``--resume``: a folder, or a path where one can be made."""
+    if out.exists() and not out.is_dir():
+        raise InputError(str(out), "", "exists and is not a folder; --out names a results folder")
+    return out
 
 
 _CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator", "robot", "runs", "layouts",
@@ -184,7 +237,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     layouts = tuple(s.strip() for s in args.layouts.split(",")) if args.layouts else None
     config = _settings(args, runs=args.runs, layouts=layouts, baseline_programs=args.baseline)
-    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce")
+    out = _results_folder(args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce"))
     if args.force:
         _clear_finished(out, "summary.csv")
     t0 = time.perf_counter()
@@ -209,7 +262,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
     sweep = load_sweep(args.sweep)
-    out = args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep")
+    out = _results_folder(args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep"))
     if args.force:
         _clear_finished(out, "sweep.csv")
     copy = out / "sweep.toml"
@@ -237,7 +290,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     config = _settings(args, layouts=(args.config,), runs=1)
     layout = config.layouts[0]
     load_layout(layout)
-    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "evolve")
+    out = _results_folder(args.resume or args.out or run_folder_default(Path("results"), config.seed, "evolve"))
     if args.force:
         _clear_finished(out, "run.json")
     if (out / "run.json").exists():
@@ -280,10 +333,15 @@ def _emit(text: str, output: str | None) -> None:
     """Write ``text`` atomically to ``output``, or to standard output."""
     from cga.files import atomic_write_text
 
-    if output:
-        atomic_write_text(output, text)
-    else:
+    if not output:
         sys.stdout.write(text)
+        return
+    if Path(output).is_dir():
+        raise InputError(output, "", "is a folder; -o names the file to write")
+    try:
+        atomic_write_text(output, text)
+    except OSError as exc:
+        raise InputError(output, "", f"cannot be written: {exc.strerror or exc}") from None
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -398,23 +456,30 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
 
 
 def _cmd_decode(args: argparse.Namespace) -> int:
-    from cga.assembly import to_text
-    from cga.programfile import load_program, to_json, to_scheme
+    from cga.programfile import load_program_meta, save_formats
 
-    program = load_program(args.program)
-    renderers: dict[str, Callable[[Program], str]] = {"text": to_text, "scheme": to_scheme, "json": to_json}
-    sys.stdout.write(renderers[args.to](program))
+    program, meta = load_program_meta(args.program)
+    sys.stdout.write(save_formats(program, meta)[{"text": ".txt", "scheme": ".scm", "json": ".json"}[args.to]])
     return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``cga`` console script."""
     args = _parser().parse_args(argv)
+    experiment = args.command in ("reproduce", "sweep", "evolve")
     commands = {"reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "evolve": _cmd_evolve,
                 "simulate": _cmd_simulate, "decode": _cmd_decode, "export": _cmd_export,
                 "verify": _cmd_verify, "calibrate": _cmd_calibrate}
     try:
-        return commands[args.command](args)
+        _check_flags(args)
+        status = commands[args.command](args)
+        sys.stdout.flush()
+        return status
+    except BrokenPipeError:
+        # The reader of standard output quit (cga decode P | head): say nothing more.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except InputError as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 2
@@ -429,9 +494,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"cga: {exc}; finished runs are kept, run again with --resume to continue", file=sys.stderr)
         return 1
     except OSError as exc:
-        where = exc.filename or "the results folder"
-        print(f"cga: cannot write {where}: {exc.strerror or exc}; the last checkpoint is kept, "
-              f"run again with --resume to continue", file=sys.stderr)
+        where = exc.filename or ("the results folder" if experiment else "a file")
+        then = "; the last checkpoint is kept, run again with --resume to continue" if experiment else ""
+        print(f"cga: cannot write {where}: {exc.strerror or exc}{then}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("cga: interrupted; finished runs are kept and are reused when you run again with the same --out",

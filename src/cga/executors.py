@@ -11,8 +11,34 @@ from __future__ import annotations
 from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
+from urllib.parse import urlsplit
 
-__all__ = ["open_executor", "local_pool", "die_with_parent", "DependencyNotInstalled"]
+from cga.errors import InputError
+
+__all__ = ["open_executor", "local_pool", "die_with_parent", "check_address", "DependencyNotInstalled"]
+
+#: The protocols a Dask scheduler listens on, as its address names them.
+_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+
+
+def check_address(address: str) -> str:
+    """``address`` if it is a scheduler address, ``SCHEME://HOST:PORT`` or ``HOST:PORT``.
+
+    Raises:
+        ValueError: saying what an address looks like.
+    """
+    scheme, sep, rest = address.partition("://")
+    if not sep:
+        scheme, rest = "tcp", address
+    try:
+        parts = urlsplit("//" + rest)
+        port = parts.port
+    except ValueError:
+        port = None
+    if scheme not in _SCHEMES or not parts.hostname or port is None or parts.path or parts.query:
+        raise ValueError(f"{address!r} is not a scheduler address (expected tcp://HOST:PORT, "
+                         "e.g. tcp://10.0.0.5:8786)")
+    return address
 
 
 def die_with_parent() -> None:
@@ -53,7 +79,12 @@ def open_executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Ex
         except ImportError:
             raise DependencyNotInstalled(
                 "--scheduler needs Dask distributed: pip install 'cga[dask]'") from None
-        client = Client(scheduler)
+        try:
+            client = Client(check_address(scheduler))
+        except (OSError, TimeoutError) as exc:
+            reason = str(exc).splitlines()[0][:120] if str(exc) else type(exc).__name__
+            raise InputError("command line", "--scheduler",
+                             f"cannot reach the Dask scheduler at {scheduler}: {reason}") from None
         try:
             yield client.get_executor()
         finally:

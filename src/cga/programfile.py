@@ -267,6 +267,8 @@ def read_text_file(path: str | Path, limit: int = MAX_FILE_BYTES) -> str:
     try:
         with p.open("rb") as fh:
             raw = fh.read(limit + 1)
+    except IsADirectoryError:
+        raise InputError(str(path) or "''", "", "is a folder, not a file") from None
     except OSError as exc:
         raise InputError(str(path), "", exc.strerror or "cannot be read") from None
     if len(raw) > limit:

@@ -31,7 +31,7 @@ from cga.world.motion import pose_at, wheel_motion  # noqa: E402
 from cga.world.robot import RobotModel  # noqa: E402
 
 __all__ = ["trajectory_csv", "path_points", "plot_trajectory", "render_trajectory", "plot_fitness",
-           "figure_bytes", "save_figure", "markdown_table", "csv_table", "write_tables"]
+           "figure_format", "figure_bytes", "save_figure", "markdown_table", "csv_table", "write_tables"]
 
 _KIND_NAMES = {EventKind.MOVE: "move", EventKind.CONTACT: "contact", EventKind.BRANCH: "branch"}
 
@@ -85,10 +85,26 @@ def _arena_axes(ax: plt.Axes, arena: Arena) -> None:
     ax.set_ylabel("y (units)")
 
 
-def figure_bytes(fig: plt.Figure) -> bytes:
-    """A figure as PNG bytes; the figure is closed."""
+def figure_format(path: str | Path) -> str:
+    """The figure format a file name's suffix asks for (``out.svg`` -> ``svg``).
+
+    Raises:
+        ValueError: for a suffix matplotlib does not write, naming the ones it does.
+    """
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    known = FigureCanvasBase.get_supported_filetypes()
+    fmt = Path(path).suffix.lower().lstrip(".")
+    if fmt not in known:
+        raise ValueError(f"{Path(path).suffix or 'no suffix'!r} is not a figure format; use one of "
+                         + ", ".join(f".{k}" for k in sorted(known)))
+    return fmt
+
+
+def figure_bytes(fig: plt.Figure, fmt: str = "png") -> bytes:
+    """A figure as bytes in format ``fmt`` (PNG by default); the figure is closed."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    fig.savefig(buf, format=fmt, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return buf.getvalue()
 
@@ -100,12 +116,13 @@ def save_figure(fig: plt.Figure, path: str | Path) -> None:
 
 def plot_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, path: str | Path,
                     title: str = "") -> None:
-    """Write :func:`render_trajectory` to ``path`` (atomically)."""
-    atomic_write_bytes(path, render_trajectory(evaluation, arena, robot, title))
+    """Write :func:`render_trajectory` to ``path`` (atomically), in the format its suffix names."""
+    atomic_write_bytes(path, render_trajectory(evaluation, arena, robot, title, figure_format(path)))
 
 
-def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, title: str = "") -> bytes:
-    """Figures 4-5 as PNG bytes: the path over the arena; contacts marked, the radius drawn."""
+def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, title: str = "",
+                      fmt: str = "png") -> bytes:
+    """Figures 4-5 as bytes (PNG by default): the path over the arena; contacts marked, the radius drawn."""
     fig, ax = plt.subplots(figsize=(5.5, 5.5))
     _arena_axes(ax, arena)
     ax.add_patch(plt.Circle(arena.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
@@ -121,7 +138,7 @@ def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, t
     reached = f"reached the light at {ttl:.1f} s" if ttl is not None else "did not reach the light"
     ax.set_title((title + "\n" if title else "") + f"fitness {evaluation.fitness:.0f}, {reached}", fontsize=9)
     ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
-    return figure_bytes(fig)
+    return figure_bytes(fig, fmt)
 
 
 def plot_fitness(curves: Sequence[np.ndarray], path: str | Path, title: str) -> None:

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -38,7 +39,11 @@ from cga.errors import InputError
 from cga.experiment import LAYOUT_COLUMNS, ExperimentConfig, by_layout, execute, layout_row, layout_slug, plan
 from cga.report import write_tables
 
-__all__ = ["Sweep", "load_sweep", "run_sweep"]
+__all__ = ["Sweep", "MAX_POINTS", "load_sweep", "run_sweep"]
+
+#: The most points a sweep may have (counted before any is built): each is a folder
+#: of experiments, so more is a mistake, not a plan.
+MAX_POINTS = 10_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +99,10 @@ def load_sweep(path: str | Path) -> Sweep:
     for key, values in grid.items():
         if not isinstance(values, list) or not values:
             raise InputError(name, f"key 'grid.{key}'", "expected a non-empty list of values")
+    count = math.prod(len(v) for v in grid.values()) if grid else 0
+    if count + len(points) > MAX_POINTS:
+        raise InputError(name, "key 'grid'" if count > MAX_POINTS else "key 'points'",
+                         f"{count + len(points)} points; a sweep has at most {MAX_POINTS}")
     overrides = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())] if grid else []
     overrides += [_flatten(p) for p in points]
     if not overrides:

@@ -146,8 +146,8 @@ def load_layout(name_or_path: str | int | Path) -> Arena:
         source = f"{builtin}.toml"
     else:
         path = Path(text)
-        if not path.exists():
-            raise InputError(text, "", "no such layout file (built-in layouts: 1, 2, 3)")
+        if not path.is_file():
+            raise InputError(text or "''", "", "no such layout file (built-in layouts: 1, 2, 3)")
         data = load_toml(path)
         source = text
     layout = build(Layout, data, source)
