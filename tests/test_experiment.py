@@ -182,3 +182,14 @@ def test_output_paths_stay_inside_the_results_folder(tmp_path) -> None:
     assert written and all(out.resolve() in p.parents for p in written)
     assert Path(runs[0].folder) == out / "maze" / "run-1"
     assert not (tmp_path / "a" / "b" / "run-1").exists()
+
+
+def test_headers_read_as_words_for_one_generation_and_no_baseline(tmp_path) -> None:
+    one = replace_config(SMALL, runs=1, layouts=("1",), generations=1, baseline_programs=0)
+    reproduce(one, tmp_path / "out")
+    summary = (tmp_path / "out" / "summary.md").read_text()
+    configurations = (tmp_path / "out" / "configurations.md").read_text()
+    assert "1 generation," in summary and "1 generations" not in summary
+    assert "best of 0 random" not in configurations and "no random baseline" in configurations
+    reproduce(replace_config(SMALL, runs=1, layouts=("1",), baseline_programs=1), tmp_path / "one")
+    assert "best of 1 random program " in (tmp_path / "one" / "configurations.md").read_text()

@@ -214,9 +214,10 @@ def _settings(args: argparse.Namespace, **extra: object):  # type: ignore[no-unt
 
 def _progress(quiet: bool, label: str):  # type: ignore[no-untyped-def]
     from cga.progress import Progress
+    from cga.report import count
 
     def make(total: int, runs: int):  # type: ignore[no-untyped-def]
-        bar = Progress(total, f"{label} ({runs} runs)", enabled=not quiet)
+        bar = Progress(total, f"{label} ({count(runs, 'run')})", enabled=not quiet)
         return bar.advance
 
     return make
@@ -274,7 +275,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     atomic_write_text(copy, text)
     with open_executor(1, args.scheduler) as executor:
         run_sweep(sweep, out, workers=max(1, args.workers),
-                  progress=_progress(args.quiet, f"sweep of {len(sweep.points)} points"), executor=executor)
+                  progress=_progress(args.quiet, f"sweep of {count(len(sweep.points), 'point')}"), executor=executor)
     print((out / "sweep.md").read_text())
     print(f"results in {out}")
     return 0

@@ -50,7 +50,7 @@ from cga.ga import CyclicGA, GAConfig, GenerationRecord, random_population
 from cga.program import Program
 from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
 from cga.randomness import draw_keys
-from cga.report import csv_table, plot_fitness, render_trajectory, trajectory_csv, write_tables
+from cga.report import count, csv_table, plot_fitness, render_trajectory, trajectory_csv, write_tables
 from cga.world.arena import builtin_layout, load_layout
 from cga.world.robot import RobotModel
 
@@ -573,17 +573,19 @@ def write_summary(out: Path, config: ExperimentConfig, runs: Sequence[RunResult]
     for layout, rs in groups.items():
         name = load_layout(layout).name
         plot_fitness([np.asarray(r.best_curve) for r in rs], out / f"fitness_{layout_slug(layout)}.png",
-                     f"{name}: best fitness of {len(rs)} runs, population {config.ga.population}, "
+                     f"{name}: best fitness of {count(len(rs), 'run')}, population {config.ga.population}, "
                      f"seed {config.seed}")
     header = ["configuration", "test", "fitness", "final x", "final y", "min distance",
               "reached light", "time to light (s)", "generation-0 best"]
     rows = [[layout_slug(r.layout), r.run, f"{r.fitness:.1f}", f"{r.x:.2f}", f"{r.y:.2f}",
              f"{r.min_distance:.2f}", "yes" if r.reached else "no", _fmt(r.time_to_light_s),
              f"{r.gen0_best:.1f}"] for r in runs]
-    preface = (f"Simulated tests, seed {config.seed}, {config.ga.generations} generations, "
+    preface = (f"Simulated tests, seed {config.seed}, {count(config.ga.generations, 'generation')}, "
                f"population {config.ga.population}, success radius {config.robot.success_radius:g} units.\n\n")
     base = {b.layout: b for b in baselines}
-    agg_header = ["configuration", *LAYOUT_COLUMNS, f"best of {config.baseline_programs} random",
+    best = (f"best of {count(config.baseline_programs, 'random program')}" if config.baseline_programs
+            else "best random program (no random baseline)")
+    agg_header = ["configuration", *LAYOUT_COLUMNS, best,
                   "random programs that reached"]
     agg = [[layout_slug(layout), *layout_row(rs, base.get(layout))] for layout, rs in groups.items()]
     write_tables(out, "configurations", agg_header, agg, preface)

@@ -31,7 +31,7 @@ from cga.world.motion import pose_at, wheel_motion  # noqa: E402
 from cga.world.robot import RobotModel  # noqa: E402
 
 __all__ = ["trajectory_csv", "path_points", "plot_trajectory", "render_trajectory", "plot_fitness",
-           "figure_format", "figure_bytes", "save_figure", "markdown_table", "csv_table", "write_tables"]
+           "figure_format", "figure_bytes", "count", "save_figure", "markdown_table", "csv_table", "write_tables"]
 
 _KIND_NAMES = {EventKind.MOVE: "move", EventKind.CONTACT: "contact", EventKind.BRANCH: "branch"}
 
@@ -156,6 +156,11 @@ def plot_fitness(curves: Sequence[np.ndarray], path: str | Path, title: str) -> 
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=7, loc="lower right")
     save_figure(fig, path)
+
+
+def count(n: int, noun: str) -> str:
+    """``1 generation``, ``350 generations``: a number and its noun, for headers."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:

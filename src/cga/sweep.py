@@ -37,7 +37,7 @@ from typing import Any
 from cga.config import build, load_toml
 from cga.errors import InputError
 from cga.experiment import LAYOUT_COLUMNS, ExperimentConfig, by_layout, execute, layout_row, layout_slug, plan
-from cga.report import write_tables
+from cga.report import count, write_tables
 
 __all__ = ["Sweep", "MAX_POINTS", "load_sweep", "run_sweep"]
 
@@ -134,5 +134,5 @@ def run_sweep(sweep: Sweep, out: Path, workers: int = 1,
         values = ["|".join(map(str, ov[k])) if isinstance(ov.get(k), list) else ov.get(k, "") for k in sweep.keys]
         for layout, rs in by_layout(runs).items():
             rows.append([i + 1, *values, layout_slug(layout), *layout_row(rs, base.get(layout))])
-    write_tables(out, "sweep", header, rows, f"Sweep of {len(sweep.points)} points.\n\n")
+    write_tables(out, "sweep", header, rows, f"Sweep of {count(len(sweep.points), 'point')}.\n\n")
     return out
