@@ -1,16 +1,42 @@
-"""A progress bar on stderr for long work (no dependency).
+"""The progress bar on stderr for long work: tqdm, started at the first finished unit.
 
-On a terminal it redraws one line; otherwise (CI, a log file) it prints a line
-at most every ``interval`` seconds, so logs stay short.
+tqdm does the rates, smoothing and terminal redraws.  Two things are ours:
+
+* The bar starts when the first unit of work is done, and counts that unit (and any
+  restored from a checkpoint) as already there (tqdm's ``initial``).  Before it, a
+  fresh process compiles the evaluator with numba (about 18 s cold); counted as
+  work, that made the first estimate of a run read "~57434s left".
+* On a stream that is not a terminal (CI, a log file), tqdm redraws with carriage
+  returns; here each redraw is a line of its own, at most every ``interval``
+  seconds, so logs stay short and readable.
 """
 
 from __future__ import annotations
 
 import sys
-import time
 from typing import TextIO
 
+from tqdm import tqdm
+
 __all__ = ["Progress"]
+
+_FORMAT = "{desc} {bar:30} {n_fmt}/{total_fmt} {postfix}  {elapsed} elapsed, ~{remaining} left"
+
+
+class _Lines:
+    """A stream that gets each redraw of the bar as a whole line."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+
+    def write(self, text: str) -> int:
+        line = text.replace("\r", "").rstrip()
+        if line:
+            self.stream.write(line + "\n")
+        return len(text)
+
+    def flush(self) -> None:
+        self.stream.flush()
 
 
 class Progress:
@@ -21,6 +47,7 @@ class Progress:
         label: words before the bar.
         stream: where to draw (stderr by default).
         interval: seconds between lines when the stream is not a terminal.
+        enabled: False draws nothing.
     """
 
     def __init__(self, total: int, label: str, stream: TextIO | None = None,
@@ -31,34 +58,25 @@ class Progress:
         self.interval = interval
         self.enabled = enabled
         self.done = 0
-        self.note = ""
-        self._t0 = time.monotonic()
-        self._last = 0.0
-        self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._bar: tqdm | None = None  # type: ignore[type-arg]
 
     def advance(self, n: int = 1, note: str | None = None) -> None:
         """Count ``n`` more units; ``note`` replaces the words after the bar."""
         self.done = min(self.done + n, self.total)
-        if note is not None:
-            self.note = note
-        now = time.monotonic()
-        if self._tty or now - self._last >= self.interval or self.done == self.total:
-            self._last = now
-            self._draw(now)
-
-    def _draw(self, now: float) -> None:
         if not self.enabled:
             return
-        width = 30
-        filled = int(width * self.done / self.total)
-        elapsed = now - self._t0
-        eta = elapsed / self.done * (self.total - self.done) if self.done else 0.0
-        line = (f"{self.label} [{'#' * filled}{'.' * (width - filled)}] "
-                f"{self.done}/{self.total} {self.note}  {elapsed:5.0f}s elapsed, ~{eta:.0f}s left")
-        if self._tty:
-            self.stream.write("\r" + line[:160].ljust(100))
-            if self.done == self.total:
-                self.stream.write("\n")
+        if self._bar is None:
+            self._bar = self._start(self.done)
         else:
-            self.stream.write(line + "\n")
-        self.stream.flush()
+            self._bar.update(self.done - self._bar.n)
+        if note is not None:
+            self._bar.set_postfix_str(note, refresh=False)
+        if self.done == self.total:
+            self._bar.close()
+
+    def _start(self, initial: int) -> tqdm:  # type: ignore[type-arg]
+        """The bar, with the ``initial`` units done so far counted as already there."""
+        tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        return tqdm(total=self.total, initial=initial, desc=self.label, bar_format=_FORMAT,
+                    file=self.stream if tty else _Lines(self.stream), ascii=None if tty else ".#", dynamic_ncols=tty,
+                    mininterval=0.1 if tty else self.interval, leave=True)
