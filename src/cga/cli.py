@@ -259,6 +259,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     from cga.files import atomic_write_text
     from cga.programfile import read_text_file
+    from cga.report import count
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
