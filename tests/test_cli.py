@@ -330,3 +330,22 @@ def test_the_readme_synopsis_lists_every_option() -> None:
             opts = [o for o in action.option_strings if o not in ("-h", "--help")]
             if opts:
                 assert listed & set(opts), (command, opts)
+
+
+@pytest.mark.parametrize("flag", ["--trajectory", "--plot"])
+def test_simulate_outputs_naming_a_folder_name_the_folder(tmp_path, capsys, flag) -> None:
+    folder = tmp_path / "out.png"
+    folder.mkdir()
+    assert main(["simulate", str(DATA / "figure1.scm"), flag, str(folder)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{folder}: is a folder" in err and flag in err and ".tmp" not in err
+
+
+def test_a_failed_atomic_write_names_the_target_not_its_temporary(tmp_path) -> None:
+    from cga.files import atomic_write_text
+
+    (tmp_path / "taken").mkdir()
+    with pytest.raises(OSError) as err:
+        atomic_write_text(tmp_path / "taken", "x")
+    assert err.value.filename == str(tmp_path / "taken")
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]

@@ -158,6 +158,10 @@ def _check_flags(args: argparse.Namespace) -> None:
     """Flags that are wrong whatever the files say, refused before anything is read or written."""
     from cga.executors import check_address
 
+    for name, flag in (("output", "-o"), ("trajectory", "--trajectory"), ("plot", "--plot")):
+        path = getattr(args, name, None)
+        if path and Path(path).is_dir():
+            raise InputError(path, "", f"is a folder; {flag} names the file to write")
     workers = getattr(args, "workers", None)
     if workers is not None and workers < 1:
         raise InputError("command line", "--workers", f"must be at least 1, got {workers}")
@@ -338,8 +342,6 @@ def _emit(text: str, output: str | None) -> None:
     if not output:
         sys.stdout.write(text)
         return
-    if Path(output).is_dir():
-        raise InputError(output, "", "is a folder; -o names the file to write")
     try:
         atomic_write_text(output, text)
     except OSError as exc:
@@ -349,7 +351,6 @@ def _emit(text: str, output: str | None) -> None:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from cga.executor import run_program
     from cga.report import plot_trajectory, trajectory_csv
-    from cga.files import atomic_write_text
 
     program, arena, robot, key = _evaluation_inputs(args)
     if args.evaluator == "fast":
@@ -359,7 +360,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     else:
         result = run_program(program, arena, robot, key, record=True)
     if args.trajectory:
-        atomic_write_text(args.trajectory, trajectory_csv(result))
+        _emit(trajectory_csv(result), args.trajectory)
     if args.plot:
         plot_trajectory(result, arena, robot, args.plot, f"{Path(args.program).name} in {arena.name}")
     if args.json:

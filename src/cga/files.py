@@ -71,7 +71,7 @@ def atomic_write_with(path: str | Path, write: Callable[[IO[bytes]], None]) -> N
             os.unlink(tmp)
         except FileNotFoundError:
             pass
-        if isinstance(exc, OSError) and not exc.filename:
+        if isinstance(exc, OSError) and exc.filename in (None, "", tmp):  # name the target, not the temporary
             raise OSError(exc.errno, exc.strerror, str(target)) from None
         raise
 
