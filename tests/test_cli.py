@@ -349,3 +349,12 @@ def test_a_failed_atomic_write_names_the_target_not_its_temporary(tmp_path) -> N
         atomic_write_text(tmp_path / "taken", "x")
     assert err.value.filename == str(tmp_path / "taken")
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+
+
+@pytest.mark.parametrize("flag", ["--trajectory", "--plot"])
+def test_an_output_that_cannot_be_written_is_bad_input_naming_it(tmp_path, capsys, flag) -> None:
+    (tmp_path / "afile").write_text("")
+    target = tmp_path / "afile" / "t.png"
+    assert main(["simulate", str(DATA / "figure1.scm"), flag, str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(target.parent) in err and "resume" not in err

@@ -43,13 +43,14 @@ def _robot_limits(path: str | None) -> Iterator[None]:
         raise InputError(path or "the paper's robot model", f"key {exc.key!r}", exc.message) from None
 
 
-#: What an exit status means, for every command's --help.
 def _exits(one: str) -> str:
+    """What each exit status means, for a command's --help; ``one`` says what status 1 is."""
     return (f"exit status: 0 success, 1 {one}, 2 bad input (one line on stderr naming the file and the "
             "line or key, or the flag), 130 interrupted, 141 standard output closed (a pipe's reader quit)")
 
 
 _RUN_FAILED = "the work failed (a worker died past its retries, or a results file could not be written)"
+_STDOUT_FAILED = "standard output could not be written"
 
 
 def _add_experiment_options(p: argparse.ArgumentParser) -> None:
@@ -103,7 +104,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file (default 1)")
 
     p = _command(sub, "simulate", "Run one program once and print where it ended.",
-                 "a file could not be written")
+                 _STDOUT_FAILED)
     p.add_argument("program", help="program file (.scm, .json or text)")
     p.add_argument("--config", default="1", help="layout: 1, 2, 3 or a layout TOML file (default 1)")
     p.add_argument("--seed", type=int, default=0, help="seed of the evaluation's random stream (default 0)")
@@ -116,7 +117,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="plot the trajectory, in the format the suffix names (.png, .svg, .pdf, ...)")
 
     p = _command(sub, "export", "The program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks.",
-                 "the output could not be written")
+                 _STDOUT_FAILED)
     p.add_argument("program", help="program file (.scm, .json or text)")
     p.add_argument("--target", choices=["nqc", "nxc", "pybricks"], default="nqc", help="language (default nqc)")
     p.add_argument("-o", "--output", metavar="FILE", help="write here (default: standard output)")
@@ -134,7 +135,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--rcx", metavar="FILE.rcx", help="run this compiled file instead of compiling the export")
 
     p = _command(sub, "calibrate", "A robot model (TOML) from measurements of your robot (Section IV.A).",
-                 "a file could not be written")
+                 _STDOUT_FAILED)
     p.add_argument("--programs", metavar="DIR", type=Path,
                    help="write the calibration programs (spin, straight, timing) as NQC into DIR")
     p.add_argument("--spin-wait", type=int, default=90, help="W of spin.nqc, ticks of 10 ms, 1..32767 (default 90)")
@@ -148,7 +149,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="FILE.toml", help="write the robot model here (default: stdout)")
 
     p = _command(sub, "decode", "Print a program as readable NQC-like text, or convert it, keeping its header.",
-                 "standard output could not be written")
+                 _STDOUT_FAILED)
     p.add_argument("program", help="program file (.scm, .json or text)")
     p.add_argument("--to", choices=["text", "scheme", "json"], default="text", help="output format (default text)")
     return ap
@@ -342,10 +343,17 @@ def _emit(text: str, output: str | None) -> None:
     if not output:
         sys.stdout.write(text)
         return
-    try:
+    with _writing(output):
         atomic_write_text(output, text)
+
+
+@contextmanager
+def _writing(path: str) -> Iterator[None]:
+    """A file the user named that cannot be written is bad input naming it (exit 2)."""
+    try:
+        yield
     except OSError as exc:
-        raise InputError(output, "", f"cannot be written: {exc.strerror or exc}") from None
+        raise InputError(path, "", f"cannot be written: {exc.strerror or exc}") from None
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -362,7 +370,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.trajectory:
         _emit(trajectory_csv(result), args.trajectory)
     if args.plot:
-        plot_trajectory(result, arena, robot, args.plot, f"{Path(args.program).name} in {arena.name}")
+        with _writing(args.plot):
+            plot_trajectory(result, arena, robot, args.plot, f"{Path(args.program).name} in {arena.name}")
     if args.json:
         print(json.dumps({**result.summary(), "seed": args.seed, "config": args.config}))
     else:
