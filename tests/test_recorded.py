@@ -124,4 +124,4 @@ def test_a_bad_recorded_key_is_one_line_and_exit_2(tmp_path, capsys, key) -> Non
     bad.write_text(text.replace('"layout": "2"', f'"key": {key}, "layout": "2"'))
     assert main(["simulate", str(bad)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and str(bad) in err and "'key'" in err
+    assert err.count("\n") == 1 and str(bad) in err and "'meta.key'" in err
