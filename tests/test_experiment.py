@@ -9,7 +9,6 @@ import pytest
 
 from cga.errors import InputError
 from cga.experiment import ExperimentConfig, load_settings, replace_config, reproduce
-from cga.config import to_toml
 
 SMALL = replace_config(ExperimentConfig(), runs=2, layouts=("1", "2"), generations=3, population=12,
                        baseline_programs=100, seed=7)
@@ -66,10 +65,12 @@ def test_an_interrupted_experiment_reuses_finished_runs(tmp_path) -> None:
 
 def test_other_settings_in_an_unfinished_folder_are_refused(tmp_path) -> None:
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "settings.toml").write_text(to_toml(replace_config(SMALL, seed=8)))
+    reproduce(replace_config(SMALL, seed=8), out)
+    (out / "summary.csv").unlink()                      # unfinished again
+    before = _hashes(out)
     with pytest.raises(InputError, match="other settings"):
         reproduce(SMALL, out)
+    assert _hashes(out) == before
 
 
 def test_different_seeds_give_different_results(tmp_path) -> None:
@@ -182,3 +183,21 @@ def test_output_paths_stay_inside_the_results_folder(tmp_path) -> None:
     assert written and all(out.resolve() in p.parents for p in written)
     assert Path(runs[0].folder) == out / "maze" / "run-1"
     assert not (tmp_path / "a" / "b" / "run-1").exists()
+
+
+def test_the_log_grows_by_whole_lines_while_a_run_goes(tmp_path) -> None:
+    """log.csv is appended per generation, so tail -f and cga show follow a run."""
+    folder = tmp_path / "run"
+    seen: list[list[str]] = []
+
+    def tick(n: int) -> None:
+        log = folder / "log.csv"
+        seen.append(log.read_text().split("\n") if log.exists() else [])
+
+    output = evolve_run(RunTask("2", 0, 1, replace_config(SMALL, generations=5), str(folder)), tick=tick)
+    # The tick of generation g comes before its row is appended: the header and rows 0..g-1.
+    assert [len(lines) for lines in seen] == [0, 3, 4, 5, 6, 7]
+    final = output.files["log.csv"].decode()
+    assert (folder / "log.csv").read_text() == final
+    for lines in seen[1:]:
+        assert lines[-1] == "" and final.startswith("\n".join(lines))

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from cga.errors import InputError
-from cga.files import atomic_write_bytes, atomic_write_text
+from cga.files import atomic_write_bytes, atomic_write_text, read_record
 from cga.ga import CyclicGA, GenerationRecord, Scores
 
 __all__ = ["CHECKPOINT_VERSION", "MANIFEST", "save_checkpoint", "load_checkpoint", "Checkpointer"]
@@ -84,15 +84,7 @@ def load_checkpoint(folder: Path, ga: CyclicGA, settings: str) -> bool:
     if not path.exists():
         return False
     where = str(path)
-    try:
-        manifest = json.loads(path.read_text())
-    except (ValueError, UnicodeDecodeError) as exc:
-        raise InputError(where, "", f"not a readable checkpoint manifest ({str(exc)[:60]})") from None
-    if not isinstance(manifest, dict) or manifest.get("format") != "cga-checkpoint":
-        raise InputError(where, "key 'format'", "not a cga checkpoint")
-    if manifest.get("version") != CHECKPOINT_VERSION:
-        raise InputError(where, "key 'version'", f"checkpoint format version {manifest.get('version')!r} "
-                                                 f"is not supported (expected {CHECKPOINT_VERSION})")
+    manifest = read_record(path, "cga-checkpoint", CHECKPOINT_VERSION, "checkpoint")
     if manifest.get("settings_sha256") != _sha256(settings.encode()):
         raise InputError(where, "key 'settings_sha256'", "the checkpoint was made with other settings")
     name = manifest.get("arrays")

@@ -18,6 +18,7 @@ import numpy as np
 
 from cga.errors import InputError
 from cga.executors import DependencyNotInstalled, open_executor
+from cga.folder import FolderKind
 from cga.program import Program
 from cga.world.arena import Arena
 from cga.world.robot import RobotModel
@@ -113,6 +114,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="seconds between timing.nqc's two tones (default: keep 3.2 ms per opcode)")
     p.add_argument("-o", "--output", metavar="FILE.toml", help="write the robot model here (default: stdout)")
 
+    p = sub.add_parser("show", help="what a results folder is: its kind, settings, how far it got, what it holds")
+    p.add_argument("folder", metavar="DIR", type=Path, help="a results folder")
+
     p = sub.add_parser("decode", help="print a program as readable NQC-like text")
     p.add_argument("program", help="program file (.scm, .json or text)")
     p.add_argument("--to", choices=["text", "scheme", "json"], default="text", help="output format")
@@ -123,16 +127,21 @@ _CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator",
                    "baseline")
 
 
-def _settings(args: argparse.Namespace, **extra: object):  # type: ignore[no-untyped-def]
+def _settings(args: argparse.Namespace, kind: FolderKind, **extra: object):  # type: ignore[no-untyped-def]
     from cga.experiment import ExperimentConfig, load_settings, replace_config
+    from cga.folder import expect_kind
 
     if getattr(args, "resume", None):
         given = [f"--{f}" for f in _CHANGING_FLAGS if getattr(args, f, None) is not None]
         if given:
             raise InputError("command line", "", f"--resume continues with the folder's own settings; drop {', '.join(given)}")
+        if args.out is not None:
+            raise InputError("command line", "--out", f"--resume {args.resume} continues that folder; drop --out")
+        expect_kind(args.resume, kind)
         path = args.resume / "settings.toml"
         if not path.exists():
-            raise InputError(str(args.resume), "", "holds no settings.toml: not a cga results folder")
+            raise InputError(str(args.resume), "", "holds no settings.toml: it was stopped before it began; "
+                                                   "run the command that started it again")
         return load_settings(path)
     config = load_settings(args.settings) if args.settings else ExperimentConfig()
     changes: dict[str, object] = {k: v for k, v in extra.items() if v is not None}
@@ -158,28 +167,29 @@ def _progress(quiet: bool, label: str):  # type: ignore[no-untyped-def]
     return make
 
 
-def _clear_finished(out: Path, marker: str) -> None:
-    """For --force: remove a finished results folder, but only one that cga wrote."""
-    import shutil
-
-    if (out / marker).exists():
-        if not (out / "settings.toml").exists() and not (out / "sweep.toml").exists():
-            raise InputError(str(out), "", "does not look like a cga results folder; not removing it")
-        shutil.rmtree(out)
+def _layouts(text: str | None) -> tuple[str, ...] | None:
+    """``--layouts 1,2,maze.toml``: every name given, none empty."""
+    if text is None:
+        return None
+    names = tuple(s.strip() for s in text.split(","))
+    if not all(names):
+        raise InputError("command line", "--layouts", f"{text!r} has an empty name; give layouts separated "
+                                                      "by commas: 1, 2, 3 or TOML files")
+    return names
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from cga.experiment import reproduce, run_folder_default
+    from cga.folder import REPRODUCE
 
-    layouts = tuple(s.strip() for s in args.layouts.split(",")) if args.layouts else None
-    config = _settings(args, runs=args.runs, layouts=layouts, baseline_programs=args.baseline)
+    config = _settings(args, REPRODUCE, runs=args.runs, layouts=_layouts(args.layouts),
+                       baseline_programs=args.baseline)
     out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce")
-    if args.force:
-        _clear_finished(out, "summary.csv")
     t0 = time.perf_counter()
     with open_executor(1, args.scheduler) as executor:
         runs, baselines = reproduce(config, out, workers=max(1, args.workers),
-                                    progress=_progress(args.quiet, "reproduce"), executor=executor)
+                                    progress=_progress(args.quiet, "reproduce"), executor=executor,
+                                    resume=args.resume is not None, force=args.force)
     wall = time.perf_counter() - t0
     print((out / "summary.md").read_text())
     print((out / "configurations.md").read_text())
@@ -192,49 +202,34 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from cga.experiment import run_folder_default
     from cga.sweep import load_sweep, run_sweep
 
-    from cga.files import atomic_write_text
-    from cga.programfile import read_text_file
-
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
     sweep = load_sweep(args.sweep)
     out = args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep")
-    if args.force:
-        _clear_finished(out, "sweep.csv")
-    copy = out / "sweep.toml"
-    text = read_text_file(args.sweep)
-    if copy.exists() and copy.read_text() != text:
-        raise InputError(str(copy), "", "this folder holds a sweep of another file; choose another --out")
-    if not args.resume and copy.exists() and not args.force:
-        raise InputError(str(out), "", "holds a sweep already; add --resume to continue it")
-    atomic_write_text(copy, text)
     with open_executor(1, args.scheduler) as executor:
         run_sweep(sweep, out, workers=max(1, args.workers),
-                  progress=_progress(args.quiet, f"sweep of {len(sweep.points)} points"), executor=executor)
+                  progress=_progress(args.quiet, f"sweep of {len(sweep.points)} points"), executor=executor,
+                  resume=args.resume, force=args.force)
     print((out / "sweep.md").read_text())
     print(f"results in {out}")
     return 0
 
 
 def _cmd_evolve(args: argparse.Namespace) -> int:
-    from cga.experiment import RunTask, evolve_run, run_folder_default, write_run
+    from cga.experiment import RunTask, evolve_run, open_folder, run_folder_default, write_run
     from cga.files import atomic_write_text
     from cga.config import to_toml
+    from cga.folder import EVOLVE
     from cga.progress import Progress
-    from cga.world.arena import load_layout
 
-    config = _settings(args, layouts=(args.config,), runs=1)
+    config = _settings(args, EVOLVE, layouts=(args.config,), runs=1)
     layout = config.layouts[0]
-    load_layout(layout)
     out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "evolve")
-    if args.force:
-        _clear_finished(out, "run.json")
-    if (out / "run.json").exists():
-        raise InputError(str(out), "", "holds a finished run; choose another --out or add --force (results are never overwritten)")
-    out.mkdir(parents=True, exist_ok=True)
+    taken, arenas = open_folder(config, out, EVOLVE, resume=args.resume is not None, force=args.force)
+    taken.take()
     atomic_write_text(out / "settings.toml", to_toml(config))
     bar = Progress(config.ga.generations + 1, "evolve", enabled=not args.quiet)
-    task = RunTask(layout, 0, 1, config, str(out))
+    task = RunTask(layout, 0, 1, config, str(out), arenas[layout])
     if args.scheduler or args.workers <= 1:
         with open_executor(1, args.scheduler) as executor:
             if executor is None:
@@ -387,12 +382,19 @@ def _cmd_decode(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_show(args: argparse.Namespace) -> int:
+    from cga.folder import describe
+
+    print("\n".join(describe(args.folder)))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``cga`` console script."""
     args = _parser().parse_args(argv)
     commands = {"reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "evolve": _cmd_evolve,
                 "simulate": _cmd_simulate, "decode": _cmd_decode, "export": _cmd_export,
-                "verify": _cmd_verify, "calibrate": _cmd_calibrate}
+                "verify": _cmd_verify, "calibrate": _cmd_calibrate, "show": _cmd_show}
     try:
         return commands[args.command](args)
     except InputError as exc:

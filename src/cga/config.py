@@ -20,14 +20,18 @@ from typing import Any, TypeVar
 from cga.errors import InputError
 from cga.programfile import read_text_file
 
-__all__ = ["build", "load_toml", "to_toml"]
+__all__ = ["build", "load_toml", "parse_toml", "to_toml"]
 
 T = TypeVar("T")
 
 
 def load_toml(path: str | Path) -> dict[str, Any]:
     """Parse a TOML file, turning every failure into an :class:`InputError`."""
-    text = read_text_file(path)
+    return parse_toml(read_text_file(path), path)
+
+
+def parse_toml(text: str, path: str | Path) -> dict[str, Any]:
+    """Parse TOML ``text`` that came from ``path`` (named in every :class:`InputError`)."""
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -39,19 +39,19 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from cga.config import build, load_toml, to_toml
-from cga.errors import InputError
 from cga.evaluator import EVALUATORS, PooledEvaluator, make_evaluator
 from cga.executors import local_pool
 from cga.executor import run_program
 from cga.export.nqc import to_nqc
 from cga.checkpoint import MANIFEST, Checkpointer, load_checkpoint
-from cga.files import atomic_write_bytes, atomic_write_text, remove_stray_temporaries
+from cga.files import append_line, atomic_write_bytes, atomic_write_text, remove_stray_temporaries
+from cga.folder import REPRODUCE, Claim, FolderKind, claim
 from cga.ga import CyclicGA, GAConfig, GenerationRecord, random_population
 from cga.program import Program
-from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
+from cga.programfile import FORMAT_VERSION, read_text_file, save_formats, to_scheme
 from cga.randomness import draw_keys
-from cga.report import csv_table, plot_fitness, render_trajectory, trajectory_csv, write_tables
-from cga.world.arena import builtin_layout, load_layout
+from cga.report import csv_line, csv_table, plot_fitness, render_trajectory, trajectory_csv, write_tables
+from cga.world.arena import Arena, builtin_layout, layout_from_text, load_layout
 from cga.world.robot import RobotModel
 
 __all__ = [
@@ -70,6 +70,8 @@ __all__ = [
     "gather",
     "WorkerFailure",
     "plan",
+    "open_folder",
+    "plan_claimed",
     "execute",
     "reproduce",
     "layout_slug",
@@ -115,6 +117,13 @@ class ExperimentConfig:
             raise ValueError("at most 1000 layouts")
         if not self.layouts:
             raise ValueError("layouts must name at least one layout")
+        folders: dict[str, str] = {}
+        for layout in self.layouts:
+            slug = layout_slug(layout)
+            if slug in folders:
+                raise ValueError(f"layouts {folders[slug]!r} and {layout!r} would share the folder {slug!r}; "
+                                 "give each layout once, and layout files distinct names")
+            folders[slug] = layout
         if self.evaluator not in EVALUATORS:
             raise ValueError(f"evaluator must be one of {', '.join(EVALUATORS)}")
         if not 0 <= self.baseline_programs <= 10**9:
@@ -149,6 +158,7 @@ class RunTask:
     run: int
     config: ExperimentConfig
     folder: str
+    arena: Arena | None = None  # the layout's arena, as the results folder records it (None: load ``layout``)
 
 
 @dataclass(frozen=True, slots=True)
@@ -199,6 +209,31 @@ def _log_csv(history: Sequence[GenerationRecord]) -> str:
     return csv_table(list(rows[0]), [list(r.values()) for r in rows])
 
 
+class _LogAppender:
+    """Observer that appends each generation's row to the run's ``log.csv`` as it
+    comes, one whole line per write (``tail -f`` and ``cga show`` follow a run).
+
+    A kill leaves whole lines; on resume, :meth:`restart` rewrites the file from
+    the checkpoint's history, so rows after the checkpoint are not doubled.  The
+    finished run's ``log.csv`` is written again, atomically, with the same bytes.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.path = folder / "log.csv"
+
+    def restart(self, history: Sequence[GenerationRecord]) -> None:
+        """The log as far as ``history`` goes (none: no file until generation 0)."""
+        if history:
+            atomic_write_text(self.path, _log_csv(history))
+        else:
+            self.path.unlink(missing_ok=True)
+
+    def on_generation(self, ga: CyclicGA, record: GenerationRecord) -> None:
+        row = record.row()
+        head = csv_line(row) if len(ga.history) == 1 else ""
+        append_line(self.path, head + csv_line(row.values()))
+
+
 def _best_programs(history: Sequence[GenerationRecord]) -> str:
     return "".join(to_scheme(Program.from_array(r.best_program), {"generation": r.generation, "fitness": r.best})
                    for r in history)
@@ -233,11 +268,12 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     the GA's score beyond 1e-6 stops the run loudly.
     """
     cfg = task.config
-    arena = load_layout(task.layout)
+    arena = task.arena or load_layout(task.layout)
     seed = run_seed(cfg.seed, task.slot, task.run)
     folder = Path(task.folder)
     identity = run_identity(task)
-    observers = [_Ticker(tick), Checkpointer(folder, identity, cfg.checkpoint_every)]
+    log = _LogAppender(folder)
+    observers = [_Ticker(tick), Checkpointer(folder, identity, cfg.checkpoint_every), log]
     evaluate = make_evaluator(cfg.evaluator, arena, cfg.robot)
 
     def run(ga: CyclicGA) -> list[GenerationRecord]:
@@ -245,6 +281,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
             remove_stray_temporaries(folder)
             if load_checkpoint(folder, ga, identity) and tick is not None:
                 tick(len(ga.history))
+        log.restart(ga.history)
         return ga.run()
 
     if workers > 1:
@@ -306,10 +343,11 @@ def _load_run(path: Path) -> RunResult:
     return RunResult(**data, folder=str(path.parent))
 
 
-def random_baseline(layout: str, slot: int, config: ExperimentConfig,
+def random_baseline(layout: str, slot: int, config: ExperimentConfig, arena: Arena | None = None,
                     tick: Callable[[int], None] | None = None, batch: int = 64) -> BaselineResult:
-    """Evaluate ``config.baseline_programs`` random programs made as generation 0 is."""
-    arena = load_layout(layout)
+    """Evaluate ``config.baseline_programs`` random programs made as generation 0 is
+    (in ``arena``, the results folder's copy of ``layout``; None: load ``layout``)."""
+    arena = arena or load_layout(layout)
     evaluate = make_evaluator(config.evaluator, arena, config.robot)
     rng = np.random.default_rng(np.random.SeedSequence(config.seed, spawn_key=(slot, _BASELINE_KEY)))
     best, best_d, reached, left = 0.0, math.inf, 0, config.baseline_programs
@@ -452,13 +490,23 @@ def gather(jobs: Sequence[Job], executor: Executor | None, tick: Callable[[int],
     return results
 
 
-def _check_folder(out: Path, config: ExperimentConfig) -> None:
-    """Refuse a finished experiment, or one that was started with other settings."""
-    if (out / "summary.csv").exists():
-        raise InputError(str(out), "", "holds a finished experiment; choose another --out (results are never overwritten)")
-    settings = out / "settings.toml"
-    if settings.exists() and settings.read_text() != to_toml(config):
-        raise InputError(str(settings), "", "an unfinished experiment with other settings is in this folder; choose another --out")
+def open_folder(config: ExperimentConfig, out: Path, kind: FolderKind = REPRODUCE, resume: bool = False,
+                force: bool = False, look: bool = True, finished_ok: bool = False) -> tuple[Claim, dict[str, Arena]]:
+    """Check that ``out`` may hold ``config``'s runs (:func:`cga.folder.claim`) and load
+    every layout, writing nothing; the claim and the arenas, by layout name.
+
+    Layout files are read now, except on ``resume``: then the copies the folder
+    recorded are used, wherever the command runs from.
+    """
+    files: dict[str, str | None] = {}
+    for layout in config.layouts:
+        if builtin_layout(layout) is None:
+            files[layout] = None if resume or not Path(layout).is_file() else read_text_file(layout)
+    taken = claim(Path(out), kind, to_toml(config), files, resume=resume, force=force, look=look,
+                  finished_ok=finished_ok)
+    arenas = {layout: load_layout(layout) if layout not in files else layout_from_text(taken.marker.layouts[layout], layout)
+              for layout in config.layouts}
+    return taken, arenas
 
 
 @dataclass(frozen=True, slots=True)
@@ -470,18 +518,23 @@ class Plan:
     tasks: tuple[RunTask, ...]
     todo: tuple[RunTask, ...]
     jobs: tuple[Job, ...]
+    arenas: dict[str, Arena] = field(default_factory=dict)
 
 
-def plan(config: ExperimentConfig, out: Path) -> Plan:
-    """Check the folder, write ``settings.toml``, and list the work left to do."""
-    out = Path(out)
-    _check_folder(out, config)
-    for layout in config.layouts:
-        load_layout(layout)  # fail early, before any work, on a bad layout file
-    out.mkdir(parents=True, exist_ok=True)
+def plan(config: ExperimentConfig, out: Path, kind: FolderKind = REPRODUCE, resume: bool = False,
+         force: bool = False) -> Plan:
+    """Check the folder (before writing anything), then :func:`plan_claimed`."""
+    return plan_claimed(config, *open_folder(config, out, kind, resume, force))
+
+
+def plan_claimed(config: ExperimentConfig, taken: Claim, arenas: dict[str, Arena]) -> Plan:
+    """Take the checked folder (its marker first), write ``settings.toml``, and list
+    the work left to do."""
+    out = taken.folder
+    taken.take()
     atomic_write_text(out / "settings.toml", to_toml(config))
     tasks = tuple(
-        RunTask(layout, slot, run, config, str(out / layout_slug(layout) / f"run-{run}"))
+        RunTask(layout, slot, run, config, str(out / layout_slug(layout) / f"run-{run}"), arenas[layout])
         for slot, layout in enumerate(config.layouts)
         for run in range(1, config.runs + 1)
     )
@@ -490,8 +543,9 @@ def plan(config: ExperimentConfig, out: Path) -> Plan:
     jobs = [Job(evolve_run, (t,), config.ga.generations + 1) for t in todo]
     if config.baseline_programs:
         batches = math.ceil(config.baseline_programs / 64)
-        jobs += [Job(random_baseline, (layout, slot, config), batches) for slot, layout in enumerate(config.layouts)]
-    return Plan(config, out, tasks, todo, tuple(jobs))
+        jobs += [Job(random_baseline, (layout, slot, config, arenas[layout]), batches)
+                 for slot, layout in enumerate(config.layouts)]
+    return Plan(config, out, tasks, todo, tuple(jobs), arenas)
 
 
 def execute(plans: Sequence[Plan], workers: int = 1,
@@ -514,14 +568,15 @@ def execute(plans: Sequence[Plan], workers: int = 1,
         mine = [r for (kk, _), r in zip(owner, results) if kk == k]
         runs = [_load_run(Path(t.folder) / "run.json") for t in p.tasks]
         baselines = list(mine[len(p.todo):])
-        write_summary(p.out, p.config, runs, baselines)
+        write_summary(p.out, p.config, runs, baselines, p.arenas)
         out.append((runs, baselines))
     return out
 
 
 def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
-              executor: Executor | None = None) -> tuple[list[RunResult], list[BaselineResult]]:
+              executor: Executor | None = None, resume: bool = False,
+              force: bool = False) -> tuple[list[RunResult], list[BaselineResult]]:
     """The paper's protocol: every layout x every run, plus the random baselines.
 
     Runs already finished in ``out`` (their ``run.json`` exists) are loaded, not
@@ -534,8 +589,15 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
         progress: ``progress(total_units, runs) -> tick`` makes the progress counter.
         executor: any ``concurrent.futures.Executor`` (a Dask cluster's) instead of
             local processes.
+        resume: ``out`` must be an unfinished experiment; its recorded layouts are used.
+        force: a finished experiment in ``out`` is replaced.
+
+    Raises:
+        InputError: before anything is written, when ``out`` is not empty and not an
+            unfinished experiment with these settings and layouts
+            (:func:`cga.folder.claim`).
     """
-    return execute([plan(config, out)], workers, progress, executor)[0]
+    return execute([plan(config, out, REPRODUCE, resume, force)], workers, progress, executor)[0]
 
 
 def _fmt(v: float | None, digits: int = 1) -> str:
@@ -567,11 +629,12 @@ def layout_row(runs: Sequence[RunResult], baseline: BaselineResult | None) -> li
 
 
 def write_summary(out: Path, config: ExperimentConfig, runs: Sequence[RunResult],
-                  baselines: Sequence[BaselineResult]) -> None:
-    """The Figure 3 plots, the per-run table and the per-configuration table."""
+                  baselines: Sequence[BaselineResult], arenas: dict[str, Arena] | None = None) -> None:
+    """The Figure 3 plots, the per-run table and the per-configuration table
+    (``arenas``: the layouts by name, as the folder records them)."""
     groups = by_layout(runs)
     for layout, rs in groups.items():
-        name = load_layout(layout).name
+        name = ((arenas or {}).get(layout) or load_layout(layout)).name
         plot_fitness([np.asarray(r.best_curve) for r in rs], out / f"fitness_{layout_slug(layout)}.png",
                      f"{name}: best fitness of {len(rs)} runs, population {config.ga.population}, "
                      f"seed {config.seed}")

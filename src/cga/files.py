@@ -9,15 +9,19 @@ between the write and the replace can leave a temporary file ``.NAME.*.tmp``;
 
 from __future__ import annotations
 
+import errno
+import json
 import os
 import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_with", "remove_stray_temporaries",
-           "fsync_folder"]
+from cga.errors import InputError
+
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_with", "append_line", "remove_stray_temporaries",
+           "fsync_folder", "read_record"]
 
 
 def fsync_folder(folder: Path) -> None:
@@ -84,3 +88,48 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
 def atomic_write_text(path: str | Path, text: str) -> None:
     """Write UTF-8 ``text`` to ``path`` atomically."""
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def append_line(path: str | Path, text: str) -> None:
+    """Append whole lines ``text`` to ``path`` in one ``write`` (``O_APPEND``).
+
+    A kill cannot split one write to a local file, so a reader (``tail -f``) or a
+    kill sees whole lines only.  For logs that are also rewritten atomically when a
+    run resumes or finishes (a power cut may still tear the last line).
+
+    Raises:
+        OSError: naming ``path``, when the line could not be written whole.
+    """
+    target = Path(path)
+    data = text.encode("utf-8")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(target, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
+        try:
+            written = os.write(fd, data)
+        finally:
+            os.close(fd)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(target)) from None
+    if written != len(data):
+        raise OSError(errno.ENOSPC, "the line was not written whole", str(target))
+
+
+def read_record(path: Path, fmt: str, version: int, what: str) -> dict[str, Any]:
+    """A JSON record cga wrote (``{"format": fmt, "version": version, ...}``), read back.
+
+    Raises:
+        InputError: naming ``path`` and the key, for a file that is not such a
+            record or is of another version.
+    """
+    where = str(path)
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError, UnicodeDecodeError) as exc:
+        raise InputError(where, "", f"not a readable {what} ({str(exc)[:60]})") from None
+    if not isinstance(data, dict) or data.get("format") != fmt:
+        raise InputError(where, "key 'format'", f"not a cga {what}")
+    if data.get("version") != version:
+        raise InputError(where, "key 'version'", f"{what} format version {data.get('version')!r} "
+                                                 f"is not supported (expected {version})")
+    return data

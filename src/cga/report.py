@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -31,7 +31,7 @@ from cga.world.motion import pose_at, wheel_motion  # noqa: E402
 from cga.world.robot import RobotModel  # noqa: E402
 
 __all__ = ["trajectory_csv", "path_points", "plot_trajectory", "render_trajectory", "plot_fitness",
-           "figure_bytes", "save_figure", "markdown_table", "csv_table", "write_tables"]
+           "figure_bytes", "save_figure", "markdown_table", "csv_line", "csv_table", "write_tables"]
 
 _KIND_NAMES = {EventKind.MOVE: "move", EventKind.CONTACT: "contact", EventKind.BRANCH: "branch"}
 
@@ -148,9 +148,14 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> s
     return "\n".join(out) + "\n"
 
 
+def csv_line(values: Iterable[object]) -> str:
+    """One CSV line, newline included (values contain no commas)."""
+    return ",".join(str(c) for c in values) + "\n"
+
+
 def csv_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
     """Plain CSV (values contain no commas)."""
-    return "\n".join([",".join(header)] + [",".join(str(c) for c in r) for r in rows]) + "\n"
+    return "".join(csv_line(r) for r in [header, *rows])
 
 
 def write_tables(folder: Path, stem: str, header: Sequence[str], rows: Sequence[Sequence[object]],

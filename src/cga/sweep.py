@@ -33,9 +33,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cga.config import build, load_toml
+from cga.config import build, parse_toml
 from cga.errors import InputError
-from cga.experiment import LAYOUT_COLUMNS, ExperimentConfig, by_layout, execute, layout_row, layout_slug, plan
+from cga.experiment import (LAYOUT_COLUMNS, ExperimentConfig, by_layout, execute, layout_row, layout_slug,
+                            open_folder, plan_claimed)
+from cga.files import atomic_write_text
+from cga.folder import SWEEP, SWEEP_POINT, claim
+from cga.programfile import read_text_file
 from cga.report import write_tables
 
 __all__ = ["Sweep", "load_sweep", "run_sweep"]
@@ -48,6 +52,7 @@ class Sweep:
     points: tuple[ExperimentConfig, ...]
     overrides: tuple[dict[str, Any], ...]
     keys: tuple[str, ...]
+    text: str = ""  # the sweep file, copied into the sweep's folder as ``sweep.toml``
 
 
 def _flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -80,7 +85,8 @@ def load_sweep(path: str | Path) -> Sweep:
         InputError: naming the file and the key that is wrong.
     """
     name = str(path)
-    data = load_toml(path)
+    text = read_text_file(path)
+    data = parse_toml(text, path)
     unknown = set(data) - {"base", "grid", "points"}
     if unknown:
         raise InputError(name, f"key {sorted(unknown)[0]!r}", "unknown key (known: base, grid, points)")
@@ -106,17 +112,26 @@ def load_sweep(path: str | Path) -> Sweep:
             raise InputError(name, f"key {str(exc)!r}", "cannot set a value inside a non-table") from None
         configs.append(build(ExperimentConfig, merged, f"{name} (point {i + 1})"))
     keys = tuple(dict.fromkeys(k for ov in overrides for k in ov))
-    return Sweep(tuple(configs), tuple(overrides), keys)
+    return Sweep(tuple(configs), tuple(overrides), keys, text)
 
 
 def run_sweep(sweep: Sweep, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
-              executor: Executor | None = None) -> Path:
-    """Run every point (resuming finished runs) and write the combined table."""
+              executor: Executor | None = None, resume: bool = False, force: bool = False) -> Path:
+    """Run every point (reusing finished runs) and write the combined table.
+
+    The sweep's folder and every point's folder and layouts are checked before
+    anything is written (:func:`cga.folder.claim`): an unfinished sweep continues
+    only with ``resume`` and the same sweep file; ``force`` replaces a finished one.
+    """
     out = Path(out)
-    if (out / "sweep.csv").exists():
-        raise InputError(str(out), "", "holds a finished sweep; choose another --out (results are never overwritten)")
-    plans = [plan(cfg, out / f"point-{i + 1:03d}") for i, cfg in enumerate(sweep.points)]
+    top = claim(out, SWEEP, sweep.text, resume=resume, force=force)
+    fresh = top.fresh or top.replace
+    checked = [open_folder(cfg, out / f"point-{i + 1:03d}", SWEEP_POINT, look=not fresh, finished_ok=True)
+               for i, cfg in enumerate(sweep.points)]
+    top.take()
+    atomic_write_text(out / "sweep.toml", sweep.text)
+    plans = [plan_claimed(cfg, *c) for cfg, c in zip(sweep.points, checked)]
     results = execute(plans, workers, progress, executor)
     header = ["point", *sweep.keys, "configuration", *LAYOUT_COLUMNS, "best random", "random programs that reached"]
     rows = []

@@ -29,8 +29,9 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
-from cga.config import build, load_toml
+from cga.config import build, load_toml, parse_toml
 from cga.errors import InputError
 
 __all__ = [
@@ -44,6 +45,7 @@ __all__ = [
     "BUILTIN_LAYOUTS",
     "builtin_layout",
     "load_layout",
+    "layout_from_text",
 ]
 
 #: Side of the square arena, units (§III.B).
@@ -150,6 +152,16 @@ def load_layout(name_or_path: str | int | Path) -> Arena:
             raise InputError(text, "", "no such layout file (built-in layouts: 1, 2, 3)")
         data = load_toml(path)
         source = text
+    return _arena(data, source)
+
+
+def layout_from_text(text: str, source: str) -> Arena:
+    """An arena from a layout file's TOML ``text`` (as a results folder records it);
+    ``source`` names it in errors."""
+    return _arena(parse_toml(text, source), source)
+
+
+def _arena(data: dict[str, Any], source: str) -> Arena:
     layout = build(Layout, data, source)
     try:
         return Arena.from_layout(layout)

@@ -1,0 +1,332 @@
+"""Results folders know what they are: a marker file, written first, names the kind.
+
+Every folder a command writes (``cga reproduce``, ``cga evolve``, ``cga sweep`` and
+the point folders of a sweep) starts with ``cga-folder.json``, written atomically
+before anything else::
+
+    {"format": "cga-folder", "version": 1, "kind": "evolve",
+     "settings_sha256": "...", "layouts": {"maze.toml": {"sha256": "...", "text": "..."}}}
+
+* ``kind``: a name in :data:`KINDS`, the registry other commands extend with
+  :func:`register_kind`; each kind names the file whose presence marks the folder
+  finished (``run.json`` for a run, ``summary.csv`` for an experiment).
+* ``settings_sha256``: of the settings the folder was started with (the text of
+  ``settings.toml``, or of the sweep file).
+* ``layouts``: the content of every layout *file* the folder uses, by the name the
+  settings give it; a resume uses this copy, not the file (which may have moved or
+  changed).  Built-in layouts ship with the package and are not copied.
+
+:func:`claim` decides, before anything is written, whether a command may use a
+folder: only a folder that does not exist yet (or is empty), or an unfinished
+folder of the command's own kind started with the same settings and layouts;
+``--force`` also replaces a finished folder of its own kind.  Everything else is
+refused with an :class:`~cga.errors.InputError` (one line, exit status 2).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from cga.errors import InputError
+from cga.files import atomic_write_text, read_record
+
+__all__ = ["MARKER", "FolderKind", "KINDS", "register_kind", "REPRODUCE", "EVOLVE", "SWEEP", "SWEEP_POINT",
+           "Marker", "read_marker", "sha256_text", "Claim", "claim", "expect_kind", "describe"]
+
+MARKER = "cga-folder.json"
+_VERSION = 1
+
+
+@dataclass(frozen=True, slots=True)
+class FolderKind:
+    """A kind of results folder.
+
+    Attributes:
+        name: what the marker records (``"evolve"``).
+        finished: the file whose presence marks a finished folder; it is written last.
+        resume: how to continue an unfinished one, for messages (``{dir}`` is the folder).
+            The same command given again, with the same ``--out``, continues it too.
+    """
+
+    name: str
+    finished: str
+    resume: str
+
+
+#: Every kind of folder, by name.  Register new ones with :func:`register_kind`.
+KINDS: dict[str, FolderKind] = {}
+
+
+def register_kind(kind: FolderKind) -> FolderKind:
+    """Add ``kind`` to :data:`KINDS` (a name can be registered once)."""
+    if kind.name in KINDS and KINDS[kind.name] != kind:
+        raise ValueError(f"folder kind {kind.name!r} is registered already")
+    KINDS[kind.name] = kind
+    return kind
+
+
+REPRODUCE = register_kind(FolderKind("reproduce", "summary.csv", "cga reproduce --resume {dir}"))
+EVOLVE = register_kind(FolderKind("evolve", "run.json", "cga evolve --resume {dir}"))
+SWEEP = register_kind(FolderKind("sweep", "sweep.csv", "cga sweep SWEEP.toml --out {dir} --resume"))
+SWEEP_POINT = register_kind(FolderKind("sweep-point", "summary.csv",
+                                       "cga sweep SWEEP.toml --out <the sweep's folder> --resume"))
+
+
+def sha256_text(text: str) -> str:
+    """SHA-256 of ``text`` in UTF-8, hex."""
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+@dataclass(frozen=True, slots=True)
+class Marker:
+    """What ``cga-folder.json`` holds.
+
+    Attributes:
+        kind: the folder's kind (a key of :data:`KINDS`).
+        settings_sha256: of the settings text the folder was started with.
+        layouts: layout file name (as the settings give it) -> its TOML text.
+    """
+
+    kind: str
+    settings_sha256: str
+    layouts: Mapping[str, str] = field(default_factory=dict)
+
+    def to_json(self) -> str:
+        """The marker file's text (the same bytes for the same marker)."""
+        layouts = {name: {"sha256": sha256_text(text), "text": text} for name, text in sorted(self.layouts.items())}
+        return json.dumps({"format": "cga-folder", "version": _VERSION, "kind": self.kind,
+                           "settings_sha256": self.settings_sha256, "layouts": layouts}, indent=1) + "\n"
+
+
+def read_marker(folder: Path) -> Marker | None:
+    """The marker of ``folder``; None when it has none.
+
+    Raises:
+        InputError: for a marker that is not one (naming the file and the key).
+    """
+    path = Path(folder) / MARKER
+    if not path.is_file():
+        return None
+    where = str(path)
+    data = read_record(path, "cga-folder", _VERSION, "folder marker")
+    kind, digest, layouts = data.get("kind"), data.get("settings_sha256"), data.get("layouts", {})
+    if kind not in KINDS:
+        raise InputError(where, "key 'kind'", f"unknown folder kind {kind!r} (known: {', '.join(KINDS)})")
+    if not isinstance(digest, str):
+        raise InputError(where, "key 'settings_sha256'", "expected a string")
+    if not isinstance(layouts, dict):
+        raise InputError(where, "key 'layouts'", "expected a table")
+    texts: dict[str, str] = {}
+    for name, entry in layouts.items():
+        text = entry.get("text") if isinstance(entry, dict) else None
+        if not isinstance(text, str) or entry.get("sha256") != sha256_text(text):
+            raise InputError(where, f"key 'layouts.{name}'", "the recorded layout does not match its sha256 "
+                                                             "(tampered or damaged)")
+        texts[name] = text
+    return Marker(kind, digest, texts)
+
+
+def _describe(folder: Path, kind: FolderKind) -> str:
+    return kind.resume.format(dir=folder)
+
+
+def expect_kind(folder: Path, kind: FolderKind) -> Marker:
+    """For ``--resume DIR``: the marker of ``folder``, which must be an unfinished ``kind``.
+
+    Raises:
+        InputError: the folder does not exist, is not a cga folder, is another kind,
+            or is finished.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise InputError(str(folder), "", "does not exist; nothing to resume")
+    marker = read_marker(folder)
+    if marker is None:
+        raise InputError(str(folder), "", f"holds no {MARKER}: not a results folder of this cga "
+                                          "(or made by an older one); nothing to resume")
+    if marker.kind != kind.name:
+        theirs = KINDS[marker.kind]
+        raise InputError(str(folder), "", f"holds results of kind {marker.kind!r}, not {kind.name!r}; "
+                                          f"continue it with: {_describe(folder, theirs)}")
+    if (folder / kind.finished).exists():
+        raise InputError(str(folder), "", f"is finished ({kind.finished} is written; kind {kind.name!r}): "
+                                          "there is nothing to resume, and results are never overwritten")
+    return marker
+
+
+@dataclass(frozen=True, slots=True)
+class Claim:
+    """A command's right to use a folder, decided before anything is written.
+
+    Attributes:
+        folder: the results folder.
+        marker: the marker it has or will have.
+        fresh: nothing of it exists yet; :meth:`take` writes the marker.
+        replace: a finished folder of the same kind that ``--force`` replaces:
+            :meth:`take` removes it first.
+    """
+
+    folder: Path
+    marker: Marker
+    fresh: bool
+    replace: bool = False
+
+    def take(self) -> None:
+        """Remove a replaced folder, then write the marker first (atomically)."""
+        if self.replace:
+            shutil.rmtree(self.folder)
+        if self.fresh or self.replace:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(self.folder / MARKER, self.marker.to_json())
+
+
+def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, str | None] | None = None, *,
+          resume: bool = False, force: bool = False, look: bool = True, finished_ok: bool = False) -> Claim:
+    """May ``kind``'s command, with these settings and layouts, use ``folder``?
+
+    Writes nothing: the caller calls :meth:`Claim.take` once every check of the
+    command has passed.
+
+    Args:
+        folder: the results folder.
+        kind: the command's kind of folder.
+        settings: the settings text it runs with (hashed into the marker).
+        layouts: each layout file the settings name -> its text as read now, or
+            None where the file cannot be read (a resume from another folder): then
+            the recorded copy is used.  Built-in layouts are left out.
+        resume: ``--resume`` was given: the folder must be an unfinished ``kind``,
+            and layouts come from the recorded copies, whatever the files hold now.
+        force: ``--force``: a finished folder of ``kind`` is replaced.
+        look: False when the folder is known to be fresh (inside a replaced sweep).
+        finished_ok: a finished folder of ``kind`` with the same settings is continued
+            (the points of a resumed sweep: their summaries are written again, with
+            the same bytes).
+
+    Returns:
+        the claim; its ``marker.layouts`` holds the layout texts to run with.
+
+    Raises:
+        InputError: naming the folder (or the layout), with what is wrong.
+    """
+    folder = Path(folder)
+    layouts = dict(layouts or {})
+    where = str(folder)
+    if resume:
+        marker = expect_kind(folder, kind)
+    else:
+        marker = read_marker(folder) if look and folder.exists() else None
+        if marker is None:
+            if look and folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+                what = "a file" if not folder.is_dir() else f"not a cga results folder (no {MARKER})"
+                raise InputError(where, "", f"exists and is {what}; choose another --out")
+            missing = [name for name, text in layouts.items() if text is None]
+            if missing:
+                raise InputError(missing[0], "", "no such layout file (built-in layouts: 1, 2, 3)")
+            fresh = Marker(kind.name, sha256_text(settings), {k: v for k, v in layouts.items() if v is not None})
+            return Claim(folder, fresh, fresh=True)
+        if marker.kind != kind.name:
+            raise InputError(where, "", f"holds results of kind {marker.kind!r}, which are never mixed with "
+                                        f"{kind.name!r} ones; choose another --out (continue it with: "
+                                        f"{_describe(folder, KINDS[marker.kind])})")
+        if (folder / kind.finished).exists() and not finished_ok:
+            if force:
+                new = Marker(kind.name, sha256_text(settings), {k: v for k, v in layouts.items() if v is not None})
+                missing = [name for name, text in layouts.items() if text is None]
+                if missing:
+                    raise InputError(missing[0], "", "no such layout file (built-in layouts: 1, 2, 3)")
+                return Claim(folder, new, fresh=False, replace=True)
+            raise InputError(where, "", f"holds finished results (kind {kind.name!r}); choose another --out "
+                                        "or add --force (results are never overwritten)")
+    if marker.settings_sha256 != sha256_text(settings):
+        raise InputError(where, "", f"holds unfinished results (kind {kind.name!r}) started with other settings; "
+                                    "choose another --out (or continue it with its own settings: "
+                                    f"{_describe(folder, kind)})")
+    for name, text in layouts.items():
+        recorded = marker.layouts.get(name)
+        if recorded is None:
+            raise InputError(str(folder / MARKER), f"key 'layouts.{name}'", "the layout is not recorded; "
+                                                                           "this folder cannot be resumed")
+        if not resume and text is not None and text != recorded:
+            raise InputError(name, "", f"differs from the layout {where} was started with "
+                                       f"(recorded in {MARKER}); restore it or choose another --out")
+    return Claim(folder, marker, fresh=False)
+
+
+def _run_progress(run: Path, generations: int) -> str:
+    """Where one run folder stands: finished, or how far its log and checkpoint got."""
+    record = run / "run.json"
+    if record.is_file():
+        try:
+            data = json.loads(record.read_text(encoding="utf-8"))
+            return f"finished, fitness {float(data['fitness']):.1f}, reached the light: " \
+                   f"{'yes' if data['reached'] else 'no'}"
+        except (OSError, ValueError, KeyError, TypeError):
+            return "finished (run.json unreadable)"
+    parts = []
+    log = run / "log.csv"
+    if log.is_file():
+        rows = log.read_bytes().count(b"\n") - 1
+        if rows > 0:
+            parts.append(f"generation {rows - 1} of {generations} logged")
+    manifest = run / "checkpoint.json"
+    if manifest.is_file():
+        try:
+            parts.append(f"checkpoint at generation {int(json.loads(manifest.read_text())['generation'])}")
+        except (OSError, ValueError, KeyError, TypeError):
+            parts.append("checkpoint unreadable")
+    return ", ".join(parts) if parts else "not started"
+
+
+def _holdings(folder: Path) -> str:
+    files = [p for p in folder.rglob("*") if p.is_file()]
+    size = sum(p.stat().st_size for p in files)
+    top = sorted(p.name + ("/" if p.is_dir() else "") for p in folder.iterdir())
+    return f"{len(files)} files, {size / 1024:.0f} KiB: {', '.join(top)}"
+
+
+def describe(folder: Path) -> list[str]:
+    """``cga show DIR``: what a results folder is, how far it got, and what it holds.
+
+    Raises:
+        InputError: the folder does not exist or has no (or a bad) marker.
+    """
+    from cga.experiment import layout_slug, load_settings
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise InputError(str(folder), "", "is not a folder")
+    marker = read_marker(folder)
+    if marker is None:
+        raise InputError(str(folder), "", f"holds no {MARKER}: not a results folder of this cga")
+    kind = KINDS[marker.kind]
+    finished = (folder / kind.finished).exists()
+    lines = [f"{folder}: {kind.name}, {'finished' if finished else 'unfinished'}"
+             + ("" if finished else f" (continue: {_describe(folder, kind)})")]
+    if kind is SWEEP:
+        points = sorted(p for p in folder.glob("point-*") if p.is_dir())
+        done = sum((p / SWEEP_POINT.finished).exists() for p in points)
+        lines.append(f"settings: sweep.toml; {len(points)} point folders, {done} finished")
+        for p in points:
+            lines += ["  " + line for line in describe(p)[1:-1]]
+    elif (folder / "settings.toml").is_file():
+        config = load_settings(folder / "settings.toml")
+        lines.append(f"settings: settings.toml: seed {config.seed}, layouts {', '.join(config.layouts)}, "
+                     f"{config.runs} runs, {config.ga.generations} generations, population {config.ga.population}")
+        if kind is EVOLVE:
+            lines.append(f"run: {_run_progress(folder, config.ga.generations)}")
+        else:
+            for layout in config.layouts:
+                for r in range(1, config.runs + 1):
+                    run = folder / layout_slug(layout) / f"run-{r}"
+                    lines.append(f"{layout_slug(layout)}/run-{r}: {_run_progress(run, config.ga.generations)}")
+    else:
+        lines.append("settings: none yet (stopped before it began)")
+    for name in marker.layouts:
+        lines.append(f"layout {name}: recorded in {MARKER}")
+    lines.append(f"holds: {_holdings(folder)}")
+    return lines

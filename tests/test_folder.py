@@ -1,0 +1,221 @@
+"""Results folders that cannot be mixed (issue 9): each records its kind, settings and
+layouts; a command refuses, before writing anything, any folder that is not an
+unfinished one of its own kind with the same settings."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from cga.cli import main
+
+SMALL = ["--generations", "2", "--population", "8", "--quiet", "--workers", "1"]
+REPRO = ["reproduce", "--runs", "1", "--layouts", "1", "--baseline", "0", *SMALL]
+SWEEP = ("[base]\nruns = 1\nbaseline_programs = 0\nlayouts = ['1']\n[base.ga]\ngenerations = 2\npopulation = 8\n"
+         "[grid]\nseed = [1, 2]\n")
+MAZE = 'name = "maze"\n[[obstacles]]\ncenter = [100.0, 100.0]\n'
+
+
+def _hashes(folder: Path) -> dict[str, str]:
+    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def _refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str) -> str:
+    """``argv`` exits 2 with one line on stderr that holds ``words``."""
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    for w in words:
+        assert w in err, err
+    return err
+
+
+def _cga(*args: str) -> list[str]:
+    return [sys.executable, "-m", "cga.cli", *args]
+
+
+def _interrupted(argv: list[str], folder: Path, cwd: Path | None = None) -> None:
+    """Run ``cga argv`` until its first checkpoint is written, then kill -9 it."""
+    proc = subprocess.Popen(_cga(*argv), cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    t0 = time.monotonic()
+    while not any(folder.rglob("checkpoint.json")):
+        assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
+        assert time.monotonic() - t0 < 120
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not any(folder.rglob("run.json")), "the run finished before the kill"
+
+
+def test_commands_refuse_each_others_folders_and_write_nothing(tmp_path, capsys) -> None:
+    rep, evo, swp = tmp_path / "rep", tmp_path / "evo", tmp_path / "swp"
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    assert main([*REPRO, "--out", str(rep)]) == 0
+    assert main(["evolve", *SMALL, "--out", str(evo)]) == 0
+    assert main(["sweep", str(sweep), "--out", str(swp), "--quiet", "--workers", "1"]) == 0
+    before = {f: _hashes(f) for f in (rep, evo, swp)}
+    _refused(["evolve", "--resume", str(rep), "--quiet"], capsys, "'reproduce'", "cga reproduce --resume")
+    _refused(["evolve", *SMALL, "--out", str(rep)], capsys, "'reproduce'", "never mixed")
+    _refused(["reproduce", "--resume", str(evo), "--quiet"], capsys, "'evolve'")
+    _refused([*REPRO, "--out", str(evo)], capsys, "'evolve'")
+    _refused(["sweep", str(sweep), "--resume", "--out", str(rep), "--quiet"], capsys, "'reproduce'")
+    _refused(["sweep", str(sweep), "--out", str(evo), "--quiet"], capsys, "'evolve'")
+    _refused(["reproduce", "--resume", str(swp), "--quiet"], capsys, "'sweep'")
+    _refused(["reproduce", "--resume", str(swp / "point-001"), "--quiet"], capsys, "'sweep-point'")
+    _refused(["evolve", "--force", *SMALL, "--out", str(rep)], capsys, "'reproduce'")
+    assert {f: _hashes(f) for f in (rep, evo, swp)} == before
+    for name in ("rep", "evo", "swp"):
+        assert (tmp_path / name / "cga-folder.json").is_file()
+
+
+def test_resume_of_a_folder_that_does_not_exist_is_refused(tmp_path, capsys) -> None:
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    missing = tmp_path / "missing"
+    _refused(["sweep", str(sweep), "--resume", "--out", str(missing), "--quiet"], capsys, "does not exist")
+    _refused(["reproduce", "--resume", str(missing), "--quiet"], capsys, "does not exist")
+    _refused(["evolve", "--resume", str(missing), "--quiet"], capsys, "does not exist")
+    assert not missing.exists()
+
+
+def test_resume_of_a_finished_folder_says_it_is_finished(tmp_path, capsys) -> None:
+    out = tmp_path / "evo"
+    assert main(["evolve", *SMALL, "--out", str(out)]) == 0
+    before = _hashes(out)
+    _refused(["evolve", "--resume", str(out), "--quiet"], capsys, "is finished", "nothing to resume")
+    assert _hashes(out) == before
+
+
+def test_resume_with_another_out_is_refused(tmp_path, capsys) -> None:
+    out = tmp_path / "evo"
+    assert main(["evolve", *SMALL, "--out", str(out)]) == 0
+    (out / "run.json").unlink()
+    _refused(["evolve", "--resume", str(out), "--out", str(tmp_path / "b"), "--quiet"], capsys, "--out")
+    _refused(["reproduce", "--resume", str(out), "--out", str(tmp_path / "b"), "--quiet"], capsys, "--out")
+    assert not (tmp_path / "b").exists()
+
+
+def test_a_folder_cga_did_not_write_is_refused(tmp_path, capsys) -> None:
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    _refused([*REPRO, "--out", str(mine)], capsys, "not a cga results folder")
+    _refused(["evolve", *SMALL, "--out", str(mine)], capsys, "not a cga results folder")
+    assert sorted(p.name for p in mine.iterdir()) == ["notes.txt"]
+
+
+def test_a_mistaken_rerun_writes_nothing_and_the_run_still_resumes(tmp_path, capsys) -> None:
+    """Issue 9 item 2: other generations on an interrupted run are refused before
+    settings.toml is rewritten, and --resume still works and ends as an
+    uninterrupted run does."""
+    first = ["evolve", "--config", "2", "--generations", "300", "--population", "12", "--quiet", "--workers", "1"]
+    settings = tmp_path / "every2.toml"
+    settings.write_text("checkpoint_every = 2\nbaseline_programs = 0\n")
+    first += ["--settings", str(settings)]
+    out, ref = tmp_path / "D", tmp_path / "ref"
+    _interrupted([*first, "--out", str(out)], out)
+    before = _hashes(out)
+    other = [a if a != "300" else "310" for a in first]
+    _refused([*other, "--out", str(out)], capsys, "other settings")
+    assert _hashes(out) == before
+    assert main(["evolve", "--resume", str(out), "--quiet", "--workers", "1"]) == 0
+    assert main([*first, "--out", str(ref)]) == 0
+    assert _hashes(out) == _hashes(ref)
+
+
+def test_a_layout_is_resumed_from_its_recorded_content(tmp_path, capsys) -> None:
+    """Issue 9 item 3: resuming from another working folder works; a layout edited
+    after the kill is not used by --resume, and given again it is refused."""
+    work = tmp_path / "work"
+    (work / "lay").mkdir(parents=True)
+    (work / "lay" / "maze.toml").write_text(MAZE)
+    (work / "every2.toml").write_text("checkpoint_every = 2\nbaseline_programs = 0\n")
+    first = ["evolve", "--config", "lay/maze.toml", "--settings", "every2.toml", "--generations", "300",
+             "--population", "12", "--quiet", "--workers", "1"]
+    subprocess.run(_cga(*first, "--out", "ref"), cwd=work, check=True, capture_output=True)
+    out = work / "D"
+    _interrupted([*first, "--out", "D"], out, cwd=work)
+    (work / "lay" / "maze.toml").write_text(MAZE.replace("100.0, 100.0", "150.0, 150.0"))
+    before = _hashes(out)
+    r = subprocess.run(_cga(*first, "--out", "D"), cwd=work, capture_output=True, text=True)
+    assert r.returncode == 2 and "lay/maze.toml: differs from the layout" in r.stderr, r.stderr
+    assert _hashes(out) == before
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    r = subprocess.run(_cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert _hashes(out) == _hashes(work / "ref")
+
+
+@pytest.mark.parametrize("layouts", ["1,1", "1,config1", "a/maze.toml,b/maze.toml"])
+def test_layouts_that_would_share_a_folder_are_refused(tmp_path, capsys, layouts: str) -> None:
+    for sub in ("a", "b"):
+        (tmp_path / sub).mkdir()
+        (tmp_path / sub / "maze.toml").write_text(MAZE)
+    given = ",".join(str(tmp_path / n) if "/" in n else n for n in layouts.split(","))
+    argv = ["reproduce", "--runs", "1", "--layouts", given, "--baseline", "0", *SMALL, "--out", str(tmp_path / "o")]
+    _refused(argv, capsys, "would share the folder")
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("layouts", ["", "1,", ",2", "1,,3"])
+def test_an_empty_layout_name_is_refused(tmp_path, capsys, layouts: str) -> None:
+    argv = ["reproduce", "--runs", "1", "--layouts", layouts, "--baseline", "0", *SMALL, "--out", str(tmp_path / "o")]
+    _refused(argv, capsys, "--layouts", "empty name")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_sweep_checks_every_point_before_it_writes(tmp_path, capsys) -> None:
+    """docs/cluster.md's example named a layout file that is missing: the sweep made
+    its folders, then failed.  Every point's layouts are checked first."""
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP.replace("[grid]\nseed = [1, 2]\n",
+                                   "[grid]\nlayouts = [['1'], ['2'], ['layouts/my_maze.toml']]\n"))
+    out = tmp_path / "out"
+    _refused(["sweep", str(sweep), "--out", str(out), "--quiet", "--workers", "1"], capsys,
+             "layouts/my_maze.toml", "no such layout file")
+    assert not out.exists()
+
+
+def test_show_names_the_kind_progress_and_contents(tmp_path, capsys) -> None:
+    rep = tmp_path / "rep"
+    assert main([*REPRO, "--out", str(rep)]) == 0
+    capsys.readouterr()
+    assert main(["show", str(rep)]) == 0
+    text = capsys.readouterr().out
+    assert f"{rep}: reproduce, finished" in text
+    assert "seed 1, layouts 1, 1 runs, 2 generations, population 8" in text
+    assert "config1/run-1: finished, fitness" in text and "summary.csv" in text
+    (rep / "summary.csv").unlink()
+    (rep / "config1" / "run-1" / "run.json").unlink()
+    assert main(["show", str(rep)]) == 0
+    text = capsys.readouterr().out
+    assert "reproduce, unfinished (continue: cga reproduce --resume" in text
+    assert "config1/run-1: generation 2 of 2 logged" in text
+    _refused(["show", str(tmp_path)], capsys, "holds no cga-folder.json")
+
+
+def test_show_follows_a_run_that_was_killed(tmp_path, capsys) -> None:
+    settings = tmp_path / "every2.toml"
+    settings.write_text("checkpoint_every = 2\nbaseline_programs = 0\n")
+    out = tmp_path / "D"
+    _interrupted(["evolve", "--settings", str(settings), "--generations", "300", "--population", "12",
+                  "--quiet", "--workers", "1", "--out", str(out)], out)
+    capsys.readouterr()
+    assert main(["show", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "evolve, unfinished" in text and "of 300 logged" in text and "checkpoint at generation" in text
+    lines = (out / "log.csv").read_text().split("\n")
+    assert lines[-1] == "" and all(len(line.split(",")) == 8 for line in lines[:-1])
+    assert [int(line.split(",")[0]) for line in lines[1:-1]] == list(range(len(lines) - 2))
