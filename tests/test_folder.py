@@ -219,3 +219,151 @@ def test_show_follows_a_run_that_was_killed(tmp_path, capsys) -> None:
     lines = (out / "log.csv").read_text().split("\n")
     assert lines[-1] == "" and all(len(line.split(",")) == 8 for line in lines[:-1])
     assert [int(line.split(",")[0]) for line in lines[1:-1]] == list(range(len(lines) - 2))
+
+
+def test_kinds_are_a_registry_and_a_tampered_marker_is_refused(tmp_path) -> None:
+    from cga.errors import InputError
+    from cga.folder import KINDS, FolderKind, claim, read_marker, register_kind
+
+    compare = register_kind(FolderKind("compare-test", "compare.csv", "cga compare --resume {dir}"))
+    try:
+        taken = claim(tmp_path / "c", compare, "a = 1\n", {"maze.toml": MAZE})
+        taken.take()
+        marker = read_marker(tmp_path / "c")
+        assert marker is not None and marker.kind == "compare-test" and marker.layouts == {"maze.toml": MAZE}
+        with pytest.raises(InputError, match="never mixed"):
+            claim(tmp_path / "c", KINDS["evolve"], "a = 1\n")
+        with pytest.raises(ValueError, match="registered already"):
+            register_kind(FolderKind("compare-test", "other.csv", ""))
+        path = tmp_path / "c" / "cga-folder.json"
+        path.write_text(path.read_text().replace("100.0, 100.0", "120.0, 100.0"))
+        with pytest.raises(InputError, match="layouts.maze.toml.*sha256"):
+            read_marker(tmp_path / "c")
+    finally:
+        del KINDS["compare-test"]
+
+
+def test_a_kill_inside_the_marker_write_leaves_a_folder_that_starts_afresh(tmp_path) -> None:
+    from cga.folder import EVOLVE, claim
+
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / ".cga-folder.json.abc123.tmp").write_text("{")
+    taken = claim(out, EVOLVE, "s\n")
+    assert taken.fresh
+    taken.take()
+    assert sorted(p.name for p in out.iterdir()) == ["cga-folder.json"]
+
+
+def test_force_replaces_a_finished_folder_of_its_kind_in_one_step(tmp_path, capsys) -> None:
+    out = tmp_path / "evo"
+    assert main(["evolve", *SMALL, "--out", str(out)]) == 0
+    (out / "extra.txt").write_text("old")
+    assert main(["evolve", *SMALL, "--seed", "3", "--out", str(out), "--force"]) == 0
+    assert not (out / "extra.txt").exists() and "seed = 3" in (out / "settings.toml").read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["evo"]     # nothing left beside it
+
+
+# ------------------------------------------------------- random command sequences
+#: The commands of the property test: name -> (kind, argv without the folder).
+_SEQ_SETTINGS = "seed = 4\nbaseline_programs = 0\ncheckpoint_every = 2\n[ga]\ngenerations = 60\npopulation = 12\n"
+_SEQ_SWEEP = ("[base]\nruns = 1\nbaseline_programs = 0\ncheckpoint_every = 2\nlayouts = ['3']\n[base.ga]\n"
+              "generations = 60\npopulation = 12\n[grid]\nseed = [1, 2]\n")
+
+
+def _sequence_commands(tmp: Path) -> dict[str, tuple[str, list[str]]]:
+    (tmp / "seq.toml").write_text(_SEQ_SETTINGS)
+    (tmp / "seq-sweep.toml").write_text(_SEQ_SWEEP)
+    common = ["--settings", str(tmp / "seq.toml"), "--quiet", "--workers", "1"]
+    return {
+        "evolve": ("evolve", ["evolve", "--config", "2", *common]),
+        "evolve-seed9": ("evolve", ["evolve", "--config", "2", "--seed", "9", *common]),
+        "reproduce": ("reproduce", ["reproduce", "--runs", "2", "--layouts", "1,2", *common]),
+        "sweep": ("sweep", ["sweep", str(tmp / "seq-sweep.toml"), "--quiet", "--workers", "1"]),
+    }
+
+
+def _argv(command: list[str], kind: str, mode: str, folder: Path) -> list[str]:
+    if mode == "resume":
+        return ["sweep", command[1], "--out", str(folder), "--resume", "--quiet", "--workers", "1"] \
+            if kind == "sweep" else [kind, "--resume", str(folder), "--quiet", "--workers", "1"]
+    return [*command, "--out", str(folder), *(["--force"] if mode == "force" else [])]
+
+
+_FINISHED = {"evolve": "run.json", "reproduce": "summary.csv", "sweep": "sweep.csv"}
+
+
+def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_the_same_bytes(tmp_path) -> None:
+    """Issue 9's property: random sequences of evolve, reproduce, sweep, --resume,
+    --force and kill -9 against three folders.  A refused command exits 2 and
+    changes no byte of any folder; no finished folder ever changes except by
+    --force; every finished folder equals the uninterrupted run of the command that
+    owns it; at the end every unfinished folder resumes to those bytes.
+    ``CGA_SEQUENCE_STEPS`` sets the number of commands (default 24)."""
+    import numpy as np
+
+    commands = _sequence_commands(tmp_path)
+    refs = {}
+    for name, (kind, argv) in commands.items():
+        refs[name] = tmp_path / "ref" / name
+        subprocess.run(_cga(*argv, "--out", str(refs[name])), check=True, capture_output=True)
+        refs[name] = _hashes(refs[name])
+    folders = [tmp_path / f"f{i}" for i in range(3)]
+    owner: dict[Path, str] = {}                 # folder -> the command whose folder it is
+    rng = np.random.default_rng(np.random.SeedSequence(9009))
+    env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.02"}
+    counts = {"steps": 0, "refused": 0, "killed": 0, "finished": 0, "resumed at the end": 0}
+    for _ in range(int(os.environ.get("CGA_SEQUENCE_STEPS", "24"))):
+        folder = folders[int(rng.integers(len(folders)))]
+        # Half the time the folder's own command (more runs get far), else any.
+        name = owner[folder] if folder in owner and rng.random() < 0.5 else list(commands)[int(rng.integers(4))]
+        kind, command = commands[name]
+        mode = ["fresh", "fresh", "resume", "force"][int(rng.integers(4))]
+        mine = owner.get(folder)
+        finished = mine is not None and (folder / _FINISHED[commands[mine][0]]).exists()
+        started = mine is not None and any((folder / f).exists() for f in ("settings.toml", "sweep.toml"))
+        if mine is None:
+            allowed = mode != "resume"
+        elif mode == "resume":
+            allowed = commands[mine][0] == kind and not finished and (started or kind == "sweep")
+        elif mode == "force" and finished:
+            allowed = commands[mine][0] == kind
+        else:
+            allowed = mine == name and not finished
+        before = {f: _hashes(f) if f.exists() else None for f in folders}
+        argv = _argv(command, kind, mode, folder)
+        counts["steps"] += 1
+        if not allowed:
+            assert main(argv) == 2, (argv, mode, mine)
+            assert {f: _hashes(f) if f.exists() else None for f in folders} == before, argv
+            counts["refused"] += 1
+            continue
+        if mode != "resume" and (mine is None or finished):
+            owner[folder] = name                   # a fresh folder, or one that --force replaced
+        proc = subprocess.Popen(_cga(*argv), env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        try:
+            rc = proc.wait(timeout=float(rng.uniform(0.5, 4.0)) if rng.random() < 0.6 else 300)
+            assert rc == 0, (argv, proc.stderr.read().decode() if proc.stderr else "")
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGKILL)
+            proc.wait()
+            counts["killed"] += 1
+            if not (folder / "cga-folder.json").exists():
+                assert not folder.exists() or not [p for p in folder.iterdir() if not p.name.endswith(".tmp")]
+                del owner[folder]                  # killed before it began: the folder is free
+        for f in folders:
+            if f != folder:
+                assert (_hashes(f) if f.exists() else None) == before[f], argv
+        if folder in owner and (folder / _FINISHED[commands[owner[folder]][0]]).exists():
+            assert _hashes(folder) == refs[owner[folder]], argv
+            counts["finished"] += 1
+    for folder, name in owner.items():
+        kind, command = commands[name]
+        if not (folder / _FINISHED[kind]).exists():
+            started = any((folder / f).exists() for f in ("settings.toml", "sweep.toml"))
+            argv = _argv(command, kind, "resume" if started or kind == "sweep" else "fresh", folder)
+            r = subprocess.run(_cga(*argv), capture_output=True, text=True)
+            assert r.returncode == 0, (argv, r.stderr)
+            counts["resumed at the end"] += 1
+        assert _hashes(folder) == refs[name], name
+    print("command sequences:", ", ".join(f"{k} {v}" for k, v in counts.items()))

@@ -40,7 +40,7 @@ def test_grid_and_points(tmp_path) -> None:
     assert len(rows) == 1 + 5
     for i in range(1, 6):
         assert (out / f"point-{i:03d}" / "summary.csv").is_file()
-    with pytest.raises(InputError, match="finished sweep"):
+    with pytest.raises(InputError, match="finished results \\(kind 'sweep'\\)"):
         run_sweep(sweep, out)
 
 

@@ -7,12 +7,13 @@ for each configuration, 22,400 random programs (the evaluation budget of one run
 Runs are folders::
 
     OUT/
+      cga-folder.json        kind, settings hash, layout files' content (cga.folder); written first
       settings.toml          the full configuration, seed included
       summary.md, summary.csv             one row per run (like Table 1)
       configurations.md, configurations.csv   CGA vs generation 0 vs random
       fitness_config1.png ...             Figure 3 for each configuration
       config1/run-1/
-        log.csv              best, mean, min fitness per generation
+        log.csv              best, mean, min fitness per generation (a line per generation as it runs)
         best_programs.scm    the best chromosome of every generation
         best.scm best.json best.txt       the final best program
         best.nqc             it as NQC for the RCX (``cga verify`` checks the translation)
@@ -323,14 +324,15 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
 
 
 def write_run(folder: Path, output: RunOutput) -> RunResult:
-    """Write a run's files atomically, ``run.json`` (the finished mark) last; then
-    its checkpoints, no longer needed, go."""
+    """Write a run's files atomically; its checkpoints, no longer needed, go; then
+    ``run.json``, the finished mark, last (a kill before it leaves a run that starts
+    again and gives the same bytes, never a finished folder with checkpoints)."""
     for name, data in output.files.items():
         if name != "run.json":
             atomic_write_bytes(folder / name, data)
-    atomic_write_bytes(folder / "run.json", output.files["run.json"])
     for p in [folder / MANIFEST, *folder.glob("checkpoint-*.npz")]:
         p.unlink(missing_ok=True)
+    atomic_write_bytes(folder / "run.json", output.files["run.json"])
     return replace(output.result, folder=str(folder))
 
 

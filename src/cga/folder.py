@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from cga.errors import InputError
-from cga.files import atomic_write_text, read_record
+from cga.files import atomic_write_text, read_record, remove_stray_temporaries
 
 __all__ = ["MARKER", "FolderKind", "KINDS", "register_kind", "REPRODUCE", "EVOLVE", "SWEEP", "SWEEP_POINT",
            "Marker", "read_marker", "sha256_text", "Claim", "claim", "expect_kind", "describe"]
@@ -131,6 +131,11 @@ def read_marker(folder: Path) -> Marker | None:
     return Marker(kind, digest, texts)
 
 
+def _empty(folder: Path) -> bool:
+    """Nothing in ``folder`` but what a kill inside the marker's write leaves."""
+    return all(p.is_file() and p.name.startswith(".") and p.name.endswith(".tmp") for p in folder.iterdir())
+
+
 def _describe(folder: Path, kind: FolderKind) -> str:
     return kind.resume.format(dir=folder)
 
@@ -177,11 +182,20 @@ class Claim:
     replace: bool = False
 
     def take(self) -> None:
-        """Remove a replaced folder, then write the marker first (atomically)."""
+        """Remove a replaced folder, then write the marker first (atomically).
+
+        A replaced folder is first renamed away in one step (``.NAME.cga-replaced``
+        beside it), then deleted: a kill never leaves half of it in place.
+        """
         if self.replace:
-            shutil.rmtree(self.folder)
+            old = self.folder.with_name(f".{self.folder.name}.cga-replaced")
+            if old.exists():
+                shutil.rmtree(old)
+            self.folder.rename(old)
+            shutil.rmtree(old)
         if self.fresh or self.replace:
             self.folder.mkdir(parents=True, exist_ok=True)
+            remove_stray_temporaries(self.folder)
             atomic_write_text(self.folder / MARKER, self.marker.to_json())
 
 
@@ -216,30 +230,30 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
     folder = Path(folder)
     layouts = dict(layouts or {})
     where = str(folder)
+
+    def started_now() -> Marker:
+        missing = [name for name, text in layouts.items() if text is None]
+        if missing:
+            raise InputError(missing[0], "", "no such layout file (built-in layouts: 1, 2, 3)")
+        return Marker(kind.name, sha256_text(settings), {k: v for k, v in layouts.items() if v is not None})
+
     if resume:
         marker = expect_kind(folder, kind)
     else:
-        marker = read_marker(folder) if look and folder.exists() else None
-        if marker is None:
-            if look and folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+        found = read_marker(folder) if look and folder.exists() else None
+        if found is None:
+            if look and folder.exists() and (not folder.is_dir() or not _empty(folder)):
                 what = "a file" if not folder.is_dir() else f"not a cga results folder (no {MARKER})"
                 raise InputError(where, "", f"exists and is {what}; choose another --out")
-            missing = [name for name, text in layouts.items() if text is None]
-            if missing:
-                raise InputError(missing[0], "", "no such layout file (built-in layouts: 1, 2, 3)")
-            fresh = Marker(kind.name, sha256_text(settings), {k: v for k, v in layouts.items() if v is not None})
-            return Claim(folder, fresh, fresh=True)
+            return Claim(folder, started_now(), fresh=True)
+        marker = found
         if marker.kind != kind.name:
             raise InputError(where, "", f"holds results of kind {marker.kind!r}, which are never mixed with "
                                         f"{kind.name!r} ones; choose another --out (continue it with: "
                                         f"{_describe(folder, KINDS[marker.kind])})")
         if (folder / kind.finished).exists() and not finished_ok:
             if force:
-                new = Marker(kind.name, sha256_text(settings), {k: v for k, v in layouts.items() if v is not None})
-                missing = [name for name, text in layouts.items() if text is None]
-                if missing:
-                    raise InputError(missing[0], "", "no such layout file (built-in layouts: 1, 2, 3)")
-                return Claim(folder, new, fresh=False, replace=True)
+                return Claim(folder, started_now(), fresh=False, replace=True)
             raise InputError(where, "", f"holds finished results (kind {kind.name!r}); choose another --out "
                                         "or add --force (results are never overwritten)")
     if marker.settings_sha256 != sha256_text(settings):
