@@ -204,6 +204,15 @@ def test_show_names_the_kind_progress_and_contents(tmp_path, capsys) -> None:
     assert "reproduce, unfinished (continue: cga reproduce --resume" in text
     assert "config1/run-1: generation 2 of 2 logged" in text
     _refused(["show", str(tmp_path)], capsys, "holds no cga-folder.json")
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "swp"), "--quiet", "--workers", "1"]) == 0
+    (tmp_path / "swp" / "sweep.csv").unlink()
+    capsys.readouterr()
+    assert main(["show", str(tmp_path / "swp")]) == 0
+    text = capsys.readouterr().out
+    assert "sweep, unfinished" in text and "2 point folders, 2 finished" in text
+    assert "point-002: finished\n  settings: settings.toml: seed 2," in text
 
 
 def test_show_follows_a_run_that_was_killed(tmp_path, capsys) -> None:
@@ -299,7 +308,8 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
     changes no byte of any folder; no finished folder ever changes except by
     --force; every finished folder equals the uninterrupted run of the command that
     owns it; at the end every unfinished folder resumes to those bytes.
-    ``CGA_SEQUENCE_STEPS`` sets the number of commands (default 24)."""
+    ``CGA_SEQUENCE_STEPS`` sets the number of commands (default 24),
+    ``CGA_SEQUENCE_SEED`` the sequence (default 9009)."""
     import numpy as np
 
     commands = _sequence_commands(tmp_path)
@@ -310,9 +320,10 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
         refs[name] = _hashes(refs[name])
     folders = [tmp_path / f"f{i}" for i in range(3)]
     owner: dict[Path, str] = {}                 # folder -> the command whose folder it is
-    rng = np.random.default_rng(np.random.SeedSequence(9009))
+    rng = np.random.default_rng(np.random.SeedSequence(int(os.environ.get("CGA_SEQUENCE_SEED", "9009"))))
     env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.02"}
-    counts = {"steps": 0, "refused": 0, "killed": 0, "finished": 0, "resumed at the end": 0}
+    counts = {"steps": 0, "refused": 0, "killed": 0, "killed inside a write": 0, "finished": 0,
+              "resumed at the end": 0}
     for _ in range(int(os.environ.get("CGA_SEQUENCE_STEPS", "24"))):
         folder = folders[int(rng.integers(len(folders)))]
         # Half the time the folder's own command (more runs get far), else any.
@@ -348,6 +359,7 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
             proc.send_signal(signal.SIGKILL)
             proc.wait()
             counts["killed"] += 1
+            counts["killed inside a write"] += any(folder.rglob(".*.tmp"))
             if not (folder / "cga-folder.json").exists():
                 assert not folder.exists() or not [p for p in folder.iterdir() if not p.name.endswith(".tmp")]
                 del owner[folder]                  # killed before it began: the folder is free

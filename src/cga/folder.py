@@ -326,7 +326,8 @@ def describe(folder: Path) -> list[str]:
         done = sum((p / SWEEP_POINT.finished).exists() for p in points)
         lines.append(f"settings: sweep.toml; {len(points)} point folders, {done} finished")
         for p in points:
-            lines += ["  " + line for line in describe(p)[1:-1]]
+            state = "finished" if (p / SWEEP_POINT.finished).exists() else "unfinished"
+            lines += [f"{p.name}: {state}", *("  " + line for line in describe(p)[1:-1])]
     elif (folder / "settings.toml").is_file():
         config = load_settings(folder / "settings.toml")
         lines.append(f"settings: settings.toml: seed {config.seed}, layouts {', '.join(config.layouts)}, "
