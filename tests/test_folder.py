@@ -5,6 +5,7 @@ unfinished one of its own kind with the same settings."""
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import signal
 import subprocess
@@ -273,6 +274,21 @@ def test_force_replaces_a_finished_folder_of_its_kind_in_one_step(tmp_path, caps
     assert sorted(p.name for p in tmp_path.iterdir()) == ["evo"]     # nothing left beside it
 
 
+def test_a_resumed_sweep_clears_what_a_kill_inside_its_own_writes_left(tmp_path) -> None:
+    """Found by the sequence test: a kill inside the write of sweep.toml (or
+    sweep.md) left a temporary file that stayed in the finished sweep."""
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    out = tmp_path / "swp"
+    argv = ["sweep", str(sweep), "--out", str(out), "--quiet", "--workers", "1"]
+    assert main(argv) == 0
+    finished = _hashes(out)
+    (out / "sweep.csv").unlink()
+    (out / ".sweep.toml.k1ll3d.tmp").write_text("[base")
+    assert main([*argv, "--resume"]) == 0
+    assert _hashes(out) == finished
+
+
 # ------------------------------------------------------- random command sequences
 #: The commands of the property test: name -> (kind, argv without the folder).
 _SEQ_SETTINGS = "seed = 4\nbaseline_programs = 0\ncheckpoint_every = 2\n[ga]\ngenerations = 60\npopulation = 12\n"
@@ -313,11 +329,12 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
     import numpy as np
 
     commands = _sequence_commands(tmp_path)
-    refs = {}
+    refs, by_settings = {}, {}
     for name, (kind, argv) in commands.items():
-        refs[name] = tmp_path / "ref" / name
-        subprocess.run(_cga(*argv, "--out", str(refs[name])), check=True, capture_output=True)
-        refs[name] = _hashes(refs[name])
+        ref = tmp_path / "ref" / name
+        subprocess.run(_cga(*argv, "--out", str(ref)), check=True, capture_output=True)
+        refs[name] = _hashes(ref)
+        by_settings[json.loads((ref / "cga-folder.json").read_text())["settings_sha256"]] = name
     folders = [tmp_path / f"f{i}" for i in range(3)]
     owner: dict[Path, str] = {}                 # folder -> the command whose folder it is
     rng = np.random.default_rng(np.random.SeedSequence(int(os.environ.get("CGA_SEQUENCE_SEED", "9009"))))
@@ -349,8 +366,6 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
             assert {f: _hashes(f) if f.exists() else None for f in folders} == before, argv
             counts["refused"] += 1
             continue
-        if mode != "resume" and (mine is None or finished):
-            owner[folder] = name                   # a fresh folder, or one that --force replaced
         proc = subprocess.Popen(_cga(*argv), env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         try:
             rc = proc.wait(timeout=float(rng.uniform(0.5, 4.0)) if rng.random() < 0.6 else 300)
@@ -360,9 +375,14 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
             proc.wait()
             counts["killed"] += 1
             counts["killed inside a write"] += any(folder.rglob(".*.tmp"))
-            if not (folder / "cga-folder.json").exists():
-                assert not folder.exists() or not [p for p in folder.iterdir() if not p.name.endswith(".tmp")]
-                del owner[folder]                  # killed before it began: the folder is free
+        # Whose folder it is now: a fresh one, or one --force replaced, is the new
+        # command's once its marker is written; one killed before that is free.
+        if (folder / "cga-folder.json").exists():
+            owner[folder] = by_settings[json.loads((folder / "cga-folder.json").read_text())["settings_sha256"]]
+            assert owner[folder] in (mine, name)
+        else:
+            assert not folder.exists() or not [p for p in folder.iterdir() if not p.name.endswith(".tmp")]
+            owner.pop(folder, None)
         for f in folders:
             if f != folder:
                 assert (_hashes(f) if f.exists() else None) == before[f], argv

@@ -540,7 +540,6 @@ def plan_claimed(config: ExperimentConfig, taken: Claim, arenas: dict[str, Arena
         for slot, layout in enumerate(config.layouts)
         for run in range(1, config.runs + 1)
     )
-    remove_stray_temporaries(out)
     todo = tuple(t for t in tasks if not (Path(t.folder) / "run.json").exists())
     jobs = [Job(evolve_run, (t,), config.ga.generations + 1) for t in todo]
     if config.baseline_programs:

@@ -182,7 +182,8 @@ class Claim:
     replace: bool = False
 
     def take(self) -> None:
-        """Remove a replaced folder, then write the marker first (atomically).
+        """Remove a replaced folder, then write the marker first (atomically); in a
+        folder that goes on, remove what a kill inside a write left.
 
         A replaced folder is first renamed away in one step (``.NAME.cga-replaced``
         beside it), then deleted: a kill never leaves half of it in place.
@@ -193,9 +194,9 @@ class Claim:
                 shutil.rmtree(old)
             self.folder.rename(old)
             shutil.rmtree(old)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        remove_stray_temporaries(self.folder)
         if self.fresh or self.replace:
-            self.folder.mkdir(parents=True, exist_ok=True)
-            remove_stray_temporaries(self.folder)
             atomic_write_text(self.folder / MARKER, self.marker.to_json())
 
 
