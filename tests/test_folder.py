@@ -1,0 +1,401 @@
+"""Results folders that cannot be mixed (issue 9): each records its kind, settings and
+layouts; a command refuses, before writing anything, any folder that is not an
+unfinished one of its own kind with the same settings."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from cga.cli import main
+
+SMALL = ["--generations", "2", "--population", "8", "--quiet", "--workers", "1"]
+REPRO = ["reproduce", "--runs", "1", "--layouts", "1", "--baseline", "0", *SMALL]
+SWEEP = ("[base]\nruns = 1\nbaseline_programs = 0\nlayouts = ['1']\n[base.ga]\ngenerations = 2\npopulation = 8\n"
+         "[grid]\nseed = [1, 2]\n")
+MAZE = 'name = "maze"\n[[obstacles]]\ncenter = [100.0, 100.0]\n'
+
+
+def _hashes(folder: Path) -> dict[str, str]:
+    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def _refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str) -> str:
+    """``argv`` exits 2 with one line on stderr that holds ``words``."""
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    for w in words:
+        assert w in err, err
+    return err
+
+
+def _cga(*args: str) -> list[str]:
+    return [sys.executable, "-m", "cga.cli", *args]
+
+
+def _interrupted(argv: list[str], folder: Path, cwd: Path | None = None) -> None:
+    """Run ``cga argv`` until its first checkpoint is written, then kill -9 it."""
+    proc = subprocess.Popen(_cga(*argv), cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    t0 = time.monotonic()
+    while not any(folder.rglob("checkpoint.json")):
+        assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
+        assert time.monotonic() - t0 < 120
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not any(folder.rglob("run.json")), "the run finished before the kill"
+
+
+def test_commands_refuse_each_others_folders_and_write_nothing(tmp_path, capsys) -> None:
+    rep, evo, swp = tmp_path / "rep", tmp_path / "evo", tmp_path / "swp"
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    assert main([*REPRO, "--out", str(rep)]) == 0
+    assert main(["evolve", *SMALL, "--out", str(evo)]) == 0
+    assert main(["sweep", str(sweep), "--out", str(swp), "--quiet", "--workers", "1"]) == 0
+    before = {f: _hashes(f) for f in (rep, evo, swp)}
+    _refused(["evolve", "--resume", str(rep), "--quiet"], capsys, "'reproduce'", "cga reproduce --resume")
+    _refused(["evolve", *SMALL, "--out", str(rep)], capsys, "'reproduce'", "never mixed")
+    _refused(["reproduce", "--resume", str(evo), "--quiet"], capsys, "'evolve'")
+    _refused([*REPRO, "--out", str(evo)], capsys, "'evolve'")
+    _refused(["sweep", str(sweep), "--resume", "--out", str(rep), "--quiet"], capsys, "'reproduce'")
+    _refused(["sweep", str(sweep), "--out", str(evo), "--quiet"], capsys, "'evolve'")
+    _refused(["reproduce", "--resume", str(swp), "--quiet"], capsys, "'sweep'")
+    _refused(["reproduce", "--resume", str(swp / "point-001"), "--quiet"], capsys, "'sweep-point'")
+    _refused(["evolve", "--force", *SMALL, "--out", str(rep)], capsys, "'reproduce'")
+    assert {f: _hashes(f) for f in (rep, evo, swp)} == before
+    for name in ("rep", "evo", "swp"):
+        assert (tmp_path / name / "cga-folder.json").is_file()
+
+
+def test_resume_of_a_folder_that_does_not_exist_is_refused(tmp_path, capsys) -> None:
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    missing = tmp_path / "missing"
+    _refused(["sweep", str(sweep), "--resume", "--out", str(missing), "--quiet"], capsys, "does not exist")
+    _refused(["reproduce", "--resume", str(missing), "--quiet"], capsys, "does not exist")
+    _refused(["evolve", "--resume", str(missing), "--quiet"], capsys, "does not exist")
+    assert not missing.exists()
+
+
+def test_resume_of_a_finished_folder_says_it_is_finished(tmp_path, capsys) -> None:
+    out = tmp_path / "evo"
+    assert main(["evolve", *SMALL, "--out", str(out)]) == 0
+    before = _hashes(out)
+    _refused(["evolve", "--resume", str(out), "--quiet"], capsys, "is finished", "nothing to resume")
+    assert _hashes(out) == before
+
+
+def test_resume_with_another_out_is_refused(tmp_path, capsys) -> None:
+    out = tmp_path / "evo"
+    assert main(["evolve", *SMALL, "--out", str(out)]) == 0
+    (out / "run.json").unlink()
+    _refused(["evolve", "--resume", str(out), "--out", str(tmp_path / "b"), "--quiet"], capsys, "--out")
+    _refused(["reproduce", "--resume", str(out), "--out", str(tmp_path / "b"), "--quiet"], capsys, "--out")
+    assert not (tmp_path / "b").exists()
+
+
+def test_a_folder_cga_did_not_write_is_refused(tmp_path, capsys) -> None:
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    _refused([*REPRO, "--out", str(mine)], capsys, "not a cga results folder")
+    _refused(["evolve", *SMALL, "--out", str(mine)], capsys, "not a cga results folder")
+    assert sorted(p.name for p in mine.iterdir()) == ["notes.txt"]
+
+
+def test_a_mistaken_rerun_writes_nothing_and_the_run_still_resumes(tmp_path, capsys) -> None:
+    """Issue 9 item 2: other generations on an interrupted run are refused before
+    settings.toml is rewritten, and --resume still works and ends as an
+    uninterrupted run does."""
+    first = ["evolve", "--config", "2", "--generations", "300", "--population", "12", "--quiet", "--workers", "1"]
+    settings = tmp_path / "every2.toml"
+    settings.write_text("checkpoint_every = 2\nbaseline_programs = 0\n")
+    first += ["--settings", str(settings)]
+    out, ref = tmp_path / "D", tmp_path / "ref"
+    _interrupted([*first, "--out", str(out)], out)
+    before = _hashes(out)
+    other = [a if a != "300" else "310" for a in first]
+    _refused([*other, "--out", str(out)], capsys, "other settings")
+    assert _hashes(out) == before
+    assert main(["evolve", "--resume", str(out), "--quiet", "--workers", "1"]) == 0
+    assert main([*first, "--out", str(ref)]) == 0
+    assert _hashes(out) == _hashes(ref)
+
+
+def test_a_layout_is_resumed_from_its_recorded_content(tmp_path, capsys) -> None:
+    """Issue 9 item 3: resuming from another working folder works; a layout edited
+    after the kill is not used by --resume, and given again it is refused."""
+    work = tmp_path / "work"
+    (work / "lay").mkdir(parents=True)
+    (work / "lay" / "maze.toml").write_text(MAZE)
+    (work / "every2.toml").write_text("checkpoint_every = 2\nbaseline_programs = 0\n")
+    first = ["evolve", "--config", "lay/maze.toml", "--settings", "every2.toml", "--generations", "300",
+             "--population", "12", "--quiet", "--workers", "1"]
+    subprocess.run(_cga(*first, "--out", "ref"), cwd=work, check=True, capture_output=True)
+    out = work / "D"
+    _interrupted([*first, "--out", "D"], out, cwd=work)
+    (work / "lay" / "maze.toml").write_text(MAZE.replace("100.0, 100.0", "150.0, 150.0"))
+    before = _hashes(out)
+    r = subprocess.run(_cga(*first, "--out", "D"), cwd=work, capture_output=True, text=True)
+    assert r.returncode == 2 and "lay/maze.toml: differs from the layout" in r.stderr, r.stderr
+    assert _hashes(out) == before
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    r = subprocess.run(_cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert _hashes(out) == _hashes(work / "ref")
+
+
+@pytest.mark.parametrize("layouts", ["1,1", "1,config1", "a/maze.toml,b/maze.toml"])
+def test_layouts_that_would_share_a_folder_are_refused(tmp_path, capsys, layouts: str) -> None:
+    for sub in ("a", "b"):
+        (tmp_path / sub).mkdir()
+        (tmp_path / sub / "maze.toml").write_text(MAZE)
+    given = ",".join(str(tmp_path / n) if "/" in n else n for n in layouts.split(","))
+    argv = ["reproduce", "--runs", "1", "--layouts", given, "--baseline", "0", *SMALL, "--out", str(tmp_path / "o")]
+    _refused(argv, capsys, "would share the folder")
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("layouts", ["", "1,", ",2", "1,,3"])
+def test_an_empty_layout_name_is_refused(tmp_path, capsys, layouts: str) -> None:
+    argv = ["reproduce", "--runs", "1", "--layouts", layouts, "--baseline", "0", *SMALL, "--out", str(tmp_path / "o")]
+    _refused(argv, capsys, "--layouts", "empty name")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_sweep_checks_every_point_before_it_writes(tmp_path, capsys) -> None:
+    """docs/cluster.md's example named a layout file that is missing: the sweep made
+    its folders, then failed.  Every point's layouts are checked first."""
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP.replace("[grid]\nseed = [1, 2]\n",
+                                   "[grid]\nlayouts = [['1'], ['2'], ['layouts/my_maze.toml']]\n"))
+    out = tmp_path / "out"
+    _refused(["sweep", str(sweep), "--out", str(out), "--quiet", "--workers", "1"], capsys,
+             "layouts/my_maze.toml", "no such layout file")
+    assert not out.exists()
+
+
+def test_show_names_the_kind_progress_and_contents(tmp_path, capsys) -> None:
+    rep = tmp_path / "rep"
+    assert main([*REPRO, "--out", str(rep)]) == 0
+    capsys.readouterr()
+    assert main(["show", str(rep)]) == 0
+    text = capsys.readouterr().out
+    assert f"{rep}: reproduce, finished" in text
+    assert "seed 1, layouts 1, 1 runs, 2 generations, population 8" in text
+    assert "config1/run-1: finished, fitness" in text and "summary.csv" in text
+    (rep / "summary.csv").unlink()
+    (rep / "config1" / "run-1" / "run.json").unlink()
+    assert main(["show", str(rep)]) == 0
+    text = capsys.readouterr().out
+    assert "reproduce, unfinished (continue: cga reproduce --resume" in text
+    assert "config1/run-1: generation 2 of 2 logged" in text
+    _refused(["show", str(tmp_path)], capsys, "holds no cga-folder.json")
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "swp"), "--quiet", "--workers", "1"]) == 0
+    (tmp_path / "swp" / "sweep.csv").unlink()
+    capsys.readouterr()
+    assert main(["show", str(tmp_path / "swp")]) == 0
+    text = capsys.readouterr().out
+    assert "sweep, unfinished" in text and "2 point folders, 2 finished" in text
+    assert "point-002: finished\n  settings: settings.toml: seed 2," in text
+
+
+def test_show_follows_a_run_that_was_killed(tmp_path, capsys) -> None:
+    settings = tmp_path / "every2.toml"
+    settings.write_text("checkpoint_every = 2\nbaseline_programs = 0\n")
+    out = tmp_path / "D"
+    _interrupted(["evolve", "--settings", str(settings), "--generations", "300", "--population", "12",
+                  "--quiet", "--workers", "1", "--out", str(out)], out)
+    capsys.readouterr()
+    assert main(["show", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "evolve, unfinished" in text and "of 300 logged" in text and "checkpoint at generation" in text
+    lines = (out / "log.csv").read_text().split("\n")
+    assert lines[-1] == "" and all(len(line.split(",")) == 8 for line in lines[:-1])
+    assert [int(line.split(",")[0]) for line in lines[1:-1]] == list(range(len(lines) - 2))
+
+
+def test_kinds_are_a_registry_and_a_tampered_marker_is_refused(tmp_path) -> None:
+    from cga.errors import InputError
+    from cga.folder import KINDS, FolderKind, claim, read_marker, register_kind
+
+    compare = register_kind(FolderKind("compare-test", "compare.csv", "cga compare --resume {dir}"))
+    try:
+        taken = claim(tmp_path / "c", compare, "a = 1\n", {"maze.toml": MAZE})
+        taken.take()
+        marker = read_marker(tmp_path / "c")
+        assert marker is not None and marker.kind == "compare-test" and marker.layouts == {"maze.toml": MAZE}
+        with pytest.raises(InputError, match="never mixed"):
+            claim(tmp_path / "c", KINDS["evolve"], "a = 1\n")
+        with pytest.raises(ValueError, match="registered already"):
+            register_kind(FolderKind("compare-test", "other.csv", ""))
+        path = tmp_path / "c" / "cga-folder.json"
+        path.write_text(path.read_text().replace("100.0, 100.0", "120.0, 100.0"))
+        with pytest.raises(InputError, match="layouts.maze.toml.*sha256"):
+            read_marker(tmp_path / "c")
+    finally:
+        del KINDS["compare-test"]
+
+
+def test_a_kill_inside_the_marker_write_leaves_a_folder_that_starts_afresh(tmp_path) -> None:
+    from cga.folder import EVOLVE, claim
+
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / ".cga-folder.json.abc123.tmp").write_text("{")
+    taken = claim(out, EVOLVE, "s\n")
+    assert taken.fresh
+    taken.take()
+    assert sorted(p.name for p in out.iterdir()) == ["cga-folder.json"]
+
+
+def test_force_replaces_a_finished_folder_of_its_kind_in_one_step(tmp_path, capsys) -> None:
+    out = tmp_path / "evo"
+    assert main(["evolve", *SMALL, "--out", str(out)]) == 0
+    (out / "extra.txt").write_text("old")
+    assert main(["evolve", *SMALL, "--seed", "3", "--out", str(out), "--force"]) == 0
+    assert not (out / "extra.txt").exists() and "seed = 3" in (out / "settings.toml").read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["evo"]     # nothing left beside it
+
+
+def test_a_resumed_sweep_clears_what_a_kill_inside_its_own_writes_left(tmp_path) -> None:
+    """Found by the sequence test: a kill inside the write of sweep.toml (or
+    sweep.md) left a temporary file that stayed in the finished sweep."""
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    out = tmp_path / "swp"
+    argv = ["sweep", str(sweep), "--out", str(out), "--quiet", "--workers", "1"]
+    assert main(argv) == 0
+    finished = _hashes(out)
+    (out / "sweep.csv").unlink()
+    (out / ".sweep.toml.k1ll3d.tmp").write_text("[base")
+    assert main([*argv, "--resume"]) == 0
+    assert _hashes(out) == finished
+
+
+# ------------------------------------------------------- random command sequences
+#: The commands of the property test: name -> (kind, argv without the folder).
+_SEQ_SETTINGS = "seed = 4\nbaseline_programs = 0\ncheckpoint_every = 2\n[ga]\ngenerations = 60\npopulation = 12\n"
+_SEQ_SWEEP = ("[base]\nruns = 1\nbaseline_programs = 0\ncheckpoint_every = 2\nlayouts = ['3']\n[base.ga]\n"
+              "generations = 60\npopulation = 12\n[grid]\nseed = [1, 2]\n")
+
+
+def _sequence_commands(tmp: Path) -> dict[str, tuple[str, list[str]]]:
+    (tmp / "seq.toml").write_text(_SEQ_SETTINGS)
+    (tmp / "seq-sweep.toml").write_text(_SEQ_SWEEP)
+    common = ["--settings", str(tmp / "seq.toml"), "--quiet", "--workers", "1"]
+    return {
+        "evolve": ("evolve", ["evolve", "--config", "2", *common]),
+        "evolve-seed9": ("evolve", ["evolve", "--config", "2", "--seed", "9", *common]),
+        "reproduce": ("reproduce", ["reproduce", "--runs", "2", "--layouts", "1,2", *common]),
+        "sweep": ("sweep", ["sweep", str(tmp / "seq-sweep.toml"), "--quiet", "--workers", "1"]),
+    }
+
+
+def _argv(command: list[str], kind: str, mode: str, folder: Path) -> list[str]:
+    if mode == "resume":
+        return ["sweep", command[1], "--out", str(folder), "--resume", "--quiet", "--workers", "1"] \
+            if kind == "sweep" else [kind, "--resume", str(folder), "--quiet", "--workers", "1"]
+    return [*command, "--out", str(folder), *(["--force"] if mode == "force" else [])]
+
+
+_FINISHED = {"evolve": "run.json", "reproduce": "summary.csv", "sweep": "sweep.csv"}
+
+
+def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_the_same_bytes(tmp_path) -> None:
+    """Issue 9's property: random sequences of evolve, reproduce, sweep, --resume,
+    --force and kill -9 against three folders.  A refused command exits 2 and
+    changes no byte of any folder; no finished folder ever changes except by
+    --force; every finished folder equals the uninterrupted run of the command that
+    owns it; at the end every unfinished folder resumes to those bytes.
+    ``CGA_SEQUENCE_STEPS`` sets the number of commands (default 24),
+    ``CGA_SEQUENCE_SEED`` the sequence (default 9009)."""
+    import numpy as np
+
+    commands = _sequence_commands(tmp_path)
+    refs, by_settings = {}, {}
+    for name, (kind, argv) in commands.items():
+        ref = tmp_path / "ref" / name
+        subprocess.run(_cga(*argv, "--out", str(ref)), check=True, capture_output=True)
+        refs[name] = _hashes(ref)
+        by_settings[json.loads((ref / "cga-folder.json").read_text())["settings_sha256"]] = name
+    folders = [tmp_path / f"f{i}" for i in range(3)]
+    owner: dict[Path, str] = {}                 # folder -> the command whose folder it is
+    rng = np.random.default_rng(np.random.SeedSequence(int(os.environ.get("CGA_SEQUENCE_SEED", "9009"))))
+    env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.02"}
+    counts = {"steps": 0, "refused": 0, "killed": 0, "killed inside a write": 0, "finished": 0,
+              "resumed at the end": 0}
+    for _ in range(int(os.environ.get("CGA_SEQUENCE_STEPS", "24"))):
+        folder = folders[int(rng.integers(len(folders)))]
+        # Half the time the folder's own command (more runs get far), else any.
+        name = owner[folder] if folder in owner and rng.random() < 0.5 else list(commands)[int(rng.integers(4))]
+        kind, command = commands[name]
+        mode = ["fresh", "fresh", "resume", "force"][int(rng.integers(4))]
+        mine = owner.get(folder)
+        finished = mine is not None and (folder / _FINISHED[commands[mine][0]]).exists()
+        started = mine is not None and any((folder / f).exists() for f in ("settings.toml", "sweep.toml"))
+        if mine is None:
+            allowed = mode != "resume"
+        elif mode == "resume":
+            allowed = commands[mine][0] == kind and not finished and (started or kind == "sweep")
+        elif mode == "force" and finished:
+            allowed = commands[mine][0] == kind
+        else:
+            allowed = mine == name and not finished
+        before = {f: _hashes(f) if f.exists() else None for f in folders}
+        argv = _argv(command, kind, mode, folder)
+        counts["steps"] += 1
+        if not allowed:
+            assert main(argv) == 2, (argv, mode, mine)
+            assert {f: _hashes(f) if f.exists() else None for f in folders} == before, argv
+            counts["refused"] += 1
+            continue
+        proc = subprocess.Popen(_cga(*argv), env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        try:
+            rc = proc.wait(timeout=float(rng.uniform(0.5, 4.0)) if rng.random() < 0.6 else 300)
+            assert rc == 0, (argv, proc.stderr.read().decode() if proc.stderr else "")
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGKILL)
+            proc.wait()
+            counts["killed"] += 1
+            counts["killed inside a write"] += any(folder.rglob(".*.tmp"))
+        # Whose folder it is now: a fresh one, or one --force replaced, is the new
+        # command's once its marker is written; one killed before that is free.
+        if (folder / "cga-folder.json").exists():
+            owner[folder] = by_settings[json.loads((folder / "cga-folder.json").read_text())["settings_sha256"]]
+            assert owner[folder] in (mine, name)
+        else:
+            assert not folder.exists() or not [p for p in folder.iterdir() if not p.name.endswith(".tmp")]
+            owner.pop(folder, None)
+        for f in folders:
+            if f != folder:
+                assert (_hashes(f) if f.exists() else None) == before[f], argv
+        if folder in owner and (folder / _FINISHED[commands[owner[folder]][0]]).exists():
+            assert _hashes(folder) == refs[owner[folder]], argv
+            counts["finished"] += 1
+    for folder, name in owner.items():
+        kind, command = commands[name]
+        if not (folder / _FINISHED[kind]).exists():
+            started = any((folder / f).exists() for f in ("settings.toml", "sweep.toml"))
+            argv = _argv(command, kind, "resume" if started or kind == "sweep" else "fresh", folder)
+            r = subprocess.run(_cga(*argv), capture_output=True, text=True)
+            assert r.returncode == 0, (argv, r.stderr)
+            counts["resumed at the end"] += 1
+        assert _hashes(folder) == refs[name], name
+    print("command sequences:", ", ".join(f"{k} {v}" for k, v in counts.items()))
