@@ -212,3 +212,15 @@ def test_the_log_grows_by_whole_lines_while_a_run_goes(tmp_path) -> None:
     assert (folder / "log.csv").read_text() == final
     for lines in seen[1:]:
         assert lines[-1] == "" and final.startswith("\n".join(lines))
+
+
+def test_a_random_baseline_in_parts_is_the_whole_baseline() -> None:
+    from cga.experiment import merge_baselines, random_baseline
+
+    config = replace_config(SMALL, baseline_programs=700)
+    whole = random_baseline("2", 1, config)
+    parts = [random_baseline("2", 1, config, part=(i, 5)) for i in range(5)]
+    assert sum(p.programs for p in parts) == 700 and len({p.best for p in parts}) > 1
+    assert merge_baselines(parts) == [whole]
+    with pytest.raises(ValueError):
+        random_baseline("2", 1, config, part=(5, 5))

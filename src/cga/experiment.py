@@ -74,6 +74,7 @@ __all__ = [
     "evolve_run",
     "write_run",
     "random_baseline",
+    "merge_baselines",
     "gather",
     "WorkerFailure",
     "plan",
@@ -365,26 +366,56 @@ def _load_run(path: Path) -> RunResult:
 
 
 def random_baseline(layout: str, slot: int, config: ExperimentConfig, arena: Arena | None = None,
-                    tick: Callable[[int], None] | None = None, batch: int = 64) -> BaselineResult:
+                    part: tuple[int, int] = (0, 1), tick: Callable[[int], None] | None = None,
+                    batch: int = 64) -> BaselineResult:
     """Evaluate ``config.baseline_programs`` random programs made as generation 0 is
     (in ``arena``, the results folder's copy of ``layout``; None: load ``layout``).
 
+    ``part = (i, n)`` evaluates only the ``i``-th of ``n`` equal runs of batches; the
+    batches before it are drawn and dropped, so every program is the one the whole
+    baseline has there, and :func:`merge_baselines` of the ``n`` parts is the whole.
+    Parts balance the work of several worker processes at the end of a protocol.
+
     Random programs rarely agree on the slots they read, so the memo is off here."""
+    index, parts = part
+    if not 0 <= index < parts:
+        raise ValueError(f"part {index} of {parts} does not exist")
     arena = arena or load_layout(layout)
     evaluate = make_evaluator(config.evaluator, arena, config.robot, memo=False)
     rng = np.random.default_rng(np.random.SeedSequence(config.seed, spawn_key=(slot, _BASELINE_KEY)))
-    best, best_d, reached, left = 0.0, math.inf, 0, config.baseline_programs
-    while left > 0:
-        n = min(batch, left)
+    batches = math.ceil(config.baseline_programs / batch)
+    first, stop = index * batches // parts, (index + 1) * batches // parts
+    best, best_d, reached, evaluated = 0.0, math.inf, 0, 0
+    for b in range(stop):
+        n = min(batch, config.baseline_programs - b * batch)
         pop = random_population(rng, n)
-        scores = evaluate(pop, draw_keys(rng, n))
+        keys = draw_keys(rng, n)
+        if b < first:
+            continue
+        scores = evaluate(pop, keys)
         best = max(best, float(scores.fitness.max()))
         best_d = min(best_d, float(scores.min_distance.min()))
         reached += int(np.count_nonzero(~np.isnan(scores.time_to_light)))
-        left -= n
+        evaluated += n
         if tick is not None:
             tick(1)
-    return BaselineResult(layout, config.baseline_programs, best, reached, best_d)
+    return BaselineResult(layout, evaluated, best, reached, best_d)
+
+
+def merge_baselines(parts: Sequence[BaselineResult]) -> list[BaselineResult]:
+    """One result per layout (in first-seen order) from the parts of its baseline."""
+    merged: dict[str, BaselineResult] = {}
+    for p in parts:
+        m = merged.get(p.layout)
+        merged[p.layout] = p if m is None else BaselineResult(
+            p.layout, m.programs + p.programs, max(m.best, p.best), m.reached + p.reached,
+            min(m.best_min_distance, p.best_min_distance))
+    return list(merged.values())
+
+
+#: Parts each random baseline is cut into (:func:`random_baseline`): small jobs last
+#: keep every worker busy to the end.
+BASELINE_PARTS = 8
 
 
 class Job(NamedTuple):
@@ -565,8 +596,10 @@ def plan_claimed(config: ExperimentConfig, taken: Claim, arenas: dict[str, Arena
     jobs = [Job(evolve_run, (t,), config.ga.generations + 1) for t in todo]
     if config.baseline_programs:
         batches = math.ceil(config.baseline_programs / 64)
-        jobs += [Job(random_baseline, (layout, slot, config, arenas[layout]), batches)
-                 for slot, layout in enumerate(config.layouts)]
+        parts = min(BASELINE_PARTS, batches)
+        jobs += [Job(random_baseline, (layout, slot, config, arenas[layout], (i, parts)),
+                     (i + 1) * batches // parts - i * batches // parts)
+                 for slot, layout in enumerate(config.layouts) for i in range(parts)]
     return Plan(config, out, tasks, todo, tuple(jobs), arenas)
 
 
@@ -589,7 +622,7 @@ def execute(plans: Sequence[Plan], workers: int = 1,
     for k, p in enumerate(plans):
         mine = [r for (kk, _), r in zip(owner, results) if kk == k]
         runs = [_load_run(Path(t.folder) / "run.json") for t in p.tasks]
-        baselines = list(mine[len(p.todo):])
+        baselines = merge_baselines(mine[len(p.todo):])
         write_summary(p.out, p.config, runs, baselines, p.arenas)
         out.append((runs, baselines))
     return out
