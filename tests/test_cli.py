@@ -358,3 +358,17 @@ def test_an_output_that_cannot_be_written_is_bad_input_naming_it(tmp_path, capsy
     assert main(["simulate", str(DATA / "figure1.scm"), flag, str(target)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(target.parent) in err and "resume" not in err
+
+
+def test_no_memo_gives_the_same_results_folder(tmp_path, capsys) -> None:
+    """The memo changes how fast, never what: --no-memo writes the same bytes."""
+    common = ["evolve", "--config", "3", "--generations", "40", "--population", "24", "--quiet", "--workers", "1"]
+    assert main([*common, "--out", str(tmp_path / "memo")]) == 0
+    assert "reused exactly" in capsys.readouterr().out
+    assert main([*common, "--no-memo", "--out", str(tmp_path / "plain")]) == 0
+    assert "reused" not in capsys.readouterr().out
+    files = sorted(p.relative_to(tmp_path / "memo") for p in (tmp_path / "memo").rglob("*") if p.is_file())
+    assert files and files == sorted(p.relative_to(tmp_path / "plain") for p in (tmp_path / "plain").rglob("*")
+                                     if p.is_file())
+    for f in files:
+        assert (tmp_path / "memo" / f).read_bytes() == (tmp_path / "plain" / f).read_bytes(), f
