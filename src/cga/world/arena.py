@@ -10,7 +10,7 @@ obstacles          five 1 x 1 ft squares = 37.5 units (§III.A); layouts are dat
 robot              a point (§III.B)
 =================  ==========================================================
 
-Layouts are TOML files: the three configurations ship in ``cga/world/layouts``
+Layouts are TOML files: the three configurations and the trap ship in ``cga/world/layouts``
 and a user can pass their own::
 
     name = "my layout"
@@ -54,8 +54,9 @@ START = (285.0, 285.0, 225.0)
 LIGHT = (0.0, 0.0)
 #: Side of one obstacle: 1 ft of the 8 ft arena, units (§III.A).
 OBSTACLE_SIZE = 37.5
-#: Names of the layouts that ship with the package.
-BUILTIN_LAYOUTS = ("config1", "config2", "config3")
+#: Names of the layouts that ship with the package: the paper's three configurations
+#: and the trap (issue 11, ``docs/model.md`` item 33).
+BUILTIN_LAYOUTS = ("config1", "config2", "config3", "trap")
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,7 +126,8 @@ class Arena:
 
 
 def builtin_layout(name: str | int | Path) -> str | None:
-    """The built-in layout a name means (``"2"`` or ``"config2"`` -> ``"config2"``), or None."""
+    """The built-in layout a name means (``"2"`` or ``"config2"`` -> ``"config2"``,
+    ``"trap"``), or None."""
     text = str(name)
     text = {"1": "config1", "2": "config2", "3": "config3"}.get(text, text)
     return text if text in BUILTIN_LAYOUTS else None
@@ -147,7 +149,7 @@ def load_layout(name_or_path: str | int | Path) -> Arena:
     else:
         path = Path(text)
         if not path.is_file():
-            raise InputError(text or "''", "", "no such layout file (built-in layouts: 1, 2, 3)")
+            raise InputError(text or "''", "", "no such layout file (built-in layouts: 1, 2, 3, trap)")
         data = load_toml(path)
         source = text
     layout = build(Layout, data, source)
