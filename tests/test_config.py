@@ -8,6 +8,7 @@ from cga.config import build
 from cga.errors import InputError
 from cga.experiment import ExperimentConfig
 from cga.export.pybricks import PybricksSetup
+from cga.tasks import Task
 from cga.world.arena import Layout
 from cga.world.robot import RobotModel
 
@@ -23,6 +24,9 @@ from cga.world.robot import RobotModel
     (Layout, {"name": "x"}, "obstacles"),
     (Layout, {"name": "x", "obstacles": [{"size": 3.0}]}, "obstacles[0].center"),
     (Layout, {"name": "x", "obstacles": [{"center": [1.0, 1.0], "size": -3.0}]}, "obstacles[0].size"),
+    # an optional nested table (``LayoutGenerator | None``) names its own key too
+    (Task, {"name": "x", "generator": {"count": 0}}, "generator.count"),
+    (Task, {"name": "x", "generator": {"seed": 1.5}}, "generator.seed"),
 ])
 def test_errors_name_the_users_key(cls: type, data: dict, key: str) -> None:
     with pytest.raises(InputError) as err:

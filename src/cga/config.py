@@ -55,10 +55,11 @@ def _convert(value: Any, tp: Any, path: str, key: str) -> Any:
         args = typing.get_args(tp)
         if value is None and type(None) in args:
             return None
+        options = [arg for arg in args if arg is not type(None)]
+        if len(options) == 1:  # an optional value: its own error, naming the nested key
+            return _convert(value, options[0], path, key)
         errors = []
-        for arg in args:
-            if arg is type(None):
-                continue
+        for arg in options:
             try:
                 return _convert(value, arg, path, key)
             except InputError as exc:

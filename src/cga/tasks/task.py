@@ -1,0 +1,212 @@
+"""A task is data: where the robot runs, how often, and how its trials become a fitness.
+
+The paper has one task in three layouts (§IV.D): one start pose (§III.B), the
+25000-tick timer (§IV.C), Equation (1) at the final position (§IV.B).  Issue 11 asks
+for tasks that tell methods apart; this module makes the task a frozen dataclass
+read from TOML through :mod:`cga.config` (unknown keys rejected, errors naming the
+file and the key), with built-in names (``docs/model.md`` item 35)::
+
+    name = "generalisation"
+    description = "optional words"
+    # the layout: exactly one of
+    layout = "2"                  # a built-in layout (1, 2, 3, trap) or a layout TOML file
+    [generator]                   # or seeded unseen layouts (cga.world.generator)
+    seed = 11
+    count = 5                     # training layouts, all run by every evaluation
+    test_count = 200              # hidden test layouts
+    # the rest, with their defaults (the paper's)
+    starts = [[285.0, 285.0, 225.0]]   # start poses (x, y, heading_deg), units and degrees
+    repeats = 1                   # trials of each layout and start pose
+    timer_ticks = 25000           # §IV.C
+    success_radius = 20.0         # units (docs/model.md item 19)
+    combine = "mean"              # "mean", "min" or "quantile"
+    quantile = 0.1                # only with combine = "quantile"
+    fitness = "paper"             # Equation (1); "wall-following" is planned
+    [noise]                       # cga.tasks.noise.Noise, every magnitude 0 by default
+    start_position = 0.0          # start-pose jitter lives here, with the other noise
+
+A layout file named by a task file is found relative to the task file's folder.
+The trials of one evaluation are every training layout with every start pose,
+each run ``repeats`` times; :meth:`Task.combine_trials` makes one fitness of them.
+
+This module only defines tasks; the command line, the experiment and the
+evaluators do not read them yet.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from cga.config import build, load_toml
+from cga.errors import InputError
+from cga.tasks.noise import Noise
+from cga.world.arena import ARENA_SIZE, START, Arena, builtin_layout, load_layout
+from cga.world.generator import LayoutGenerator
+from cga.world.robot import RobotModel
+
+__all__ = [
+    "Task",
+    "BUILTIN_TASKS",
+    "FITNESS_FUNCTIONS",
+    "PLANNED_FITNESS",
+    "COMBINE",
+    "load_task",
+]
+
+#: Names of the tasks that ship with the package (``cga/tasks/builtin/NAME.toml``).
+BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen")
+#: Fitness functions a task may name: ``paper`` is Equation (1) at the final position (§IV.B).
+FITNESS_FUNCTIONS = ("paper",)
+#: Fitness functions that are planned, with where; a task that names one is refused.
+PLANNED_FITNESS = {"wall-following": "issue 11, item 5"}
+#: Ways to combine the trials of one evaluation into one fitness.
+COMBINE = ("mean", "min", "quantile")
+
+Pose = tuple[float, float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class Task:
+    """What one evaluation runs, and how its trials make a fitness.
+
+    Attributes:
+        name: shown in reports.
+        description: optional words.
+        layout: a built-in layout name (``"1"``, ``"config2"``, ``"trap"``) or a
+            layout file; exactly one of ``layout`` and ``generator``.
+        generator: seeded unseen layouts (training and hidden test sets).
+        starts: start poses ``(x, y, heading_deg)``, units and degrees (§III.B).
+        repeats: trials of each (layout, start pose), at least 1.
+        timer_ticks: the timer, ticks of 10 ms (§IV.C).
+        success_radius: reaching the light means coming this close, units.
+        noise: the noise model's magnitudes (all zero: the paper's robot).
+        combine: ``"mean"``, ``"min"`` or ``"quantile"`` of the trials' fitnesses.
+        quantile: the quantile ``q`` in [0, 1], with ``combine = "quantile"`` only.
+        fitness: the fitness function's name (:data:`FITNESS_FUNCTIONS`).
+    """
+
+    name: str
+    description: str = ""
+    layout: str | None = None
+    generator: LayoutGenerator | None = None
+    starts: tuple[Pose, ...] = (START,)
+    repeats: int = 1
+    timer_ticks: int = 25_000
+    success_radius: float = 20.0
+    noise: Noise = Noise()
+    combine: str = "mean"
+    quantile: float | None = None
+    fitness: str = "paper"
+
+    def __post_init__(self) -> None:
+        if (self.layout is None) == (self.generator is None):
+            raise ValueError("layout or generator: give exactly one of the two")
+        if not 1 <= len(self.starts) <= 1000:
+            raise ValueError("starts must hold 1 to 1000 start poses")
+        for x, y, _ in self.starts:
+            if not (0.0 <= x <= ARENA_SIZE and 0.0 <= y <= ARENA_SIZE):
+                raise ValueError(f"starts: ({x:g}, {y:g}) does not lie inside the {ARENA_SIZE:g} x {ARENA_SIZE:g} arena")
+        if not 1 <= self.repeats <= 10_000:
+            raise ValueError("repeats must be between 1 and 10,000")
+        _ = self.robot  # RobotModel checks the timer and the success radius
+        if self.combine not in COMBINE:
+            raise ValueError(f"combine must be one of {', '.join(COMBINE)}")
+        if self.combine == "quantile":
+            if self.quantile is None or not 0.0 <= self.quantile <= 1.0:
+                raise ValueError("quantile: combine = 'quantile' needs a quantile q in [0, 1]")
+        elif self.quantile is not None:
+            raise ValueError(f"quantile is only for combine = 'quantile', not {self.combine!r}")
+        if self.fitness in PLANNED_FITNESS:
+            raise ValueError(f"fitness {self.fitness!r} is planned ({PLANNED_FITNESS[self.fitness]}) but not "
+                             f"implemented yet; implemented: {', '.join(FITNESS_FUNCTIONS)}")
+        if self.fitness not in FITNESS_FUNCTIONS:
+            raise ValueError(f"fitness must be one of {', '.join(FITNESS_FUNCTIONS)} "
+                             f"(planned: {', '.join(PLANNED_FITNESS)})")
+
+    @property
+    def robot(self) -> RobotModel:
+        """The paper's robot with this task's timer and success radius."""
+        return RobotModel(timer_ticks=float(self.timer_ticks), success_radius=self.success_radius)
+
+    @property
+    def trials(self) -> int:
+        """Trials per evaluation: training layouts x start poses x repeats."""
+        layouts = 1 if self.generator is None else self.generator.count
+        return layouts * len(self.starts) * self.repeats
+
+    def _arenas(self, arenas: tuple[Arena, ...]) -> tuple[Arena, ...]:
+        """Each arena with each start pose, layout by layout."""
+        return tuple(dataclasses.replace(a, start=pose) for a in arenas for pose in self.starts)
+
+    def arenas(self) -> tuple[Arena, ...]:
+        """The training arenas, one per (layout, start pose); each trial runs one ``repeats`` times.
+
+        Raises:
+            InputError: for a layout file that is missing or wrong.
+            ValueError: if an obstacle covers a start pose.
+        """
+        if self.generator is None:
+            assert self.layout is not None
+            return self._arenas((load_layout(self.layout),))
+        return self._arenas(tuple(Arena.from_layout(layout) for layout in
+                                  self.generator.training(self.starts, self.success_radius)))
+
+    def test_arenas(self) -> tuple[Arena, ...]:
+        """The hidden test arenas of a generator task (none for a task with one layout)."""
+        if self.generator is None:
+            return ()
+        return self._arenas(tuple(Arena.from_layout(layout) for layout in
+                                  self.generator.test(self.starts, self.success_radius)))
+
+    def combine_trials(self, fitness: np.ndarray) -> np.ndarray:
+        """One fitness per program from ``(n, trials)`` fitnesses: their mean, minimum
+        or quantile (numpy's linear interpolation between order statistics)."""
+        values = np.asarray(fitness, dtype=np.float64)
+        if values.ndim != 2 or values.shape[1] < 1:
+            raise ValueError(f"expected an (n, trials) array, got shape {values.shape}")
+        if self.combine == "mean":
+            return values.mean(axis=1)
+        if self.combine == "min":
+            return values.min(axis=1)
+        assert self.quantile is not None
+        return np.quantile(values, self.quantile, axis=1)
+
+
+def load_task(name_or_path: str | Path) -> Task:
+    """A task from a built-in name (``"paper-2"``) or a TOML file.
+
+    Raises:
+        InputError: for a missing or bad file, naming the file and the key.
+    """
+    text = str(name_or_path)
+    if text in BUILTIN_TASKS:
+        ref = resources.files("cga.tasks") / "builtin" / f"{text}.toml"
+        with resources.as_file(ref) as p:
+            data = load_toml(p)
+        source, folder = f"{text}.toml", None
+    else:
+        path = Path(text)
+        if not path.is_file():
+            raise InputError(text or "''", "", f"no such task file (built-in tasks: {', '.join(BUILTIN_TASKS)})")
+        data = load_toml(path)
+        source, folder = text, path.parent
+    layout = data.get("layout")
+    if isinstance(layout, str) and builtin_layout(layout) is None:
+        found = Path(layout) if folder is None or Path(layout).is_absolute() else folder / layout
+        if not found.is_file():
+            raise InputError(source, "key 'layout'", f"no such layout file {layout!r} "
+                             "(built-in layouts: 1, 2, 3, trap)")
+        data = {**data, "layout": str(found)}
+    task = build(Task, data, source)
+    try:
+        task.arenas()
+    except ValueError as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(source, "key 'generator'" if task.generator else "key 'starts'", str(exc)) from None
+    return task

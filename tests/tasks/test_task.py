@@ -1,0 +1,142 @@
+"""Tasks as data (issue 11, item 1): the paper's tasks, the file format, bad files."""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cga.config import build, to_toml
+from cga.errors import InputError
+from cga.tasks import BUILTIN_TASKS, Noise, Task, load_task
+from cga.world.arena import START, Arena, load_layout
+from cga.world.robot import RobotModel
+
+EXAMPLES = Path(__file__).parents[2] / "examples" / "tasks"
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_paper_tasks_are_the_papers_layouts_with_the_papers_robot(n: int) -> None:
+    task = load_task(f"paper-{n}")
+    assert task.arenas() == (load_layout(n),)
+    assert task.robot == RobotModel()
+    assert task.trials == 1 and task.test_arenas() == ()
+    assert task.noise == Noise() and task.noise.silent
+    assert (task.combine, task.fitness) == ("mean", "paper")
+
+
+def test_every_built_in_task_loads_and_the_trap_task_runs_the_trap() -> None:
+    tasks = {name: load_task(name) for name in BUILTIN_TASKS}
+    assert tasks["trap"].arenas() == (load_layout("trap"),)
+    unseen = tasks["unseen"]
+    train, test = unseen.arenas(), unseen.test_arenas()
+    assert len(train) == unseen.trials == 5 and len(test) == 200
+    assert not {a.rects for a in train} & {a.rects for a in test}
+    assert unseen.robot == RobotModel()
+
+
+def test_the_noise_model_has_item_3s_magnitudes_all_zero_by_default() -> None:
+    names = [f.name for f in dataclasses.fields(Noise)]
+    assert names == ["motor_mismatch", "speed_noise", "light_noise", "opcode_jitter",
+                     "start_position", "start_heading_deg"]
+    assert all(getattr(Noise(), name) == 0.0 for name in names)
+    assert not Noise(light_noise=2.0).silent
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
+def test_the_example_task_files_load(path: Path) -> None:
+    task = load_task(path)
+    assert task.name == path.stem
+    assert len(task.arenas()) == task.trials // task.repeats
+
+
+def test_trials_are_every_layout_with_every_start_layout_by_layout() -> None:
+    task = load_task(EXAMPLES / "unseen-worst-tenth.toml")
+    arenas = task.arenas()
+    assert task.trials == 16 and len(arenas) == 16
+    assert [a.start for a in arenas[:2]] == [START, (285.0, 200.0, 200.0)]
+    assert arenas[0].rects == arenas[1].rects != arenas[2].rects
+    assert dataclasses.replace(task, repeats=3).trials == 48
+
+
+def test_a_layout_file_is_found_beside_the_task_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "tasks").mkdir()
+    (tmp_path / "tasks" / "mine.toml").write_text('name = "mine"\n[[obstacles]]\ncenter = [100.0, 100.0]\n')
+    (tmp_path / "tasks" / "t.toml").write_text('name = "t"\nlayout = "mine.toml"\n')
+    monkeypatch.chdir(tmp_path)
+    task = load_task("tasks/t.toml")
+    assert task.arenas()[0].rects == ((81.25, 81.25, 118.75, 118.75),)
+
+
+def test_combining_trials() -> None:
+    f = np.array([[1.0, 2.0, 3.0, 10.0], [5.0, 5.0, 5.0, 5.0]])
+    base = Task("t", layout="1")
+    assert base.combine_trials(f).tolist() == [4.0, 5.0]
+    assert dataclasses.replace(base, combine="min").combine_trials(f).tolist() == [1.0, 5.0]
+    q = dataclasses.replace(base, combine="quantile", quantile=0.5)
+    assert q.combine_trials(f).tolist() == [2.5, 5.0]
+    assert dataclasses.replace(q, quantile=1.0).combine_trials(f).tolist() == [10.0, 5.0]
+    assert dataclasses.replace(q, quantile=0.25).combine_trials(f).tolist() == [1.75, 5.0]
+    with pytest.raises(ValueError, match="trials"):
+        base.combine_trials(np.ones(3))
+
+
+@pytest.mark.parametrize("name", ["unseen", "paper-2"])
+def test_a_task_written_as_toml_reads_back_equal(name: str) -> None:
+    task = load_task(name)
+    assert build(Task, tomllib.loads(to_toml(task))) == task
+
+
+def test_a_task_that_names_no_file_or_built_in() -> None:
+    with pytest.raises(InputError, match="no such task file.*paper-1, paper-2, paper-3"):
+        load_task("paper-4")
+
+
+@pytest.mark.parametrize("text, key, words", [
+    ('name = "x"\nlayuot = "1"\n', "layuot", "unknown key"),
+    ('name = "x"\n', "layout", "exactly one"),
+    ('name = "x"\nlayout = "1"\n[generator]\nseed = 1\n', "layout", "exactly one"),
+    ('layout = "1"\n', "name", "required"),
+    ('name = "x"\nlayout = "nowhere.toml"\n', "layout", "no such layout file 'nowhere.toml'"),
+    ('name = "x"\nlayout = 2\n', "layout", "expected str"),
+    ('name = "x"\nlayout = "1"\ncombine = "median"\n', "combine", "mean, min, quantile"),
+    ('name = "x"\nlayout = "1"\ncombine = "quantile"\n', "quantile", "needs a quantile"),
+    ('name = "x"\nlayout = "1"\ncombine = "quantile"\nquantile = 1.5\n', "quantile", "[0, 1]"),
+    ('name = "x"\nlayout = "1"\nquantile = 0.5\n', "quantile", "only for combine"),
+    ('name = "x"\nlayout = "1"\nfitness = "wall-following"\n', "fitness", "planned (issue 11, item 5) but not implemented"),
+    ('name = "x"\nlayout = "1"\nfitness = "distance"\n', "fitness", "must be one of paper"),
+    ('name = "x"\nlayout = "2"\nstarts = [[150.0, 150.0, 0.0]]\n', "starts", "covers the start"),
+    ('name = "x"\nlayout = "1"\nstarts = [[350.0, 150.0, 0.0]]\n', "starts", "inside"),
+    ('name = "x"\nlayout = "1"\nstarts = []\n', "starts", "1 to 1000"),
+    ('name = "x"\nlayout = "1"\nstarts = [[1.0, 2.0]]\n', "starts[0]", "3 values"),
+    ('name = "x"\nlayout = "1"\nrepeats = 0\n', "repeats", "between 1"),
+    ('name = "x"\nlayout = "1"\ntimer_ticks = 0\n', "timer_ticks", "(0, 10**9]"),
+    ('name = "x"\nlayout = "1"\nsuccess_radius = -1.0\n', "success_radius", "positive"),
+    ('name = "x"\nlayout = "1"\n[noise]\nlight_noize = 1.0\n', "noise.light_noize", "unknown key"),
+    ('name = "x"\nlayout = "1"\n[noise]\nlight_noise = -1.0\n', "noise.light_noise", "between 0 and 100"),
+    ('name = "x"\n[generator]\ncount = 0\n', "generator.count", "count must be"),
+    ('name = "x"\n[generator]\nseed = 1\ncolour = 1\n', "generator.colour", "unknown key"),
+])
+def test_a_bad_task_file_names_the_file_and_the_key(tmp_path: Path, text: str, key: str, words: str) -> None:
+    path = tmp_path / "bad-task.toml"
+    path.write_text(text)
+    with pytest.raises(InputError) as err:
+        load_task(path)
+    message = str(err.value)
+    assert message.startswith(f"{path}: key {key!r}: "), message
+    assert words in message, message
+    assert "\n" not in message
+
+
+def test_a_bad_layout_file_named_by_a_task_is_named_itself(tmp_path: Path) -> None:
+    (tmp_path / "lay.toml").write_text('name = "l"\n[[obstacles]]\ncentre = [1.0, 2.0]\n')
+    (tmp_path / "t.toml").write_text('name = "t"\nlayout = "lay.toml"\n')
+    with pytest.raises(InputError, match=r"lay\.toml: key 'obstacles\[0\]\.centre': unknown key"):
+        load_task(tmp_path / "t.toml")
+
+
+def test_an_arena_from_a_task_is_an_arena() -> None:
+    assert all(isinstance(a, Arena) for a in load_task("unseen").arenas())
