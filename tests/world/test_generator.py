@@ -18,6 +18,7 @@ from cga.world.generator import (
     blocks_line,
     generate_layout,
     placement,
+    rejection,
 )
 from cga.world.reachability import disc_clear, solvable
 
@@ -116,3 +117,20 @@ def test_other_starts_are_kept_clear_and_reachable() -> None:
 def test_bad_generator_settings_are_refused(field: str, value: int, words: str) -> None:
     with pytest.raises(ValueError, match=words):
         LayoutGenerator(**{field: value})
+
+
+def _box(cx: float, cy: float) -> tuple[float, float, float, float]:
+    return (cx - 18.75, cy - 18.75, cx + 18.75, cy + 18.75)
+
+
+@pytest.mark.parametrize("rects, reason", [
+    ([_box(150.0, 150.0), _box(290.0, 100.0)], "outside"),
+    ([_box(150.0, 150.0), _box(270.0, 270.0)], "start"),
+    ([_box(150.0, 150.0), _box(30.0, 30.0)], "disc"),
+    ([_box(100.0, 200.0), _box(200.0, 100.0)], "sight"),
+    # the light walled off by two boxes and the walls (tests/world/test_reachability.py)
+    ([_box(150.0, 150.0), (0.0, 25.0, 37.5, 62.5), (37.5, 0.0, 75.0, 37.5)], "unsolvable"),
+    ([_box(150.0, 150.0), _box(100.0, 200.0)], None),
+])
+def test_each_check_rejects_what_it_names(rects: list, reason: str | None) -> None:
+    assert rejection(rects) == reason

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cga.world.arena import ARENA_SIZE, LIGHT, OBSTACLE_SIZE, START, Layout, Obstacle
+from cga.world.arena import ARENA_SIZE, LIGHT, START, Layout, Obstacle
 from cga.world.reachability import disc_clear, solvable
 
 __all__ = [
@@ -57,6 +57,8 @@ __all__ = [
     "LayoutGenerator",
     "placement",
     "blocks_line",
+    "rejection",
+    "draw_centres",
     "generate_layout",
 ]
 
@@ -105,26 +107,48 @@ def blocks_line(rect: Rect, p: tuple[float, float], q: tuple[float, float]) -> b
     return lo <= hi
 
 
-def _acceptable(rects: Sequence[Rect], starts: Sequence[tuple[float, float, float]],
-                light: tuple[float, float], radius: float) -> bool:
-    """The checks of the module docstring, cheapest first."""
+def rejection(rects: Sequence[Rect], starts: Sequence[tuple[float, float, float]] = (START,),
+              light: tuple[float, float] = LIGHT, radius: float = 20.0) -> str | None:
+    """Why a draw of obstacles is not a layout, or None when it is one.
+
+    The checks of the module docstring, cheapest first: ``"outside"`` (an obstacle
+    leaves the arena), ``"start"`` (one covers a start position), ``"disc"`` (one
+    meets the success disc), ``"sight"`` (the line of sight from the first start is
+    open), ``"unsolvable"`` (no path from some start to the disc).
+    """
     if not all(0.0 <= x0 and 0.0 <= y0 and x1 <= ARENA_SIZE and y1 <= ARENA_SIZE for x0, y0, x1, y1 in rects):
-        return False
+        return "outside"
     for sx, sy, _ in starts:
         if any(x0 <= sx <= x1 and y0 <= sy <= y1 for x0, y0, x1, y1 in rects):
-            return False
+            return "start"
     if not disc_clear(rects, light, radius):
-        return False
-    sight = (starts[0][0], starts[0][1])
-    if not any(blocks_line(r, sight, light) for r in rects):
-        return False
-    return all(solvable(rects, (sx, sy), light, radius) for sx, sy, _ in starts)
+        return "disc"
+    if not any(blocks_line(r, (starts[0][0], starts[0][1]), light) for r in rects):
+        return "sight"
+    if not all(solvable(rects, (sx, sy), light, radius) for sx, sy, _ in starts):
+        return "unsolvable"
+    return None
+
+
+def draw_centres(rng: np.random.Generator,
+                 starts: Sequence[tuple[float, float, float]] = (START,)) -> list[tuple[float, float]]:
+    """One draw of :data:`OBSTACLES` centres "between" the first start and the light,
+    rounded to 1/8 unit (not yet checked: see :func:`rejection`)."""
+    sx, sy = starts[0][0], starts[0][1]
+    dx, dy = LIGHT[0] - sx, LIGHT[1] - sy
+    length = math.hypot(dx, dy)
+    t = rng.uniform(NEAR, FAR, OBSTACLES)
+    d = rng.uniform(-SPREAD, SPREAD, OBSTACLES)
+    cx = np.round((sx + t * dx - d * dy / length) * _GRAIN) / _GRAIN
+    cy = np.round((sy + t * dy + d * dx / length) * _GRAIN) / _GRAIN
+    return [(float(x), float(y)) for x, y in zip(cx, cy)]
 
 
 def generate_layout(seed: np.random.SeedSequence, name: str,
                     starts: Sequence[tuple[float, float, float]] = (START,),
                     radius: float = 20.0) -> Layout:
-    """One layout of :data:`OBSTACLES` 1-foot obstacles drawn from ``seed``'s stream.
+    """One layout of :data:`OBSTACLES` 1-foot obstacles drawn from ``seed``'s stream:
+    the first draw of :func:`draw_centres` that :func:`rejection` accepts.
 
     Args:
         seed: the layout's own seed sequence.
@@ -136,18 +160,9 @@ def generate_layout(seed: np.random.SeedSequence, name: str,
         ValueError: if :data:`MAX_DRAWS` draws give no acceptable layout.
     """
     rng = np.random.default_rng(seed)
-    sx, sy = starts[0][0], starts[0][1]
-    dx, dy = LIGHT[0] - sx, LIGHT[1] - sy
-    half = OBSTACLE_SIZE / 2.0
     for _ in range(MAX_DRAWS):
-        t = rng.uniform(NEAR, FAR, OBSTACLES)
-        d = rng.uniform(-SPREAD, SPREAD, OBSTACLES)
-        length = math.hypot(dx, dy)
-        cx = np.round((sx + t * dx - d * dy / length) * _GRAIN) / _GRAIN
-        cy = np.round((sy + t * dy + d * dx / length) * _GRAIN) / _GRAIN
-        rects = [(float(x) - half, float(y) - half, float(x) + half, float(y) + half) for x, y in zip(cx, cy)]
-        if _acceptable(rects, starts, LIGHT, radius):
-            obstacles = tuple(Obstacle((float(x), float(y))) for x, y in zip(cx, cy))
+        obstacles = tuple(Obstacle(c) for c in draw_centres(rng, starts))
+        if rejection([o.rect for o in obstacles], starts, LIGHT, radius) is None:
             return Layout(name, obstacles, "five 1-foot obstacles between the start and the light, generated")
     raise ValueError(f"no acceptable layout in {MAX_DRAWS} draws for these start poses and success radius")
 
