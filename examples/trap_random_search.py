@@ -1,4 +1,4 @@
-"""Random search in the trap versus configuration 2 (docs/model.md item 33).
+"""Random search in the trap versus configuration 2 (docs/model.md item 35).
 
     python examples/trap_random_search.py [--programs 22400] [--seeds 1,2,3]
 

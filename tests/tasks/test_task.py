@@ -140,3 +140,10 @@ def test_a_bad_layout_file_named_by_a_task_is_named_itself(tmp_path: Path) -> No
 
 def test_an_arena_from_a_task_is_an_arena() -> None:
     assert all(isinstance(a, Arena) for a in load_task("unseen").arenas())
+
+
+def test_the_task_file_in_docs_model_md_is_the_example_file(tmp_path: Path) -> None:
+    text = (Path(__file__).parents[2] / "docs" / "model.md").read_text()
+    block = text.split("**36. The task file.**", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
+    (tmp_path / "config2-three-starts.toml").write_text(block)
+    assert load_task(tmp_path / "config2-three-starts.toml") == load_task(EXAMPLES / "config2-three-starts.toml")

@@ -4,7 +4,7 @@ The paper has one task in three layouts (§IV.D): one start pose (§III.B), the
 25000-tick timer (§IV.C), Equation (1) at the final position (§IV.B).  Issue 11 asks
 for tasks that tell methods apart; this module makes the task a frozen dataclass
 read from TOML through :mod:`cga.config` (unknown keys rejected, errors naming the
-file and the key), with built-in names (``docs/model.md`` item 35)::
+file and the key), with built-in names (``docs/model.md`` item 36)::
 
     name = "generalisation"
     description = "optional words"

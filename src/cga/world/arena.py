@@ -55,7 +55,7 @@ LIGHT = (0.0, 0.0)
 #: Side of one obstacle: 1 ft of the 8 ft arena, units (§III.A).
 OBSTACLE_SIZE = 37.5
 #: Names of the layouts that ship with the package: the paper's three configurations
-#: and the trap (issue 11, ``docs/model.md`` item 33).
+#: and the trap (issue 11, ``docs/model.md`` item 35).
 BUILTIN_LAYOUTS = ("config1", "config2", "config3", "trap")
 
 

@@ -1,5 +1,7 @@
 """Is the light reachable? A flood fill on a fine grid (§III.B: a point robot).
 
+``docs/model.md`` item 33 gives the reasoning below in full.
+
 A layout is *solvable* when a path for the point robot leads from the start to
 the light's success disc (the robot has reached the light within
 ``success_radius`` units of it, ``docs/model.md`` item 19) without touching an
@@ -104,7 +106,7 @@ def farthest_needed(rects: Sequence[Rect], start: tuple[float, float], light: tu
     of the largest distance from the light along the path; ``None`` when no path
     exists.  A path that never moves away from the light needs the start's own
     distance; more than that is the detour that Equation (1) punishes on the way
-    (a trap's depth, ``docs/model.md`` item 33).  The search is a bottleneck
+    (a trap's depth, ``docs/model.md`` item 35).  The search is a bottleneck
     (minimax) Dijkstra over the grid nodes.
     """
     free = free_grid(rects, width, height, step)
