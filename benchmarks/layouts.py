@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
+import timeit
 from collections.abc import Callable
 
 from cga.tasks import load_task
@@ -21,12 +21,8 @@ from cga.world.reachability import farthest_needed, solvable
 
 
 def _median(fn: Callable[[], object], repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    """The median of ``repeats`` timings of one call, seconds (the standard library's ``timeit``)."""
+    return statistics.median(timeit.repeat(fn, number=1, repeat=repeats))
 
 
 def main() -> None:
