@@ -25,19 +25,13 @@ import numpy as np
 __all__ = ["EvaluationMemo"]
 
 
-class _Node:
-    """An inner node (``slot`` >= 0, ``children`` by value) or a leaf (``result``)."""
-
-    __slots__ = ("slot", "children", "result")
-
-    def __init__(self) -> None:
-        self.slot = -1
-        self.children: dict[int, _Node] = {}
-        self.result: np.ndarray | None = None
-
-
 class EvaluationMemo:
     """Results of random-free evaluations in one arena with one robot.
+
+    The tree is one dict keyed by the values read so far, in read order: the value
+    of an inner node is the number of the next slot to read, that of a leaf the
+    result.  (Node objects would be thousands of containers for Python's cycle
+    collector to walk again and again; tuples of ints and arrays are not.)
 
     Args:
         capacity: most results held (each costs about 0.5 KB with its path).
@@ -53,7 +47,7 @@ class EvaluationMemo:
         self.capacity = capacity
         self.lookups = 0
         self.hits = 0
-        self._root = _Node()
+        self._tree: dict[tuple[int, ...], int | np.ndarray] = {}
         self._size = 0
 
     @property
@@ -64,34 +58,35 @@ class EvaluationMemo:
     def lookup(self, slots: list[int]) -> np.ndarray | None:
         """The stored result of a program (its 49 slot values, ``7 * gene + position``), or None."""
         self.lookups += 1
-        node = self._root
-        while node.result is None:
-            if node.slot < 0:
-                return None
-            child = node.children.get(slots[node.slot])
-            if child is None:
-                return None
-            node = child
+        tree = self._tree
+        path: tuple[int, ...] = ()
+        node = tree.get(path)
+        while type(node) is int:
+            path += (slots[node],)
+            node = tree.get(path)
+        if node is None:
+            return None
         self.hits += 1
-        return node.result
+        return node  # type: ignore[return-value]
 
     def store(self, slots: list[int], reads: np.ndarray, result: np.ndarray) -> None:
         """Keep ``result`` of a program that drew no random number and read ``reads``
         (slot numbers in the order first read)."""
         if self._size >= self.capacity:
-            self._root = _Node()
+            self._tree = {}
             self._size = 0
-        node = self._root
+        tree = self._tree
+        path: tuple[int, ...] = ()
         for slot in reads.tolist():
-            if node.slot < 0:
-                if node.result is not None:
-                    raise AssertionError("an evaluation read past a stored one's last slot")
-                node.slot = slot
-            elif node.slot != slot:
-                raise AssertionError(f"read order differs at slot {slot} (stored {node.slot})")
-            node = node.children.setdefault(slots[slot], _Node())
-        if node.slot >= 0:
+            node = tree.setdefault(path, slot)
+            if type(node) is not int:
+                raise AssertionError("an evaluation read past a stored one's last slot")
+            if node != slot:
+                raise AssertionError(f"read order differs at slot {slot} (stored {node})")
+            path += (slots[slot],)
+        node = tree.get(path)
+        if type(node) is int:
             raise AssertionError("an evaluation stopped where a stored one read on")
-        if node.result is None:
+        if node is None:
             self._size += 1
-        node.result = result.copy()
+        tree[path] = result.copy()
