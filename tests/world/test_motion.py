@@ -101,11 +101,11 @@ def test_touching_obstacles_are_one_solid() -> None:
 
 def test_approach_finds_the_closest_point_and_the_entry_time() -> None:
     # a straight pass at distance 10 from the light, radius 20
-    dmin, t_in = approach(-100.0, 10.0, *_h(0.0), 1.0, 0.0, 300.0, 20.0)
+    dmin, t_in = approach(-100.0, 10.0, *_h(0.0), 1.0, 0.0, 300.0, 20.0, math.inf)
     assert dmin == pytest.approx(10.0)
     assert t_in == pytest.approx(100.0 - math.sqrt(300.0))
     # an arc: circle of radius 5 centred at (30, 0) passes within 25 of the light
-    dmin, t_in = approach(35.0, 0.0, *_h(math.pi / 2), 5.0 * 0.01, 0.01, 2 * math.pi / 0.01, 20.0)
+    dmin, t_in = approach(35.0, 0.0, *_h(math.pi / 2), 5.0 * 0.01, 0.01, 2 * math.pi / 0.01, 20.0, math.inf)
     assert dmin == pytest.approx(25.0) and t_in == -1.0
 
 
@@ -126,3 +126,17 @@ def test_motion_never_leaves_the_arena_or_enters_an_obstacle(x, y, th, left, rig
         px, py, _ = pose_at(x, y, *_h(th), v, w, t * frac)[:3]
         assert not is_blocked(px, py, 300.0, 300.0, arena.rects)
         assert all(math.isfinite(c) for c in (px, py))
+
+
+@given(x=st.floats(-300, 300), y=st.floats(-300, 300), th=st.floats(-10, 10),
+       left=st.sampled_from([-1, 0, 1]), right=st.sampled_from([-1, 0, 1]),
+       duration=st.floats(0, 5000), beat=st.floats(0, 500))
+@settings(max_examples=2000, deadline=None)
+def test_approachs_early_out_changes_nothing_a_caller_keeps(x, y, th, left, right, duration, beat) -> None:
+    v, w = wheel_motion(left, right, SPEED, TRACK)
+    full = approach(x, y, *_h(th), v, w, duration, ROBOT.success_radius, math.inf)
+    quick = approach(x, y, *_h(th), v, w, duration, ROBOT.success_radius, beat)
+    # what the simulation keeps: the new least distance, and the entry time
+    assert min(beat, quick[0]) == min(beat, full[0]) and quick[1] == full[1]
+    if quick != full:
+        assert quick == (math.inf, -1.0) and full[0] >= beat

@@ -89,7 +89,7 @@ def _flush(x, y, th, c, s, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, 
     dt = (clock - moved_to) / _QPT
     v, w = _wheel_motion(ml, mr, speed, track)
     tc = _first_contact(x, y, th, c, s, v, w, dt, width, height, rects, buf)
-    dmin, t_in = _approach(x, y, th, c, s, v, w, tc, radius)
+    dmin, t_in = _approach(x, y, th, c, s, v, w, tc, radius, min_d)
     if dmin < min_d:
         min_d = dmin
     if ttl < 0.0 and t_in >= 0.0:

@@ -214,8 +214,13 @@ def bumper_pressed(x: float, y: float, c: float, s: float, reach: float,  # type
 
 
 def approach(x: float, y: float, th: float, c: float, s: float, v: float, w: float,
-             duration: float, radius: float) -> tuple[float, float]:
+             duration: float, radius: float, beat: float) -> tuple[float, float]:
     """How close the motion comes to the light at the origin.
+
+    ``beat`` is the least distance known so far (``math.inf``: none).  When the
+    whole motion stays farther than both ``beat`` and ``radius`` (by more than
+    rounding), nothing it could report would count, and ``(inf, -1.0)`` comes back
+    at once: an exact early-out, since the result would be ignored either way.
 
     Returns:
         ``(min_distance, t_within)``: the least distance to (0, 0) over
@@ -229,7 +234,10 @@ def approach(x: float, y: float, th: float, c: float, s: float, v: float, w: flo
         t_in = -1.0
     if v == 0.0 or duration <= 0.0:
         return d0, t_in
+    far = max(beat, radius) * (1.0 + 1e-9) + 1e-9
     if w == 0.0:
+        if d0 - abs(v) * duration > far:  # no point of the segment is nearer than that
+            return math.inf, -1.0
         ux = v * c
         uy = v * s
         a = ux * ux + uy * uy
@@ -255,6 +263,8 @@ def approach(x: float, y: float, th: float, c: float, s: float, v: float, w: flo
     cx = x - r * s
     cy = y + r * c
     rho = math.sqrt(cx * cx + cy * cy)
+    if abs(rho - abs(r)) > far:  # no point of the whole circle is nearer than that
+        return math.inf, -1.0
     ex, ey, _, _, _ = pose_at(x, y, th, c, s, v, w, duration)
     dmin = min(d0, math.sqrt(ex * ex + ey * ey))
     if rho < EPS:

@@ -140,7 +140,7 @@ class Simulation:
         tc = first_contact(self.x, self.y, self.th, self._c, self._s, v, w, dt, self.arena.width,
                            self.arena.height, self._rects, self._buf)
         dmin, t_in = approach(self.x, self.y, self.th, self._c, self._s, v, w, tc,
-                              self.robot.success_radius)
+                              self.robot.success_radius, self.min_distance)
         if dmin < self.min_distance:
             self.min_distance = dmin
         if self.time_to_light < 0.0 and t_in >= 0.0:
