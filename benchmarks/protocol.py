@@ -2,6 +2,7 @@
 
     python benchmarks/protocol.py               # kernel, memo, fixed costs, one evolve (~3 min)
     python benchmarks/protocol.py --protocol    # also `cga reproduce` at 1 and 2 workers (~2 min more)
+    python benchmarks/protocol.py --jobs        # also each run and baseline of the protocol on its own (~40 s)
 
 Every comparison is a ratio of two ways measured in this one run on the same work
 (memo on / off, threads / processes / one worker); times are medians of repeats,
@@ -17,7 +18,9 @@ for whole commands.  Prints:
   from numba's cache in a fresh process, one trajectory PNG, one fitness plot;
 * one ``evolve_run`` of configuration 2 with 1 worker, 2 threads and 2 processes;
 * with ``--protocol``: ``cga reproduce`` (15 runs + 3 x 22,400 random programs) at
-  1 and 2 workers, wall time.
+  1 and 2 workers, wall time;
+* with ``--jobs``: the CPU time of each of the protocol's 15 runs (with its memo hit
+  rate) and 3 random baselines, one after another in this process.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ import numpy as np
 
 from cga.evaluator import PooledEvaluator
 from cga.executors import local_pool
-from cga.experiment import ExperimentConfig, RunTask, evolve_run, run_seed
+from cga.experiment import ExperimentConfig, RunTask, evolve_run, random_baseline, run_seed
 from cga.fast import FastEvaluator
 from cga.fast.evaluator import OUT_FIELDS, warm_up
 from cga.ga import CyclicGA, GAConfig, random_population
@@ -132,6 +135,23 @@ def one_evolve() -> None:
         print(f"one evolve_run with its files (trajectory, plot, replay): {time.perf_counter() - t0:.2f} s", flush=True)
 
 
+def jobs() -> None:
+    cfg = ExperimentConfig()
+    for slot, layout in enumerate(("1", "2", "3")):
+        times, rates = [], []
+        for run in range(1, cfg.runs + 1):
+            with tempfile.TemporaryDirectory() as d:
+                t0 = time.thread_time()
+                out = evolve_run(RunTask(layout, slot, run, cfg, str(Path(d) / "r")))
+                times.append(time.thread_time() - t0)
+                rates.append(out.memo_hits / out.evaluations)
+        t0 = time.thread_time()
+        random_baseline(layout, slot, cfg)
+        baseline = time.thread_time() - t0
+        print(f"jobs, config{layout}: runs {' '.join(f'{t:.2f}' for t in times)} s (sum {sum(times):.1f} s), "
+              f"memo {' '.join(f'{r:.0%}' for r in rates)}; random baseline {baseline:.2f} s", flush=True)
+
+
 def protocol() -> None:
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as out:
@@ -144,12 +164,15 @@ def protocol() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--protocol", action="store_true", help="also time the full reproduce protocol")
+    ap.add_argument("--jobs", action="store_true", help="also time each run and baseline of the protocol")
     args = ap.parse_args()
     warm_up()
     kernel()
     memo()
     fixed_costs()
     one_evolve()
+    if args.jobs:
+        jobs()
     if args.protocol:
         protocol()
 
