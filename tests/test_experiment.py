@@ -58,6 +58,7 @@ def test_an_interrupted_experiment_reuses_finished_runs(tmp_path) -> None:
     reproduce(SMALL, tmp_path / "part")
     part = tmp_path / "part"
     (part / "summary.csv").unlink()
+    (part / "index.html").unlink()                      # the front page marks it finished
     (part / "config1" / "run-1" / "run.json").unlink()
     reproduce(SMALL, part)
     assert _hashes(part) == _hashes(tmp_path / "full")
@@ -66,7 +67,8 @@ def test_an_interrupted_experiment_reuses_finished_runs(tmp_path) -> None:
 def test_other_settings_in_an_unfinished_folder_are_refused(tmp_path) -> None:
     out = tmp_path / "out"
     reproduce(replace_config(SMALL, seed=8), out)
-    (out / "summary.csv").unlink()                      # unfinished again
+    (out / "summary.csv").unlink()
+    (out / "index.html").unlink()                       # unfinished again
     before = _hashes(out)
     with pytest.raises(InputError, match="other settings"):
         reproduce(SMALL, out)

@@ -101,6 +101,7 @@ def test_resume_with_another_out_is_refused(tmp_path, capsys) -> None:
     out = tmp_path / "evo"
     assert main(["evolve", *SMALL, "--out", str(out)]) == 0
     (out / "run.json").unlink()
+    (out / "index.html").unlink()
     _refused(["evolve", "--resume", str(out), "--out", str(tmp_path / "b"), "--quiet"], capsys, "--out")
     _refused(["reproduce", "--resume", str(out), "--out", str(tmp_path / "b"), "--quiet"], capsys, "--out")
     assert not (tmp_path / "b").exists()
@@ -199,6 +200,7 @@ def test_show_names_the_kind_progress_and_contents(tmp_path, capsys) -> None:
     assert "seed 1, layouts 1, 1 runs, 2 generations, population 8" in text
     assert "config1/run-1: finished, fitness" in text and "summary.csv" in text
     (rep / "summary.csv").unlink()
+    (rep / "index.html").unlink()
     (rep / "config1" / "run-1" / "run.json").unlink()
     assert main(["show", str(rep)]) == 0
     text = capsys.readouterr().out
@@ -209,6 +211,7 @@ def test_show_names_the_kind_progress_and_contents(tmp_path, capsys) -> None:
     sweep.write_text(SWEEP)
     assert main(["sweep", str(sweep), "--out", str(tmp_path / "swp"), "--quiet", "--workers", "1"]) == 0
     (tmp_path / "swp" / "sweep.csv").unlink()
+    (tmp_path / "swp" / "index.html").unlink()
     capsys.readouterr()
     assert main(["show", str(tmp_path / "swp")]) == 0
     text = capsys.readouterr().out
@@ -284,6 +287,7 @@ def test_a_resumed_sweep_clears_what_a_kill_inside_its_own_writes_left(tmp_path)
     assert main(argv) == 0
     finished = _hashes(out)
     (out / "sweep.csv").unlink()
+    (out / "index.html").unlink()
     (out / ".sweep.toml.k1ll3d.tmp").write_text("[base")
     assert main([*argv, "--resume"]) == 0
     assert _hashes(out) == finished
@@ -315,7 +319,7 @@ def _argv(command: list[str], kind: str, mode: str, folder: Path) -> list[str]:
     return [*command, "--out", str(folder), *(["--force"] if mode == "force" else [])]
 
 
-_FINISHED = {"evolve": "run.json", "reproduce": "summary.csv", "sweep": "sweep.csv"}
+_FINISHED = {"evolve": "index.html", "reproduce": "index.html", "sweep": "index.html"}
 
 
 def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_the_same_bytes(tmp_path) -> None:

@@ -709,10 +709,10 @@ def write_summary(out: Path, config: ExperimentConfig, runs: Sequence[RunResult]
                   "random programs that reached"]
     agg = [[layout_slug(layout), *layout_row(rs, base.get(layout))] for layout, rs in groups.items()]
     write_tables(out, "configurations", agg_header, agg, preface)
-    write_tables(out, "summary", header, rows, preface)  # marks the experiment finished
+    write_tables(out, "summary", header, rows, preface)
     for layout, rs in groups.items():
         write_layout_replay(out / layout_slug(layout), [Path(r.folder) for r in rs])
-    write_front_page(out)
+    write_front_page(out)  # last: the front page marks the folder finished (cga.folder)
 
 
 def run_folder_default(root: Path, seed: int, what: str) -> Path:

@@ -9,7 +9,8 @@ before anything else::
 
 * ``kind``: a name in :data:`KINDS`, the registry other commands extend with
   :func:`register_kind`; each kind names the file whose presence marks the folder
-  finished (``run.json`` for a run, ``summary.csv`` for an experiment).
+  finished (for all of today's kinds the front page, ``index.html``, written after
+  the results: ``run.json`` of a run, ``summary.csv`` of an experiment).
 * ``settings_sha256``: of the settings the folder was started with (the text of
   ``settings.toml``, or of the sweep file).
 * ``layouts``: the content of every layout *file* the folder uses, by the name the
@@ -70,10 +71,14 @@ def register_kind(kind: FolderKind) -> FolderKind:
     return kind
 
 
-REPRODUCE = register_kind(FolderKind("reproduce", "summary.csv", "cga reproduce --resume {dir}"))
-EVOLVE = register_kind(FolderKind("evolve", "run.json", "cga evolve --resume {dir}"))
-SWEEP = register_kind(FolderKind("sweep", "sweep.csv", "cga sweep SWEEP.toml --out {dir} --resume"))
-SWEEP_POINT = register_kind(FolderKind("sweep-point", "summary.csv",
+#: The file every kind writes last: the front page (:mod:`cga.view.frontpage`), made
+#: from the results, so a folder whose results are written but whose page is not
+#: (a kill in between) is unfinished, and a resume writes the page.
+FRONT_PAGE = "index.html"
+REPRODUCE = register_kind(FolderKind("reproduce", FRONT_PAGE, "cga reproduce --resume {dir}"))
+EVOLVE = register_kind(FolderKind("evolve", FRONT_PAGE, "cga evolve --resume {dir}"))
+SWEEP = register_kind(FolderKind("sweep", FRONT_PAGE, "cga sweep SWEEP.toml --out {dir} --resume"))
+SWEEP_POINT = register_kind(FolderKind("sweep-point", FRONT_PAGE,
                                        "cga sweep SWEEP.toml --out <the sweep's folder> --resume"))
 
 
