@@ -372,3 +372,14 @@ def test_no_memo_gives_the_same_results_folder(tmp_path, capsys) -> None:
                                      if p.is_file())
     for f in files:
         assert (tmp_path / "memo" / f).read_bytes() == (tmp_path / "plain" / f).read_bytes(), f
+
+
+def test_reproduce_reports_what_the_memo_found(tmp_path, capsys) -> None:
+    argv = ["reproduce", "--runs", "1", "--layouts", "2", "--generations", "40", "--population", "24",
+            "--baseline", "0", "--quiet", "--workers", "1"]
+    assert main([*argv, "--out", str(tmp_path / "a")]) == 0
+    line = [x for x in capsys.readouterr().out.splitlines() if x.startswith("memo: ")]
+    hits, total = (int(w) for w in line[0].split()[1:4:2])
+    assert total == 24 * 41 and 0 < hits < total
+    assert main([*argv, "--no-memo", "--out", str(tmp_path / "b")]) == 0
+    assert "memo: " not in capsys.readouterr().out

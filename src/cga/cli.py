@@ -262,22 +262,26 @@ def _layouts(text: str | None) -> tuple[str, ...] | None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from cga.experiment import reproduce, run_folder_default
+    from cga.experiment import MemoTally, reproduce, run_folder_default
     from cga.folder import REPRODUCE
 
     config = _settings(args, REPRODUCE, runs=args.runs, layouts=_layouts(args.layouts),
                        baseline_programs=args.baseline)
     out = _results_folder(args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce"))
     t0 = time.perf_counter()
+    tally = MemoTally()
     with open_executor(1, args.scheduler) as executor:
         runs, baselines = reproduce(config, out, workers=max(1, args.workers),
                                     progress=_progress(args.quiet, "reproduce"), executor=executor,
-                                    resume=args.resume is not None, force=args.force, memo=not args.no_memo)
+                                    resume=args.resume is not None, force=args.force, memo=not args.no_memo,
+                                    tally=tally)
     wall = time.perf_counter() - t0
     print((out / "summary.md").read_text())
     print((out / "configurations.md").read_text())
     reached = sum(r.reached for r in runs)
     print(f"{reached}/{len(runs)} runs reached the light; wall time {wall:.1f} s; results in {out}")
+    if tally.line():
+        print(tally.line())
     return 0
 
 
@@ -301,7 +305,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_evolve(args: argparse.Namespace) -> int:
-    from cga.experiment import RunTask, evolve_run, open_folder, run_folder_default, write_run
+    from cga.experiment import MemoTally, RunTask, evolve_run, open_folder, run_folder_default, write_run
     from cga.view.frontpage import write_front_page
     from cga.files import atomic_write_text
     from cga.config import to_toml
@@ -330,9 +334,10 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     ttl = "-" if result.time_to_light_s is None else f"{result.time_to_light_s:.1f} s"
     print(f"final best fitness {result.fitness:.1f} at ({result.x:.2f}, {result.y:.2f}); "
           f"reached the light: {'yes' if result.reached else 'no'} ({ttl}); results in {out}")
-    if output.memo_hits:
-        print(f"memo: {output.memo_hits} of {output.evaluations} evaluations "
-              f"({output.memo_hits / output.evaluations:.0%}) reused exactly, not simulated")
+    tally = MemoTally()
+    tally.add(output)
+    if tally.line():
+        print(tally.line())
     return 0
 
 

@@ -75,6 +75,7 @@ __all__ = [
     "write_run",
     "random_baseline",
     "merge_baselines",
+    "MemoTally",
     "gather",
     "WorkerFailure",
     "plan",
@@ -343,6 +344,28 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     return RunOutput(result, files, memo.hits if memo is not None else 0, last.evaluations)
 
 
+@dataclass
+class MemoTally:
+    """How many evaluations of the runs done in this call the memo found, for the
+    console only: it depends on ``--no-memo`` and on where a resume began, so no
+    results folder records it."""
+
+    hits: int = 0
+    evaluations: int = 0
+
+    def add(self, output: RunOutput) -> None:
+        """Count one finished run."""
+        self.hits += output.memo_hits
+        self.evaluations += output.evaluations
+
+    def line(self) -> str | None:
+        """The console line, or None when the memo found nothing."""
+        if not self.hits:
+            return None
+        return (f"memo: {self.hits} of {self.evaluations} evaluations ({self.hits / self.evaluations:.0%}) "
+                "reused exactly, not simulated")
+
+
 def write_run(folder: Path, output: RunOutput) -> RunResult:
     """Write a run's files atomically; its checkpoints, no longer needed, go; then
     ``run.json``, the finished mark, last (a kill before it leaves a run that starts
@@ -605,8 +628,10 @@ def plan_claimed(config: ExperimentConfig, taken: Claim, arenas: dict[str, Arena
 
 def execute(plans: Sequence[Plan], workers: int = 1,
             progress: Callable[[int, int], Callable[[int], None]] | None = None,
-            executor: Executor | None = None) -> list[tuple[list[RunResult], list[BaselineResult]]]:
-    """Do the jobs of several plans together, write each run as it finishes, then the summaries."""
+            executor: Executor | None = None,
+            tally: MemoTally | None = None) -> list[tuple[list[RunResult], list[BaselineResult]]]:
+    """Do the jobs of several plans together, write each run as it finishes, then the
+    summaries; ``tally`` counts what the memo found in the runs done now."""
     jobs = [j for p in plans for j in p.jobs]
     owner = [(k, i) for k, p in enumerate(plans) for i in range(len(p.jobs))]
     tick = progress(sum(j.units for j in jobs), sum(len(p.todo) for p in plans)) if progress else (lambda n: None)
@@ -615,6 +640,8 @@ def execute(plans: Sequence[Plan], workers: int = 1,
         k, j = owner[i]
         if j < len(plans[k].todo):
             write_run(Path(plans[k].todo[j].folder), result)
+            if tally is not None:
+                tally.add(result)
 
     limits = [p.config.job_timeout_s for p in plans if p.config.job_timeout_s > 0]
     results = gather(jobs, executor, tick, on_done, workers=workers, timeout=max(limits) if limits else None)
@@ -631,7 +658,8 @@ def execute(plans: Sequence[Plan], workers: int = 1,
 def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
               executor: Executor | None = None, resume: bool = False,
-              force: bool = False, memo: bool = True) -> tuple[list[RunResult], list[BaselineResult]]:
+              force: bool = False, memo: bool = True,
+              tally: MemoTally | None = None) -> tuple[list[RunResult], list[BaselineResult]]:
     """The paper's protocol: every layout x every run, plus the random baselines.
 
     Runs already finished in ``out`` (their ``run.json`` exists) are loaded, not
@@ -648,13 +676,14 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
         force: a finished experiment in ``out`` is replaced.
         memo: let the fast evaluator reuse exact results (:mod:`cga.fast.memo`);
             the results are the same either way.
+        tally: counts what the memo found (:class:`MemoTally`).
 
     Raises:
         InputError: before anything is written, when ``out`` is not empty and not an
             unfinished experiment with these settings and layouts
             (:func:`cga.folder.claim`).
     """
-    return execute([plan(config, out, REPRODUCE, resume, force, memo)], workers, progress, executor)[0]
+    return execute([plan(config, out, REPRODUCE, resume, force, memo)], workers, progress, executor, tally)[0]
 
 
 def _fmt(v: float | None, digits: int = 1) -> str:
