@@ -198,13 +198,6 @@ def _check_flags(args: argparse.Namespace) -> None:
             raise InputError("command line", "--plot", str(exc)) from None
 
 
-def _results_folder(out: Path) -> Path:
-    """``--out``/``--resume``: a folder, or a path where one can be made."""
-    if out.exists() and not out.is_dir():
-        raise InputError(str(out), "", "exists and is not a folder; --out names a results folder")
-    return out
-
-
 _CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator", "robot", "runs", "layouts",
                    "baseline")
 
@@ -267,7 +260,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     config = _settings(args, REPRODUCE, runs=args.runs, layouts=_layouts(args.layouts),
                        baseline_programs=args.baseline)
-    out = _results_folder(args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce"))
+    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce")
     t0 = time.perf_counter()
     tally = MemoTally()
     with open_executor(1, args.scheduler) as executor:
@@ -294,7 +287,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
     sweep = load_sweep(args.sweep)
-    out = _results_folder(args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep"))
+    out = args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep")
     with open_executor(1, args.scheduler) as executor:
         run_sweep(sweep, out, workers=max(1, args.workers),
                   progress=_progress(args.quiet, f"sweep of {count(len(sweep.points), 'point')}"), executor=executor,
@@ -314,7 +307,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
 
     config = _settings(args, EVOLVE, layouts=(args.config,), runs=1)
     layout = config.layouts[0]
-    out = _results_folder(args.resume or args.out or run_folder_default(Path("results"), config.seed, "evolve"))
+    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "evolve")
     taken, arenas = open_folder(config, out, EVOLVE, resume=args.resume is not None, force=args.force)
     taken.take()
     atomic_write_text(out / "settings.toml", to_toml(config))

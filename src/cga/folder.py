@@ -249,7 +249,7 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
         found = read_marker(folder) if look and folder.exists() else None
         if found is None:
             if look and folder.exists() and (not folder.is_dir() or not _empty(folder)):
-                what = "a file" if not folder.is_dir() else f"not a cga results folder (no {MARKER})"
+                what = "a file, not a folder" if not folder.is_dir() else f"not a cga results folder (no {MARKER})"
                 raise InputError(where, "", f"exists and is {what}; choose another --out")
             return Claim(folder, started_now(), fresh=True)
         marker = found

@@ -87,7 +87,9 @@ def test_threads_give_the_same_results() -> None:
     rng = np.random.default_rng(5)
     pop = random_population(rng, 50)
     keys = draw_keys(rng, len(pop))
-    assert np.array_equal(FastEvaluator(arena, threads=3).raw(pop, keys), FastEvaluator(arena).raw(pop, keys))
+    threaded = FastEvaluator(arena, threads=3)
+    assert np.array_equal(threaded.raw(pop, keys), FastEvaluator(arena).raw(pop, keys))
+    assert threaded._pool is not None  # the batch really was split over threads
 
 
 @given(th=st.floats(-1e4, 1e4), v=st.floats(-1, 1), w=st.sampled_from([0.0, 0.01, -0.0174]),

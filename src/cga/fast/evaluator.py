@@ -115,6 +115,28 @@ def _drive(pa, fa, pc, fc, ml, mr, x, y, th, c, s, clock, moved_to, min_d, ttl, 
     return sa, sc, x, y, th, c, s, moved_to, min_d, ttl, contacts, n_ev
 
 
+@njit(cache=True, inline="always")
+def _note_read(seen, reads, n_reads, slot):  # type: ignore[no-untyped-def]
+    """Append ``slot`` to ``reads`` the first time it is read (``seen``: a bit per slot)."""
+    bit = np.uint64(1) << np.uint64(slot)
+    if not seen & bit:
+        seen |= bit
+        reads[n_reads] = slot
+        n_reads += 1
+    return seen, n_reads
+
+
+@njit(cache=True, inline="always")
+def _light(x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field):  # type: ignore[no-untyped-def]
+    """``(S1, S3)`` now, and the beams' directions, computed again only if the heading
+    ``th`` is not the ``beams_th`` they are for."""
+    if th != beams_th:
+        c1, s1, c3, s3 = _beam_directions(th, beam)
+        beams_th = th
+    r1, r3 = _sensor_readings(x, y, c1, s1, c3, s3, width, height, field)
+    return r1, r3, beams_th, c1, s1, c3, s3
+
+
 @intrinsic
 def _borrowed(typingctx, arr):  # type: ignore[no-untyped-def]
     """A view of ``arr`` that takes part in no reference counting (a null meminfo).
@@ -217,11 +239,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, reads,
     state = np.uint64(key)
     gene = 0
     while gene < 7 and clock < timer:
-        slot = 7 * gene
-        if not (seen >> np.uint64(slot)) & np.uint64(1):
-            seen |= np.uint64(1) << np.uint64(slot)
-            reads[n_reads] = slot
-            n_reads += 1
+        seen, n_reads = _note_read(seen, reads, n_reads, 7 * gene)
         rep = prog[gene, 0]
         next_gene = gene + 1
         passes = 0
@@ -269,11 +287,7 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, reads,
             for j in range(1, 7):
                 if clock >= timer:
                     continue
-                slot = 7 * gene + j
-                if not (seen >> np.uint64(slot)) & np.uint64(1):
-                    seen |= np.uint64(1) << np.uint64(slot)
-                    reads[n_reads] = slot
-                    n_reads += 1
+                seen, n_reads = _note_read(seen, reads, n_reads, 7 * gene + j)
                 code = prog[gene, j]
                 op = table[code, 0]
                 if op == _OP_NULL:
@@ -322,10 +336,8 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, reads,
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
                                 rects, buf, width, height, speed, track, radius)
-                            if th != beams_th:
-                                c1, s1, c3, s3 = _beam_directions(th, beam)
-                                beams_th = th
-                            r1, r3 = _sensor_readings(x, y, c1, s1, c3, s3, width, height, field)
+                            r1, r3, beams_th, c1, s1, c3, s3 = _light(
+                                x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field)
                             if attempt == 0 and r1 < r3:
                                 taken = True
                                 spin = 1
@@ -370,10 +382,8 @@ def _run(prog, table, rects, start, params, iparams, field, key, ev, out, reads,
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, clock, moved_to, min_d, ttl, contacts, n_ev, ev,
                                 rects, buf, width, height, speed, track, radius)
-                            if th != beams_th:
-                                c1, s1, c3, s3 = _beam_directions(th, beam)
-                                beams_th = th
-                            r1, r3 = _sensor_readings(x, y, c1, s1, c3, s3, width, height, field)
+                            r1, r3, beams_th, c1, s1, c3, s3 = _light(
+                                x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field)
                             taken = r1 < r3 if op == _OP_IF_BR else r1 > r3
                     clock = min(clock + cost, timer)  # goto
                     next_gene = table[code, 3] if taken else table[code, 4]
