@@ -13,15 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from collections.abc import Sequence
 from concurrent.futures import Executor
 
+from cga.controllers.reactive import ReactiveController, Sensing
 from cga.ga import Evaluate, Scores
 from cga.program import Program
 from cga.trials import Trials, run_trials, trial_table
 from cga.world.arena import Arena
 from cga.world.robot import RobotModel
 
-__all__ = ["EVALUATORS", "ReferenceEvaluator", "PooledEvaluator", "make_evaluator", "as_trials"]
+__all__ = ["EVALUATORS", "ReferenceEvaluator", "ReactiveReferenceEvaluator", "PooledEvaluator", "make_evaluator", "as_trials"]
 
 #: Names accepted by ``--evaluator`` and the ``evaluator`` config key.
 EVALUATORS = ("fast", "reference")
@@ -43,9 +45,25 @@ class ReferenceEvaluator:
         self.trials = as_trials(trials, robot)
 
     def __call__(self, population: np.ndarray, keys: np.ndarray) -> Scores:
-        runs = [run_trials(Program.from_array(p), self.trials, int(k)) for p, k in zip(population, keys)]
-        t = trial_table(runs)
+        return self.scores([Program.from_array(p) for p in population], keys)
+
+    def scores(self, controllers: Sequence[Program | ReactiveController], keys: np.ndarray) -> Scores:
+        """The scores of any controllers the reference runs (:func:`cga.trials.run_trials`)."""
+        t = trial_table([run_trials(c, self.trials, int(k)) for c, k in zip(controllers, keys)])
         return self.trials.scores(t["x"], t["y"], t["min_distance"], t["time_to_light"], t["band_samples"])
+
+
+class ReactiveReferenceEvaluator(ReferenceEvaluator):
+    """Scores batches of reactive controllers with the reference runner, as
+    :class:`cga.fast.evaluator.ReactiveEvaluator` takes them: ``actions`` ``(n, states,
+    longest, 3)``, ``lengths`` ``(n, states)``, keys ``(n,)``."""
+
+    def __init__(self, trials: Trials | Arena, sensing: Sensing, robot: RobotModel | None = None) -> None:
+        super().__init__(trials, robot)
+        self.sensing = Sensing(sensing)
+
+    def __call__(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray) -> Scores:  # type: ignore[override]
+        return self.scores([ReactiveController(self.sensing, a, n) for a, n in zip(actions, lengths)], keys)
 
 
 def make_evaluator(name: str, trials: Trials | Arena, robot: RobotModel | None = None, memo: bool = True,

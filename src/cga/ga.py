@@ -39,6 +39,9 @@ __all__ = [
     "GenerationRecord",
     "Observer",
     "CyclicGA",
+    "Chromosome",
+    "MachineCode",
+    "MACHINE_CODE",
     "random_population",
     "random_instructions",
     "roulette",
@@ -95,7 +98,8 @@ class Scores(NamedTuple):
     y: np.ndarray
 
 
-#: An evaluator: ``(population (n, 7, 7) int16, keys (n,) uint64) -> Scores``.
+#: An evaluator: ``(population (n, *chromosome.shape) int16, keys (n,) uint64) -> Scores``
+#: (``(n, 7, 7)`` for the machine code).
 Evaluate = Callable[[np.ndarray, np.ndarray], Scores]
 
 
@@ -182,9 +186,11 @@ def roulette(rng: np.random.Generator, fitness: np.ndarray, k: int) -> np.ndarra
 
 
 def crossover(rng: np.random.Generator, first: np.ndarray, second: np.ndarray) -> np.ndarray:
-    """One-point crossover at gene boundaries for each pair: ``(m, 7, 7)`` children."""
-    index = rng.integers(0, N_GENES, size=len(first))
-    take_first = np.arange(N_GENES)[None, :] <= index[:, None]
+    """One-point crossover at gene boundaries for each pair: ``(m, genes, fields)``
+    children (``(m, 7, 7)`` for the machine code)."""
+    genes = first.shape[1]
+    index = rng.integers(0, genes, size=len(first))
+    take_first = np.arange(genes)[None, :] <= index[:, None]
     return np.where(take_first[:, :, None], first, second).astype(np.int16)
 
 
@@ -204,6 +210,45 @@ def mutate(rng: np.random.Generator, pop: np.ndarray, bit_flip_rate: float,
     return out
 
 
+class Chromosome(Protocol):
+    """What the GA evolves: arrays of genes, made and mutated by these operators;
+    crossover cuts at gene boundaries (axis 1)."""
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """One chromosome's ``(genes, fields)``."""
+        ...
+
+    def random(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """Generation 0: ``(n, genes, fields)`` int16."""
+        ...
+
+    def mutate(self, rng: np.random.Generator, pop: np.ndarray, bit_flip_rate: float,
+               replace_rate: float) -> np.ndarray:
+        """Mutated copies of ``pop``."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class MachineCode:
+    """The paper's chromosome (§IV.B): 7 genes of a loop count and 6 instructions."""
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return N_GENES, 1 + GENE_LENGTH
+
+    def random(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        return random_population(rng, n)
+
+    def mutate(self, rng: np.random.Generator, pop: np.ndarray, bit_flip_rate: float,
+               replace_rate: float) -> np.ndarray:
+        return mutate(rng, pop, bit_flip_rate, replace_rate)
+
+
+#: The paper's chromosome.
+MACHINE_CODE = MachineCode()
+
+
 class CyclicGA:
     """The GA of one run.
 
@@ -212,16 +257,19 @@ class CyclicGA:
         evaluate: scores a population (reference or fast evaluator, local or remote).
         seed: the run's seed sequence; all randomness comes from it.
         observers: objects with an ``on_generation(ga, record)`` method.
+        chromosome: what is evolved (the paper's machine code by default; the
+            chromosomes of other CGAs, :mod:`cga.controllers.segments`).
     """
 
     def __init__(self, config: GAConfig, evaluate: Evaluate, seed: np.random.SeedSequence,
-                 observers: Sequence[object] = ()) -> None:
+                 observers: Sequence[object] = (), chromosome: Chromosome = MACHINE_CODE) -> None:
         self.config = config
         self.evaluate = evaluate
         self.seed = seed
         self.observers = list(observers)
+        self.chromosome = chromosome
         self.generation = -1
-        self.population = np.empty((0, N_GENES, 1 + GENE_LENGTH), dtype=np.int16)
+        self.population = np.empty((0, *chromosome.shape), dtype=np.int16)
         self.scores: Scores | None = None
         self.keys = np.empty(0, dtype=np.uint64)
         self.evaluations = 0
@@ -247,7 +295,7 @@ class CyclicGA:
         rng = generation_rng(self.seed, self.generation)
         cfg = self.config
         if self.generation == 0:
-            self.population = random_population(rng, cfg.population)
+            self.population = self.chromosome.random(rng, cfg.population)
         else:
             assert self.scores is not None
             f = self.scores.fitness
@@ -255,7 +303,7 @@ class CyclicGA:
             n_children = cfg.population - cfg.elites
             parents = roulette(rng, f, 2 * n_children).reshape(2, n_children)
             children = crossover(rng, self.population[parents[0]], self.population[parents[1]])
-            children = mutate(rng, children, cfg.bit_flip_rate, cfg.replace_rate)
+            children = self.chromosome.mutate(rng, children, cfg.bit_flip_rate, cfg.replace_rate)
             self.population = np.concatenate([self.population[elite], children]).astype(np.int16)
         self.keys = draw_keys(rng, len(self.population))
         return self.population, self.keys

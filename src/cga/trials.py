@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cga.controllers.reactive import ReactiveController
+from cga.controllers.reactive_executor import run_reactive
 from cga.evaluation import Evaluation, fitness
 from cga.executor import run_program
 from cga.ga import Scores
@@ -148,11 +150,17 @@ def trial_table(runs: list[list[Evaluation]]) -> dict[str, np.ndarray]:
             "band_samples": column(lambda r: r.band_samples)}
 
 
-def run_trials(program: Program, trials: Trials, key: int = 0, record: bool = False,
+def run_trials(controller: Program | ReactiveController, trials: Trials, key: int = 0, record: bool = False,
                trace: Trace | None = None, only: int | None = None) -> list[Evaluation]:
-    """Run ``program`` in every trial (the reference); trial ``t`` with
-    :func:`cga.randomness.trial_key` ``(key, t)``.  ``only``: just that trial
-    (a list of one), with ``trace`` if given."""
+    """Run ``controller`` in every trial (the reference: :func:`cga.executor.run_program`
+    for machine code, :func:`cga.controllers.reactive_executor.run_reactive` for a
+    reactive controller); trial ``t`` with :func:`cga.randomness.trial_key` ``(key, t)``.
+    ``only``: just that trial (a list of one), with ``trace`` if given (machine code)."""
     picked = range(trials.count) if only is None else (only,)
-    return [run_program(program, trials.arenas[t], trials.robot, trial_key(key, t), record,
+    if isinstance(controller, ReactiveController):
+        if trace is not None:
+            raise ValueError("a trace follows machine code only")
+        return [run_reactive(controller, trials.arenas[t], trials.robot, trial_key(key, t), record, trials.noise,
+                             trials.walls) for t in picked]
+    return [run_program(controller, trials.arenas[t], trials.robot, trial_key(key, t), record,
                         trace if only is not None else None, trials.noise, trials.walls) for t in picked]

@@ -22,10 +22,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cga.evaluator import ReferenceEvaluator
+from cga.controllers.reactive import STATES, ReactiveController, Sensing
+from cga.controllers.reactive_executor import run_reactive
+from cga.evaluator import ReactiveReferenceEvaluator, ReferenceEvaluator
 from cga.executor import run_program
 from cga.fast import FastEvaluator
-from cga.fast.evaluator import OUT_FIELDS
+from cga.fast.evaluator import OUT_FIELDS, ReactiveEvaluator
 from cga.ga import random_population
 from cga.program import Program
 from cga.programfile import parse_scheme_many
@@ -246,3 +248,92 @@ def test_one_trial_of_a_task_is_the_papers_evaluation_bit_for_bit() -> None:
     task = load_task("paper-2")
     for a, b in zip(FastEvaluator(task.trials(PAPER))(pop, keys), FastEvaluator(load_layout(2))(pop, keys)):
         assert np.array_equal(a, b, equal_nan=True)
+
+
+# ---------------------------------------------------------------- reactive controllers (issue 12)
+# The segment machine of cga.controllers: open loop (the single-loop CGA), a segment
+# per sensor state, and the tabulated reactive policy, each held to
+# cga.controllers.reactive_executor.run_reactive, event for event and in the batch.
+
+
+def _random_reactive(rng: np.random.Generator, sensing: Sensing, n: int, longest: int,
+                     most_ticks: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` random controllers: ``actions`` ``(n, states, longest, 3)`` and ``lengths``;
+    a tenth of them hold actions of one tick, and some segments stand still."""
+    states = STATES[sensing]
+    actions = np.zeros((n, states, longest, 3), dtype=np.int16)
+    actions[..., :2] = rng.integers(-1, 2, size=(n, states, longest, 2))
+    actions[..., 2] = rng.integers(1, most_ticks + 1, size=(n, states, longest))
+    actions[: n // 10, ..., 2] = 1
+    actions[n // 10: n // 5, ..., :2] = 0
+    lengths = rng.integers(1, longest + 1, size=(n, states)).astype(np.int16)
+    return actions, lengths
+
+
+def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, trials: Trials,
+                    keys: np.ndarray) -> int:
+    """Every trial of every controller: the recorded runs equal, every batch result
+    equal, and both evaluators' scores equal."""
+    fast = ReactiveEvaluator(trials, sensing)
+    batch = fast.raw(actions, lengths, keys)
+    for i in range(len(actions)):
+        controller = ReactiveController(sensing, actions[i], lengths[i])
+        for t, ref in enumerate(run_trials(controller, trials, int(keys[i]), record=True)):
+            assert fast.run(controller, int(keys[i]), record=True, trial=t) == ref, (i, t)
+            x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, t, :11]
+            assert (x, y, dmin, clock) == (ref.x, ref.y, ref.min_distance, ref.time_ticks), (i, t)
+            assert math.degrees(th) % 360.0 == ref.heading_deg
+            assert (ttl if ttl >= 0 else None) == ref.time_to_light
+            assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
+                ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws), (i, t)
+            assert int(batch[i, t, OUT_FIELDS.index("band_samples")]) == ref.band_samples, (i, t)
+    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(
+        fast(actions, lengths, keys), ReactiveReferenceEvaluator(trials, sensing)(actions, lengths, keys)))
+    return len(actions) * trials.count
+
+
+#: (sensing, longest segment): the single-loop CGA's 16 genes, 4 genes a state, a policy table.
+REACTIVE_KINDS = [(Sensing.NONE, 16), (Sensing.BRIGHTER, 4), (Sensing.READING, 1)]
+
+
+@pytest.mark.parametrize(("sensing", "longest"), REACTIVE_KINDS)
+def test_reactive_controllers_in_the_paper_layouts(sensing: Sensing, longest: int) -> None:
+    rng = np.random.default_rng(120 + int(sensing))
+    n = 0
+    for layout in ("1", "2", "3"):
+        actions, lengths = _random_reactive(rng, sensing, 300, longest)
+        n += _check_reactive(sensing, actions, lengths, Trials((load_layout(layout),), SHORT),
+                             draw_keys(rng, len(actions)))
+        actions, lengths = _random_reactive(rng, sensing, 20, longest, most_ticks=200)
+        n += _check_reactive(sensing, actions, lengths, Trials((load_layout(layout),), PAPER),
+                             draw_keys(rng, len(actions)))
+    assert n == 960
+
+
+@pytest.mark.parametrize(("sensing", "longest"), REACTIVE_KINDS)
+def test_reactive_controllers_on_a_noisy_robot_in_several_trials(sensing: Sensing, longest: int) -> None:
+    rng = np.random.default_rng(130 + int(sensing))
+    task = Task("t", generator=LayoutGenerator(seed=4, count=2, test_count=1),
+                starts=((285.0, 285.0, 225.0), (285.0, 150.0, 180.0)), timer_ticks=1500, noise=NOISY)
+    actions, lengths = _random_reactive(rng, sensing, 150, longest)
+    assert _check_reactive(sensing, actions, lengths, task.trials(), draw_keys(rng, len(actions))) == 600
+    walls = Trials((load_layout(2),), SHORT, fitness="wall-following")
+    actions, lengths = _random_reactive(rng, sensing, 150, longest)
+    assert _check_reactive(sensing, actions, lengths, walls, draw_keys(rng, len(actions))) == 150
+
+
+def test_the_reactive_kernel_reads_the_sensors_it_is_told_to() -> None:
+    # The same actions: open loop never branches; a policy that turns toward the
+    # brighter side reaches the light of configuration 2 from its start, which an
+    # open-loop forward drive does not (the wall is in between).
+    arena = load_layout(2)
+    forward = np.array([[[1, 1, 10]]], dtype=np.int16)
+    open_loop = ReactiveEvaluator(arena, Sensing.NONE).run(ReactiveController(Sensing.NONE, forward, [1]))
+    assert open_loop.branches == 0
+    readings = np.arange(STATES[Sensing.READING])
+    s1, s3, bumped = readings // 2 // 101, readings // 2 % 101, readings % 2
+    table = np.where(bumped == 1, 3 * 0 + 1, np.where(s1 < s3, 3 * 2 + 0, np.where(s1 > s3, 3 * 0 + 2, 8)))
+    policy = ReactiveController.policy(table, 10)
+    steered = ReactiveEvaluator(arena, Sensing.READING).run(policy, record=True)
+    assert steered == run_reactive(policy, arena, record=True)
+    assert steered.branches > 0 and steered.min_distance < open_loop.min_distance

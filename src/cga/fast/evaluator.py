@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,7 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from cga.controllers.reactive import STATES, ReactiveController, Sensing
 from cga.evaluation import Evaluation, Event, fitness
 from cga.executor import STARTUP_OPCODES
 from cga.fast.kernels import L, M, N, W
@@ -37,7 +39,7 @@ from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import BAND, SAMPLE_QUANTA
 
-__all__ = ["FastEvaluator", "FastPathUnsupported", "check_supported", "run_program_fast", "warm_up", "OUT_FIELDS"]
+__all__ = ["FastEvaluator", "ReactiveEvaluator", "FastPathUnsupported", "check_supported", "run_program_fast", "warm_up", "OUT_FIELDS"]
 
 #: Layout of the per-program result vector.
 OUT_FIELDS = ("x", "y", "th", "clock", "min_distance", "time_to_light", "halted",
@@ -188,6 +190,67 @@ def _light(x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field, sigma
     return r1, r3, beams_th, c1, s1, c3, s3, ns, nd
 
 
+@njit(cache=True, inline="always")
+def _start(start, nz, key, params, iparams, rects):  # type: ignore[no-untyped-def]
+    """Mirror of the start of ``Simulation`` and of every translation: the start pose
+    (jittered, and the motor mismatch drawn, on a noisy robot: ``Simulation._start_noise``),
+    then the startup opcodes.  Returns the pose, its cosine and sine, the noise stream
+    ``ns`` of ``key`` and its draws ``nd``, the mismatch, the wheels' speed fractions,
+    the clock (quanta), the least distance to the light and the time to it (-1: not yet)."""
+    x, y, th = start[0], start[1], start[2]
+    width, height, radius = params[0], params[1], params[6]
+    cost, timer, startup = iparams[1], iparams[2], iparams[3]
+    ns = key + _NOISE_OFFSET
+    nd = 0
+    mismatch = 0.0
+    gl = 1.0
+    gr = 1.0
+    if nz[4] != 0.0:
+        ns, nd, u = _draw(ns, nd)
+        jx = x + _spread(u, nz[4])
+        ns, nd, u = _draw(ns, nd)
+        jy = y + _spread(u, nz[4])
+        if not _is_blocked(jx, jy, width, height, rects):
+            x, y = jx, jy
+    if nz[5] != 0.0:
+        ns, nd, u = _draw(ns, nd)
+        th += _spread(u, nz[5])
+    if nz[0] != 0.0:
+        ns, nd, u = _draw(ns, nd)
+        mismatch = _spread(u, nz[0])
+        gl, gr = _wheel_gains(mismatch, 0.0, 0.0, 0.0)
+    c, s = _heading_trig(th)
+    clock = 0
+    for _ in range(startup):
+        clock, ns, nd = _opcode(clock, cost, timer, nz[3], ns, nd)
+    min_d = math.sqrt(x * x + y * y)
+    ttl = 0.0 if min_d <= radius else -1.0
+    return x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl
+
+
+@njit(cache=True, inline="always")
+def _finish(out, x, y, th, clock, min_d, ttl, halted, contacts, branches, executed, draws, n_ev, ev_rows,  # type: ignore[no-untyped-def]
+            n_reads, band, nd):
+    """Write the result vector (:data:`OUT_FIELDS`)."""
+    out[0] = x
+    out[1] = y
+    out[2] = th
+    out[3] = clock / _QPT
+    out[4] = min_d
+    out[5] = ttl
+    out[6] = 1.0 if halted else 0.0
+    out[7] = contacts
+    out[8] = branches
+    out[9] = executed
+    out[10] = draws
+    out[11] = min(n_ev, ev_rows)
+    out[12] = 1.0 if n_ev > ev_rows else 0.0
+    out[13] = n_ev  # motions and branches actually simulated (skipped cycles excluded)
+    out[14] = n_reads
+    out[15] = band
+    out[16] = nd
+
+
 @intrinsic
 def _borrowed(typingctx, arr):  # type: ignore[no-untyped-def]
     """A view of ``arr`` that takes part in no reference counting (a null meminfo).
@@ -275,41 +338,13 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     turn_q, cost, timer, startup, walls = iparams[0], iparams[1], iparams[2], iparams[3], iparams[4] != 0
     speed_noise, sigma, jitter = nz[1], nz[2], nz[3]
     snap_ok[:] = False
-    x, y, th = start[0], start[1], start[2]
-    ns = key + _NOISE_OFFSET
-    nd = 0
-    mismatch = 0.0
-    gl = 1.0
-    gr = 1.0
-    if nz[4] != 0.0:
-        ns, nd, u = _draw(ns, nd)
-        jx = x + _spread(u, nz[4])
-        ns, nd, u = _draw(ns, nd)
-        jy = y + _spread(u, nz[4])
-        if not _is_blocked(jx, jy, width, height, rects):
-            x, y = jx, jy
-    if nz[5] != 0.0:
-        ns, nd, u = _draw(ns, nd)
-        th += _spread(u, nz[5])
-    if nz[0] != 0.0:
-        ns, nd, u = _draw(ns, nd)
-        mismatch = _spread(u, nz[0])
-        gl, gr = _wheel_gains(mismatch, 0.0, 0.0, 0.0)
-    c, s = _heading_trig(th)
+    x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects)
     beams_th = math.nan
     c1 = s1 = c3 = s3 = 0.0
-    ml = 0
-    mr = 0
-    pa = False
-    pc = False
-    fa = True
-    fc = True
-    clock = 0
-    for _ in range(startup):
-        clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)
+    ml = mr = 0
+    pa = pc = False
+    fa = fc = True
     moved_to = 0
-    min_d = math.sqrt(x * x + y * y)
-    ttl = 0.0 if min_d <= radius else -1.0
     contacts = 0
     band = 0
     branches = 0
@@ -498,23 +533,8 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
         x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
         rects, buf, params, walls)
-    out[0] = x
-    out[1] = y
-    out[2] = th
-    out[3] = clock / _QPT
-    out[4] = min_d
-    out[5] = ttl
-    out[6] = 1.0 if halted else 0.0
-    out[7] = contacts
-    out[8] = branches
-    out[9] = executed
-    out[10] = draws
-    out[11] = min(n_ev, ev.shape[0])
-    out[12] = 1.0 if n_ev > ev.shape[0] else 0.0
-    out[13] = n_ev  # motions and branches actually simulated (skipped cycles excluded)
-    out[14] = n_reads
-    out[15] = band
-    out[16] = nd
+    _finish(out, x, y, th, clock, min_d, ttl, halted, contacts, branches, executed, draws, n_ev, ev.shape[0],
+            n_reads, band, nd)
     return seen, n_reads
 
 
@@ -542,6 +562,114 @@ def _run_trials(pop, table, rects, rect_ofs, starts, params, iparams, field, nz,
             seen, n_reads = _run(pop[i], table, rects[rect_ofs[t]:rect_ofs[t + 1]], starts[t], params, iparams,
                                  field, nz, key, ev, out[i, t], reads[i], skip_cycles, buf, snap_f, snap_i,
                                  snap_ok, seen, n_reads)
+
+
+@njit(cache=True)
+def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, field, nz, key, ev, out,  # type: ignore[no-untyped-def]
+                  buf):
+    """Mirror of :func:`cga.controllers.reactive_executor.run_reactive`: one reactive
+    controller (``actions`` ``(states, longest, 3)``, ``lengths`` ``(states,)``, ``sensing``
+    a :class:`cga.controllers.reactive.Sensing`) in one trial; results into ``out`` (the
+    fields of :data:`OUT_FIELDS`; ``instructions`` counts actions), events into ``ev``.
+    The state and the helpers are :func:`_run`'s."""
+    actions = _borrowed(actions)
+    lengths = _borrowed(lengths)
+    rects = _borrowed(rects)
+    field = _borrowed(field)
+    params = _borrowed(params)
+    ev = _borrowed(ev)
+    buf = _borrowed(buf)
+    width, height, beam, reach, radius = params[0], params[1], params[4], params[5], params[6]
+    cost, timer, startup, walls = iparams[1], iparams[2], iparams[3], iparams[4] != 0
+    speed_noise, sigma, jitter = nz[1], nz[2], nz[3]
+    x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects)
+    beams_th = math.nan
+    c1 = s1 = c3 = s3 = 0.0
+    ml = mr = 0
+    pa = pc = False
+    fa = fc = True
+    moved_to = 0
+    contacts = 0
+    band = 0
+    branches = 0
+    n_ev = 0
+    steps = 0
+    state = -1
+    index = 0
+    while clock < timer:
+        now = 0
+        if sensing != 0:
+            clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_2
+            x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
+                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+                rects, buf, params, walls)
+            bumped = 1 if _bumper_pressed(x, y, c, s, reach, width, height, rects) else 0
+            clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_1, SENSOR_3
+            x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
+                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+                rects, buf, params, walls)
+            r1, r3, beams_th, c1, s1, c3, s3, ns, nd = _light(
+                x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field, sigma, ns, nd)
+            if sensing == 1:
+                now = 2 * bumped + (1 if r1 < r3 else 0)
+            else:
+                now = (r1 * 101 + r3) * 2 + bumped
+        if now != state:
+            if state >= 0:
+                branches += 1
+                _event(ev, n_ev, clock, 2, x, y, th, state, now)
+                n_ev += 1
+            state = now
+            index = 0
+        if clock >= timer:
+            break
+        for wheel in range(2):
+            sign = actions[state, index, wheel]
+            if sign != 0:
+                clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # dir X
+                if wheel == 0:
+                    fa = sign > 0
+                else:
+                    fc = sign > 0
+                ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
+                    pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
+                    band, n_ev, ev, rects, buf, params, walls, mismatch, speed_noise, ns, nd)
+            clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # out X
+            if wheel == 0:
+                pa = sign != 0
+            else:
+                pc = sign != 0
+            ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
+                pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
+                band, n_ev, ev, rects, buf, params, walls, mismatch, speed_noise, ns, nd)
+        clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # Wait
+        clock = min(clock + actions[state, index, 2] * _QPT, timer)
+        steps += 1
+        index += 1
+        if index == lengths[state]:
+            index = 0
+    x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
+        x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+        rects, buf, params, walls)
+    _finish(out, x, y, th, clock, min_d, ttl, clock < timer, contacts, branches, steps, 0, n_ev, ev.shape[0],
+            0, band, nd)
+
+
+@njit(cache=True, nogil=True)
+def _run_reactive_trials(actions, lengths, sensing, rects, rect_ofs, starts, params, iparams, field, nz,  # type: ignore[no-untyped-def]
+                         keys, out):
+    """:func:`_run_reactive` for each controller ``i`` (``actions[i]``, ``lengths[i]``) in
+    each trial, as :func:`_run_trials` does for programs."""
+    ev = np.empty((0, 7))
+    most = 0
+    for t in range(starts.shape[0]):
+        most = max(most, rect_ofs[t + 1] - rect_ofs[t])
+    buf = np.empty(8 * (most + 1))
+    for i in range(actions.shape[0]):
+        for t in range(starts.shape[0]):
+            key = keys[i] + np.uint64(t) * _TRIAL_STRIDE
+            _run_reactive(actions[i], lengths[i], sensing, rects[rect_ofs[t]:rect_ofs[t + 1]], starts[t], params,
+                          iparams, field, nz, key, ev, out[i, t], buf)
 
 
 #: The model parameters this kernel implements.  A field added to the robot model or
@@ -586,7 +714,97 @@ def check_supported(robot: RobotModel, noise: Noise | None = None) -> None:
             f"the fast evaluator does not implement {', '.join(missing)}; use --evaluator reference")
 
 
-class FastEvaluator:
+class _KernelTrials:
+    """The trials of one evaluation as the kernels' arrays, and the threads that split a batch.
+
+    Args:
+        trials: the trials (:class:`cga.trials.Trials`), or one arena: the paper's evaluation there.
+        robot: physical constants, with an arena (trials carry their own).
+        threads: split each batch over this many threads (the kernels release the GIL).
+
+    Raises:
+        FastPathUnsupported: for a model parameter the kernels do not implement.
+    """
+
+    def __init__(self, trials: Trials | Arena, robot: RobotModel | None = None, threads: int = 1) -> None:
+        trials = as_trials(trials, robot)
+        check_supported(trials.robot, trials.noise)
+        if threads < 1:
+            raise ValueError("threads must be at least 1")
+        self.trials = trials
+        self.threads = threads
+        self.arena = trials.arenas[0]
+        self.robot = r = trials.robot
+        rects = [np.asarray(a.rects, dtype=np.float64).reshape(-1, 4) for a in trials.arenas]
+        self._rects = np.ascontiguousarray(np.concatenate(rects))
+        self._rect_ofs = np.cumsum([0] + [len(x) for x in rects]).astype(np.int64)
+        self._starts = np.array([[a.start[0], a.start[1], math.radians(a.start[2])] for a in trials.arenas])
+        speed, track, beam, reach = r.as_tuple()
+        self._params = np.array([self.arena.width, self.arena.height, speed, track, beam, reach,
+                                 r.success_radius])
+        self._iparams = np.array([r.turn_ticks * QUANTA_PER_TICK, r.opcode_quanta, r.timer_quanta,
+                                  STARTUP_OPCODES, int(trials.walls)], dtype=np.int64)
+        self._field = np.array(r.light.as_tuple())
+        self._noise = np.array(trials.noise.as_tuple())
+        self._pool: Any = None
+
+    def _world(self) -> tuple[np.ndarray, ...]:
+        """The kernels' world arguments: obstacles, their offsets, starts, parameters, field, noise."""
+        return (self._rects, self._rect_ofs, self._starts, self._params, self._iparams, self._field, self._noise)
+
+    def _split(self, n: int, call: Callable[[int, int], None]) -> None:
+        """``call(a, b)`` for slices of ``range(n)``: at once, or spread over the threads."""
+        if self.threads == 1 or n < 2:
+            call(0, n)
+            return
+        if self._pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(self.threads)
+        bounds = np.linspace(0, n, min(4 * self.threads, n) + 1).astype(int)
+        futures = [self._pool.submit(call, a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+        for f in futures:
+            f.result()
+
+    def _trial(self, trial: int) -> tuple[Any, ...]:
+        """One trial's kernel arguments: its obstacles, start, parameters, field and noise, and a buffer."""
+        a, b = self._rect_ofs[trial], self._rect_ofs[trial + 1]
+        return (self._rects[a:b], self._starts[trial], self._params, self._iparams, self._field, self._noise,
+                np.empty(8 * (b - a + 1)))
+
+    def __getstate__(self) -> dict[str, object]:
+        # A copy sent to another process starts with its own threads.
+        state = dict(self.__dict__)
+        state["_pool"] = None
+        return state
+
+
+def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int) -> Evaluation:
+    """The :class:`Evaluation` of one kernel result vector and its events."""
+    if record and out[12]:
+        raise RuntimeError(f"more than {max_events} events; raise max_events")
+    events = None
+    if record:
+        events = tuple(Event(float(e[0]), int(e[1]), float(e[2]), float(e[3]), float(e[4]),
+                             int(e[5]), int(e[6])) for e in ev[: int(out[11])])
+    halted = bool(out[6])
+    ttl = float(out[5])
+    return Evaluation(
+        x=float(out[0]), y=float(out[1]), heading_deg=math.degrees(out[2]) % 360.0,
+        time_ticks=float(out[3]), fitness=fitness(float(out[0]), float(out[1])),
+        min_distance=float(out[4]), time_to_light=ttl if ttl >= 0.0 else None,
+        reached=ttl >= 0.0, halted=halted, timed_out=not halted,
+        contacts=int(out[7]), branches=int(out[8]), instructions=int(out[9]),
+        random_draws=int(out[10]), events=events, band_samples=int(out[15]),
+    )
+
+
+def _scores(trials: Trials, out: np.ndarray) -> Scores:
+    """The GA's scores of ``(n, trials, len(OUT_FIELDS))`` result vectors."""
+    return trials.scores(out[:, :, 0], out[:, :, 1], out[:, :, 4], out[:, :, 5], out[:, :, 15])
+
+
+class FastEvaluator(_KernelTrials):
     """Scores populations with the compiled kernel.
 
     Args:
@@ -604,29 +822,10 @@ class FastEvaluator:
 
     def __init__(self, trials: Trials | Arena, robot: RobotModel | None = None, memo: bool = True,
                  threads: int = 1) -> None:
-        trials = as_trials(trials, robot)
-        check_supported(trials.robot, trials.noise)
-        if threads < 1:
-            raise ValueError("threads must be at least 1")
-        self.trials = trials
+        super().__init__(trials, robot, threads)
         #: The exact memo of :meth:`__call__` (None with ``memo=False`` or a noisy robot).
-        self.memo = EvaluationMemo() if memo and trials.noise.silent else None
-        self.threads = threads
-        self.arena = trials.arenas[0]
-        self.robot = r = trials.robot
+        self.memo = EvaluationMemo() if memo and self.trials.noise.silent else None
         self._table = decode_table()
-        rects = [np.asarray(a.rects, dtype=np.float64).reshape(-1, 4) for a in trials.arenas]
-        self._rects = np.ascontiguousarray(np.concatenate(rects))
-        self._rect_ofs = np.cumsum([0] + [len(x) for x in rects]).astype(np.int64)
-        self._starts = np.array([[a.start[0], a.start[1], math.radians(a.start[2])] for a in trials.arenas])
-        speed, track, beam, reach = r.as_tuple()
-        self._params = np.array([self.arena.width, self.arena.height, speed, track, beam, reach,
-                                 r.success_radius])
-        self._iparams = np.array([r.turn_ticks * QUANTA_PER_TICK, r.opcode_quanta, r.timer_quanta,
-                                  STARTUP_OPCODES, int(trials.walls)], dtype=np.int64)
-        self._field = np.array(r.light.as_tuple())
-        self._noise = np.array(trials.noise.as_tuple())
-        self._pool: Any = None
 
     def raw(self, population: np.ndarray, keys: np.ndarray, skip_cycles: bool = True) -> np.ndarray:
         """``(n, trials, len(OUT_FIELDS))`` result vectors for a ``(n, 7, 7)`` population.
@@ -640,20 +839,12 @@ class FastEvaluator:
         """The kernel's result vectors and read slots for a checked population."""
         out = np.zeros((len(pop), self.trials.count, _N_OUT))
         reads = np.zeros((len(pop), 49), dtype=np.int8)
-        args = (self._table, self._rects, self._rect_ofs, self._starts, self._params, self._iparams, self._field,
-                self._noise)
-        if self.threads == 1 or len(pop) < 2:
-            _run_trials(pop, *args, keys, out, reads, skip_cycles)
-            return out, reads
-        if self._pool is None:
-            from concurrent.futures import ThreadPoolExecutor
+        world = self._world()
 
-            self._pool = ThreadPoolExecutor(self.threads)
-        bounds = np.linspace(0, len(pop), min(4 * self.threads, len(pop)) + 1).astype(int)
-        futures = [self._pool.submit(_run_trials, pop[a:b], *args, keys[a:b], out[a:b], reads[a:b], skip_cycles)
-                   for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-        for f in futures:
-            f.result()
+        def call(a: int, b: int) -> None:
+            _run_trials(pop[a:b], self._table, *world, keys[a:b], out[a:b], reads[a:b], skip_cycles)
+
+        self._split(len(pop), call)
         return out, reads
 
     def evaluate(self, population: np.ndarray, keys: np.ndarray) -> np.ndarray:
@@ -681,14 +872,12 @@ class FastEvaluator:
 
     def __getstate__(self) -> dict[str, object]:
         # A copy sent to another process starts with an empty memo and its own threads.
-        state = dict(self.__dict__)
+        state = super().__getstate__()
         state["memo"] = EvaluationMemo() if self.memo is not None else None
-        state["_pool"] = None
         return state
 
     def __call__(self, population: np.ndarray, keys: np.ndarray) -> Scores:
-        out = self.evaluate(population, keys)
-        return self.trials.scores(out[:, :, 0], out[:, :, 1], out[:, :, 4], out[:, :, 5], out[:, :, 15])
+        return _scores(self.trials, self.evaluate(population, keys))
 
     def run(self, program: Program, key: int = 0, record: bool = False,
             max_events: int = 200_000, trial: int = 0) -> Evaluation:
@@ -696,27 +885,66 @@ class FastEvaluator:
         :func:`cga.executor.run_program` with the trial's arena, key and noise)."""
         ev = np.zeros((max_events if record else 0, 7))
         out = np.zeros(_N_OUT)
-        a, b = self._rect_ofs[trial], self._rect_ofs[trial + 1]
-        _run(program.to_array(), self._table, self._rects[a:b], self._starts[trial], self._params,
-             self._iparams, self._field, self._noise, np.uint64(trial_key(key, trial)), ev, out,
-             np.zeros(49, dtype=np.int8), not record, np.empty(8 * (b - a + 1)), np.empty((7, 5)),
-             np.empty((7, 14), dtype=np.int64), np.zeros(7, dtype=np.bool_), np.uint64(0), 0)
-        if record and out[12]:
-            raise RuntimeError(f"more than {max_events} events; raise max_events")
-        events = None
-        if record:
-            events = tuple(Event(float(e[0]), int(e[1]), float(e[2]), float(e[3]), float(e[4]),
-                                 int(e[5]), int(e[6])) for e in ev[: int(out[11])])
-        halted = bool(out[6])
-        ttl = float(out[5])
-        return Evaluation(
-            x=float(out[0]), y=float(out[1]), heading_deg=math.degrees(out[2]) % 360.0,
-            time_ticks=float(out[3]), fitness=fitness(float(out[0]), float(out[1])),
-            min_distance=float(out[4]), time_to_light=ttl if ttl >= 0.0 else None,
-            reached=ttl >= 0.0, halted=halted, timed_out=not halted,
-            contacts=int(out[7]), branches=int(out[8]), instructions=int(out[9]),
-            random_draws=int(out[10]), events=events, band_samples=int(out[15]),
-        )
+        rects, start, params, iparams, field, noise, buf = self._trial(trial)
+        _run(program.to_array(), self._table, rects, start, params, iparams, field, noise,
+             np.uint64(trial_key(key, trial)), ev, out, np.zeros(49, dtype=np.int8), not record, buf,
+             np.empty((7, 5)), np.empty((7, 14), dtype=np.int64), np.zeros(7, dtype=np.bool_), np.uint64(0), 0)
+        return _evaluation(out, ev, record, max_events)
+
+
+class ReactiveEvaluator(_KernelTrials):
+    """Scores batches of reactive controllers (:mod:`cga.controllers.reactive`) with the compiled kernel.
+
+    Args:
+        trials: the trials of one evaluation, or one arena (the paper's evaluation there).
+        sensing: what the controllers read (:class:`cga.controllers.reactive.Sensing`).
+        robot: physical constants, with an arena.
+        threads: split each batch over this many threads.
+    """
+
+    def __init__(self, trials: Trials | Arena, sensing: Sensing, robot: RobotModel | None = None,
+                 threads: int = 1) -> None:
+        super().__init__(trials, robot, threads)
+        self.sensing = Sensing(sensing)
+
+    def raw(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray) -> np.ndarray:
+        """``(n, trials, len(OUT_FIELDS))`` result vectors for ``actions`` ``(n, states, longest, 3)``
+        and ``lengths`` ``(n, states)`` (each controller's, as :class:`ReactiveController` holds them)."""
+        actions = np.ascontiguousarray(actions, dtype=np.int16)
+        lengths = np.ascontiguousarray(lengths, dtype=np.int16)
+        keys = np.ascontiguousarray(keys, dtype=np.uint64)
+        states = STATES[self.sensing]
+        if actions.ndim != 4 or actions.shape[1] != states or actions.shape[3] != 3 \
+                or lengths.shape != actions.shape[:2] or keys.shape != actions.shape[:1]:
+            raise ValueError(f"expected actions (n, {states}, longest, 3), lengths (n, {states}) and keys (n,); "
+                             f"got {actions.shape}, {lengths.shape}, {keys.shape}")
+        if actions.size and (lengths.min() < 1 or lengths.max() > actions.shape[2]
+                             or np.abs(actions[..., :2]).max() > 1 or actions[..., 2].min() < 1):
+            raise ValueError("lengths outside 1..longest, signs outside -1..1 or ticks below 1")
+        out = np.zeros((len(actions), self.trials.count, _N_OUT))
+        world = self._world()
+
+        def call(a: int, b: int) -> None:
+            _run_reactive_trials(actions[a:b], lengths[a:b], int(self.sensing), *world, keys[a:b], out[a:b])
+
+        self._split(len(actions), call)
+        return out
+
+    def __call__(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray) -> Scores:
+        return _scores(self.trials, self.raw(actions, lengths, keys))
+
+    def run(self, controller: ReactiveController, key: int = 0, record: bool = False,
+            max_events: int = 200_000, trial: int = 0) -> Evaluation:
+        """One controller in one trial, with its events if asked (the record of
+        :func:`cga.controllers.reactive_executor.run_reactive` in the trial's arena, with its key and noise)."""
+        if controller.sensing != self.sensing:
+            raise ValueError(f"this evaluator runs {self.sensing.name} controllers, not {controller.sensing.name}")
+        ev = np.zeros((max_events if record else 0, 7))
+        out = np.zeros(_N_OUT)
+        rects, start, params, iparams, field, noise, buf = self._trial(trial)
+        _run_reactive(controller.actions, controller.lengths, int(self.sensing), rects, start, params, iparams,
+                      field, noise, np.uint64(trial_key(key, trial)), ev, out, buf)
+        return _evaluation(out, ev, record, max_events)
 
 
 def run_program_fast(program: Program, arena: Arena, robot: RobotModel | None = None,

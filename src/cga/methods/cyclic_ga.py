@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from cga.checkpoint import ga_arrays, restore_ga
-from cga.ga import CyclicGA, GAConfig, GenerationRecord, Scores
+from cga.ga import MACHINE_CODE, Chromosome, CyclicGA, GAConfig, GenerationRecord, Scores
 from cga.methods.method import State, budget_of
 
 __all__ = ["CyclicGAMethod"]
@@ -29,13 +29,16 @@ class CyclicGAMethod:
     Args:
         config: the GA's parameters (the paper's by default).
         seed: the run's seed sequence.
+        chromosome: what it evolves: the paper's machine code, or the chromosome of
+            another CGA (:mod:`cga.controllers.segments`: single-loop, segment per sensor state).
     """
 
-    def __init__(self, config: GAConfig, seed: np.random.SeedSequence) -> None:
+    def __init__(self, config: GAConfig, seed: np.random.SeedSequence,
+                 chromosome: Chromosome = MACHINE_CODE) -> None:
         self.config = config
         self.seed = seed
         #: The GA itself; its ``step()`` is not for use here (the caller evaluates).
-        self.ga = CyclicGA(config, _evaluated_by_the_caller, seed)
+        self.ga = CyclicGA(config, _evaluated_by_the_caller, seed, chromosome=chromosome)
         self._asked = False
 
     @property

@@ -1,0 +1,140 @@
+"""Reactive controllers as data: segments of motor actions chosen by the sensor state (issue 12).
+
+The paper's program is machine code with jumps (§IV.A).  The methods it is compared
+with (§VII) evolve other controllers, which are all one thing here: a table of
+*segments*, one per sensor state, each a cycle of *actions*.
+
+* A **sensor state** is what :class:`Sensing` reads at the start of every action:
+  nothing (one state), the bumper and which light sensor is brighter (4 states:
+  ``2 * bumped + (S1 < S3)``), or the whole reading (``(S1 * 101 + S3) * 2 +
+  bumped``, 101 x 101 x 2 = 20,402 states: a reactive policy over whole-percent
+  readings, tabulated).
+* An **action** is ``(left, right, ticks)``: OUT_A's and OUT_C's sign (-1 reverse,
+  0 off, 1 forward) and how long it is held, in ticks of 10 ms (at least 1).
+* While the state holds, its segment's actions run in a cycle; when the state
+  changes, control goes to the first action of the new state's segment (Parker,
+  Parashkevov, Blumenthal and Guldemann's segment-per-sensor-state CGA, §II).
+  One state and one segment is Parker's single-loop CGA (§II), open loop; one
+  action per state of the whole reading is a reactive network (§I).
+
+:mod:`cga.controllers.reactive_executor` runs one (the specification), the
+compiled evaluator (:mod:`cga.fast.evaluator`) runs many; what each step costs in
+RCX time is said there and in ``docs/model.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+__all__ = ["Sensing", "ReactiveController", "LIGHT_LEVELS", "STATES", "ACTION_FIELDS", "MOTOR_SIGNS",
+           "state_of", "policy_arrays"]
+
+#: Whole-percent light readings, 0..100 (§III.B).
+LIGHT_LEVELS = 101
+#: An action's fields: left sign, right sign, ticks.
+ACTION_FIELDS = 3
+#: The 9 actions of a reactive policy, index ``3 * (left + 1) + (right + 1)``: (left, right) signs.
+MOTOR_SIGNS = tuple((left, right) for left in (-1, 0, 1) for right in (-1, 0, 1))
+
+
+class Sensing(IntEnum):
+    """What a reactive controller reads before each action, and so how many states it has."""
+
+    NONE = 0  # open loop: one state
+    BRIGHTER = 1  # bumper x (S1 < S3): 4 states
+    READING = 2  # (S1, S3, bumper): 101 x 101 x 2 states
+
+
+#: Sensor states of each :class:`Sensing`.
+STATES = {Sensing.NONE: 1, Sensing.BRIGHTER: 4, Sensing.READING: LIGHT_LEVELS * LIGHT_LEVELS * 2}
+
+
+def state_of(sensing: Sensing, s1: int, s3: int, bumped: bool) -> int:
+    """The sensor state of a reading (``s1``, ``s3`` percent, the bumper)."""
+    if sensing is Sensing.NONE:
+        return 0
+    if sensing is Sensing.BRIGHTER:
+        return 2 * int(bumped) + int(s1 < s3)
+    return (s1 * LIGHT_LEVELS + s3) * 2 + int(bumped)
+
+
+@dataclass(frozen=True, eq=False)
+class ReactiveController:
+    """Segments of actions, one per sensor state.
+
+    Attributes:
+        sensing: what is read before each action.
+        actions: ``(states, longest, 3)`` int16: segment ``s``'s actions
+            ``actions[s, :lengths[s]]``, each ``(left, right, ticks)``; rows past a
+            segment's length are ignored (keep them 0).
+        lengths: ``(states,)`` int16, each segment's length (at least 1).
+
+    Raises:
+        ValueError: for shapes that do not fit ``sensing``, signs outside -1..1,
+            ticks below 1 or above 32767, or lengths outside 1..longest.
+    """
+
+    sensing: Sensing
+    actions: np.ndarray
+    lengths: np.ndarray
+
+    def __post_init__(self) -> None:
+        actions = np.ascontiguousarray(self.actions, dtype=np.int16)
+        lengths = np.ascontiguousarray(self.lengths, dtype=np.int16)
+        states = STATES[Sensing(self.sensing)]
+        if actions.ndim != 3 or actions.shape[0] != states or actions.shape[2] != ACTION_FIELDS \
+                or actions.shape[1] < 1:
+            raise ValueError(f"{Sensing(self.sensing).name} controllers have actions of shape "
+                             f"({states}, n, {ACTION_FIELDS}), got {actions.shape}")
+        if lengths.shape != (states,) or lengths.min() < 1 or lengths.max() > actions.shape[1]:
+            raise ValueError(f"lengths must be {states} values in 1..{actions.shape[1]}")
+        used = np.arange(actions.shape[1])[None, :] < lengths[:, None]
+        live = actions[used]
+        if live.size and (np.abs(live[:, :2]).max() > 1 or live[:, 2].min() < 1):
+            raise ValueError("an action's signs must be -1, 0 or 1 and its ticks at least 1")
+        actions.setflags(write=False)
+        lengths.setflags(write=False)
+        object.__setattr__(self, "sensing", Sensing(self.sensing))
+        object.__setattr__(self, "actions", actions)
+        object.__setattr__(self, "lengths", lengths)
+
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, ReactiveController) and self.sensing == other.sensing
+                and np.array_equal(self.actions, other.actions) and np.array_equal(self.lengths, other.lengths))
+
+    def __hash__(self) -> int:
+        return hash((int(self.sensing), self.actions.tobytes(), self.lengths.tobytes()))
+
+    def action(self, state: int, index: int) -> tuple[int, int, int]:
+        """Action ``index`` of segment ``state``: ``(left, right, ticks)``."""
+        left, right, ticks = self.actions[state, index]
+        return int(left), int(right), int(ticks)
+
+    @classmethod
+    def policy(cls, table: np.ndarray, ticks: int) -> ReactiveController:
+        """A reactive policy: ``table`` ``(20402,)`` action indices (0..8, :data:`MOTOR_SIGNS`) by
+        :func:`state_of` ``(Sensing.READING, ...)``, each held ``ticks`` (the control period)."""
+        actions, lengths = policy_arrays(np.asarray(table)[None], ticks)
+        return cls(Sensing.READING, actions[0], lengths[0])
+
+
+def policy_arrays(tables: np.ndarray, ticks: int) -> tuple[np.ndarray, np.ndarray]:
+    """Policy tables ``(n, 20402)`` of action indices (0..8) as the reactive evaluators
+    take them: ``actions`` ``(n, 20402, 1, 3)`` and ``lengths`` ``(n, 20402)``, every
+    action held ``ticks`` (10 ms each)."""
+    tables = np.asarray(tables)
+    states = STATES[Sensing.READING]
+    if tables.ndim != 2 or tables.shape[1] != states or (tables.size and (tables.min() < 0 or tables.max() > 8)):
+        raise ValueError(f"policy tables are (n, {states}) action indices 0..8, got shape {tables.shape}")
+    if not 1 <= ticks <= 32767:
+        raise ValueError("the control period must be 1 to 32767 ticks")
+    actions = np.empty((len(tables), states, 1, ACTION_FIELDS), dtype=np.int16)
+    actions[:, :, 0, :2] = _SIGNS[tables.astype(np.intp)]
+    actions[:, :, 0, 2] = ticks
+    return actions, np.ones((len(tables), states), dtype=np.int16)
+
+
+_SIGNS = np.array(MOTOR_SIGNS, dtype=np.int16)

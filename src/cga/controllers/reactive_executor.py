@@ -1,0 +1,107 @@
+"""The reference runner of reactive controllers: the specification (issue 12, §IV.C).
+
+A :class:`cga.controllers.reactive.ReactiveController` runs as this NQC loop would
+on the RCX, and its time is counted as :mod:`cga.executor` counts the machine
+code's: one opcode time (``RobotModel.opcode_ticks``) per bytecode, the effect
+at its end, plus each ``Wait``.
+
+* Start: the 8 opcodes every translation runs (:data:`cga.executor.STARTUP_OPCODES`).
+* Each step, until the timer (25000 ticks, §IV.C):
+
+  1. **Sense**, as :class:`cga.controllers.reactive.Sensing` asks: nothing; or
+     the bumper (one ``chk``) and then the light sensors (one ``chk`` that reads
+     both): 1 opcode each.
+  2. If the state differs from the last step's, the segment of the new state
+     starts at its first action (a branch, as a jump is in the machine code);
+     otherwise the segment's next action, cyclically.
+  3. **Act**: OUT_A, then OUT_C, as the machine code's motor instructions do:
+     ``dir`` and ``out On`` (2 opcodes) for forward or reverse, ``out Off`` (1)
+     for off; then ``Wait(ticks)`` (1 opcode and the ticks).
+
+:class:`ControlLoop` is that loop taken apart: :meth:`ControlLoop.sense` and
+:meth:`ControlLoop.act`, so that :mod:`cga.gym` steps the same robot one control
+period at a time.  The compiled evaluator mirrors :func:`run_reactive` statement
+for statement (``tests/fast/test_evaluator.py``).
+"""
+
+from __future__ import annotations
+
+from cga.controllers.reactive import ReactiveController, Sensing, state_of
+from cga.evaluation import Evaluation
+from cga.executor import STARTUP_OPCODES
+from cga.world.arena import Arena
+from cga.world.noise import Noise
+from cga.world.robot import RobotModel
+from cga.world.simulation import Simulation
+
+__all__ = ["ControlLoop", "run_reactive"]
+
+
+class ControlLoop:
+    """A robot run by a sense-act loop; the startup opcodes are spent on creation.
+
+    Args:
+        arena: where it runs.
+        robot: physical constants (default: the paper's robot).
+        key: the trial's 64-bit key (the noise stream of a noisy robot).
+        record: keep the trajectory events.
+        noise: the robot's departures from the model (None: none).
+        walls: count the wall-following samples.
+    """
+
+    def __init__(self, arena: Arena, robot: RobotModel | None = None, key: int = 0, record: bool = False,
+                 noise: Noise | None = None, walls: bool = False) -> None:
+        self.sim = Simulation(arena, robot or RobotModel(), record, noise, key, walls)
+        #: Actions run so far.
+        self.steps = 0
+        for _ in range(STARTUP_OPCODES):
+            self.sim.opcode()
+
+    def sense(self, sensing: Sensing) -> tuple[int, int, bool]:
+        """Read what ``sensing`` reads (1 opcode per sensor): ``(S1, S3, bumped)``;
+        what it does not read is reported as 0, 0, False."""
+        if sensing is Sensing.NONE:
+            return 0, 0, False
+        self.sim.opcode()  # chk SENSOR_2
+        bumped = self.sim.bumped()
+        self.sim.opcode()  # chk SENSOR_1, SENSOR_3
+        s1, s3 = self.sim.light()
+        return s1, s3, bumped
+
+    def act(self, left: int, right: int, ticks: int) -> None:
+        """Set OUT_A to ``left`` and OUT_C to ``right`` (-1, 0, 1), then wait ``ticks``."""
+        for motor, sign in ((0, left), (1, right)):
+            if sign:
+                self.sim.opcode()  # dir X
+                self.sim.set_direction(motor, sign > 0)
+            self.sim.opcode()  # out X, On / Off
+            self.sim.set_output(motor, sign != 0)
+        self.sim.opcode()  # Wait
+        self.sim.spend_ticks(ticks)
+        self.steps += 1
+
+    def result(self) -> Evaluation:
+        """The record so far (the loop never halts: ``halted`` is False at the timer)."""
+        return self.sim.result(not self.sim.expired, self.steps, 0)
+
+
+def run_reactive(controller: ReactiveController, arena: Arena, robot: RobotModel | None = None, key: int = 0,
+                 record: bool = False, noise: Noise | None = None, walls: bool = False) -> Evaluation:
+    """Run ``controller`` until the timer; its :class:`Evaluation` (``instructions`` counts
+    the actions run, ``branches`` the changes of state)."""
+    loop = ControlLoop(arena, robot, key, record, noise, walls)
+    sim = loop.sim
+    state = -1
+    index = 0
+    while not sim.expired:
+        s1, s3, bumped = loop.sense(controller.sensing)
+        now = state_of(controller.sensing, s1, s3, bumped)
+        if now != state:
+            if state >= 0:
+                sim.branch(state, now)
+            state, index = now, 0
+        if sim.expired:
+            break
+        loop.act(*controller.action(state, index))
+        index = (index + 1) % int(controller.lengths[state])
+    return loop.result()
