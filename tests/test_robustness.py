@@ -7,13 +7,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from cga.controllers.segments import SEGMENT_PER_STATE
 from cga.programfile import load_program, parse_scheme_many
 from cga.robustness import assess, assessment_trials
 from cga.stats import wilson_interval
 from cga.tasks import load_task
-from cga.world.arena import load_layout
+from cga.world.arena import LIGHT, load_layout
 
 EVOLVED = parse_scheme_many((Path(__file__).parent / "data" / "evolved.scm").read_text())
 
@@ -28,6 +30,16 @@ def test_an_assessment_is_the_same_for_the_same_seed_and_both_evaluators() -> No
     assert other.final_distance != fast.final_distance        # another seed, other noise
     s = fast.success
     assert (s.low, s.high) == wilson_interval(s.successes, 30) and s.trials == 30
+
+
+def test_a_reactive_controller_is_assessed_alike_by_both_evaluators() -> None:
+    controller = SEGMENT_PER_STATE.controller(SEGMENT_PER_STATE.random(np.random.default_rng(3), 1)[0])
+    for name in ("unseen", "noisy"):
+        fast, _ = assess(controller, load_task(name), trials=20, seed=2)
+        ref, recorded = assess(controller, load_task(name), trials=20, seed=2, evaluator="reference", record=True)
+        assert fast.summary() == ref.summary() and recorded is not None and len(recorded) == 20
+        assert fast.final_distance == tuple(
+            float(np.hypot(r.x - LIGHT[0], r.y - LIGHT[1])) for r in recorded)
 
 
 def test_unseen_trials_are_the_hidden_test_layouts_and_noisy_ones_repeat_the_layout() -> None:

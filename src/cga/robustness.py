@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cga.fast.evaluator import OUT_FIELDS, FastEvaluator
+from cga.controllers.reactive import ReactiveController
+from cga.fast.evaluator import OUT_FIELDS, FastEvaluator, ReactiveEvaluator
 from cga.program import Program
 from cga.randomness import draw_keys
 from cga.stats import SuccessRate, median_iqr
@@ -98,20 +99,23 @@ def assessment_trials(task: Task, robot: RobotModel | None = None, trials: int =
     return dataclasses.replace(base, arenas=picked, combine="mean", quantile=None)
 
 
-def assess(program: Program, task: Task, robot: RobotModel | None = None, trials: int = DEFAULT_TRIALS,
-           seed: int = 0, layout: Arena | None = None, evaluator: str = "fast",
+def assess(program: Program | ReactiveController, task: Task, robot: RobotModel | None = None,
+           trials: int = DEFAULT_TRIALS, seed: int = 0, layout: Arena | None = None, evaluator: str = "fast",
            record: bool = False) -> tuple[Assessment, list | None]:  # type: ignore[type-arg]
-    """Assess ``program`` on ``trials`` trials of ``task`` (see :func:`assessment_trials`).
+    """Assess ``program`` (machine code, or a reactive controller) on ``trials`` trials
+    of ``task`` (see :func:`assessment_trials`).
 
     Returns the assessment and, with ``record``, each trial's recorded evaluation
     (the reference's, for plotting the tracks).
     """
     spec = assessment_trials(task, robot, trials, layout)
     key = int(draw_keys(np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(ASSESS_KEY,))), 1)[0])
-    pop = program.to_array()[None]
     keys = np.array([key], dtype=np.uint64)
     if evaluator == "fast":
-        out = FastEvaluator(spec, memo=False).raw(pop, keys)[0]
+        if isinstance(program, ReactiveController):
+            out = ReactiveEvaluator(spec, program.sensing).raw(program.actions[None], program.lengths[None], keys)[0]
+        else:
+            out = FastEvaluator(spec, memo=False).raw(program.to_array()[None], keys)[0]
         x, y, ttl, band = (out[:, OUT_FIELDS.index(f)] for f in ("x", "y", "time_to_light", "band_samples"))
     else:
         table = trial_table([run_trials(program, spec, key)])
