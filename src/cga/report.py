@@ -208,3 +208,32 @@ def plot_tracks(runs: Sequence[Evaluation], arenas: Sequence[Arena], robot: Robo
     ax.set_title((title + "\n" if title else "") + f"{len(runs)} trials: green succeeded, red did not" + note,
                  fontsize=8)
     atomic_write_bytes(path, figure_bytes(fig, figure_format(path)))
+
+
+def render_policy(table: np.ndarray, title: str = "") -> bytes:
+    """A reactive policy as two maps over (S1, S3), clear and bumped, coloured by
+    action (:data:`cga.controllers.reactive.MOTOR_SIGNS`): PNG bytes.
+
+    Args:
+        table: ``(20402,)`` action indices 0..8 by state ``(S1 * 101 + S3) * 2 + bumped``.
+        title: the figure's title.
+    """
+    from matplotlib.colors import ListedColormap
+
+    from cga.controllers.reactive import LIGHT_LEVELS, MOTOR_SIGNS
+
+    grid = np.asarray(table).reshape(LIGHT_LEVELS, LIGHT_LEVELS, 2)
+    names = {-1: "rev", 0: "off", 1: "fwd"}
+    colours = ["#7f0000", "#d7301f", "#fc8d59", "#2166ac", "#f0f0f0", "#67a9cf", "#fdd49e", "#1a9850", "#006837"]
+    fig, axes = plt.subplots(1, 2, figsize=(9.5, 4.4), constrained_layout=True)
+    for bumped, ax in enumerate(axes):
+        im = ax.imshow(grid[:, :, bumped], origin="lower", cmap=ListedColormap(colours), vmin=-0.5, vmax=8.5,
+                       interpolation="nearest")
+        ax.set_xlabel("S3 (right), %")
+        ax.set_ylabel("S1 (left), %")
+        ax.set_title("bumped" if bumped else "clear")
+    bar = fig.colorbar(im, ax=axes, ticks=range(9), shrink=0.9)
+    bar.ax.set_yticklabels([f"A {names[a]} C {names[c]}" for a, c in MOTOR_SIGNS])
+    if title:
+        fig.suptitle(title)
+    return figure_bytes(fig)

@@ -88,3 +88,19 @@ def test_a_change_of_state_restarts_the_new_states_segment() -> None:
     first_bump = next(i for i, ev in enumerate(events) if ev.kind == 2 and ev.b >= 2)
     first_reverse = next(i for i, ev in enumerate(events) if ev.kind != 2 and (ev.a, ev.b) == (-1, -1))
     assert first_bump < first_reverse
+
+
+def test_a_listing_names_each_state_and_action() -> None:
+    from cga.controllers.reactive import listing
+
+    actions = np.zeros((4, 2, 3), dtype=np.int16)
+    actions[:, 0] = [1, -1, 30]
+    actions[3, 1] = [0, 1, 5]
+    text = listing(ReactiveController(Sensing.BRIGHTER, actions, [1, 1, 1, 2]))
+    assert "bumped, S1 < S3 (right brighter):\n  A fwd  C rev    30 ticks\n  A off  C fwd     5 ticks\n" in text
+    assert text.count("ticks") == 5 and "clear, S1 >= S3:" in text
+    table = np.zeros(STATES[Sensing.READING], dtype=np.int8)
+    table[1::2] = 8  # bumped: both forward
+    text = listing(ReactiveController.policy(table, 20))
+    assert "held 20 ticks" in text and "A rev C rev: 100.0% of readings" in text
+    assert text.split("bumped:")[1].strip() == "A fwd C fwd: 100.0% of readings"

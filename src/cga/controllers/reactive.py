@@ -30,7 +30,7 @@ from enum import IntEnum
 import numpy as np
 
 __all__ = ["Sensing", "ReactiveController", "LIGHT_LEVELS", "STATES", "ACTION_FIELDS", "MOTOR_SIGNS",
-           "state_of", "policy_arrays"]
+           "state_of", "policy_arrays", "state_name", "listing"]
 
 #: Whole-percent light readings, 0..100 (§III.B).
 LIGHT_LEVELS = 101
@@ -138,3 +138,42 @@ def policy_arrays(tables: np.ndarray, ticks: int) -> tuple[np.ndarray, np.ndarra
 
 
 _SIGNS = np.array(MOTOR_SIGNS, dtype=np.int16)
+
+
+_MOTOR = {-1: "rev", 0: "off", 1: "fwd"}
+
+
+def state_name(sensing: Sensing, state: int) -> str:
+    """A sensor state in words (S1 is the left light sensor, S3 the right)."""
+    if sensing is Sensing.NONE:
+        return "always"
+    bumped = state % 2 if sensing is Sensing.READING else state // 2
+    touch = "bumped" if bumped else "clear"
+    if sensing is Sensing.BRIGHTER:
+        return f"{touch}, {'S1 < S3 (right brighter)' if state % 2 else 'S1 >= S3'}"
+    reading = state // 2
+    return f"{touch}, S1 = {reading // LIGHT_LEVELS}, S3 = {reading % LIGHT_LEVELS}"
+
+
+def listing(controller: ReactiveController) -> str:
+    """The controller as text: each state's segment, one action a line
+    (``OUT_A OUT_C ticks``); a policy table as the share of states of each action."""
+    lines = [f"# reactive controller: {controller.sensing.name.lower()} sensing, "
+             f"{len(controller.lengths)} state{'s' if len(controller.lengths) > 1 else ''}"]
+    if controller.sensing is Sensing.READING:
+        signs = [tuple(int(v) for v in a[0, :2]) for a in controller.actions]
+        lines.append(f"# every action is held {int(controller.actions[0, 0, 2])} ticks")
+        for bumped in (0, 1):
+            picked = signs[bumped::2]
+            lines.append(f"{'bumped' if bumped else 'clear'}:")
+            for left, right in MOTOR_SIGNS:
+                n = picked.count((left, right))
+                if n:
+                    lines.append(f"  A {_MOTOR[left]} C {_MOTOR[right]}: {n / len(picked):6.1%} of readings")
+        return "\n".join(lines) + "\n"
+    for state, length in enumerate(controller.lengths):
+        lines.append(f"{state_name(controller.sensing, state)}:")
+        for index in range(int(length)):
+            left, right, ticks = controller.action(state, index)
+            lines.append(f"  A {_MOTOR[left]}  C {_MOTOR[right]}  {ticks:4d} ticks")
+    return "\n".join(lines) + "\n"
