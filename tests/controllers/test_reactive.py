@@ -103,4 +103,6 @@ def test_a_listing_names_each_state_and_action() -> None:
     table[1::2] = 8  # bumped: both forward
     text = listing(ReactiveController.policy(table, 20))
     assert "held 20 ticks" in text and "A rev C rev: 100.0% of readings" in text
-    assert text.split("bumped:")[1].strip() == "A fwd C fwd: 100.0% of readings"
+    bumped = text.split("bumped:")[1].strip().split("\n")
+    assert len(bumped) == 9 and bumped[-1].strip() == "A fwd C fwd: 100.0% of readings"
+    assert all(line.endswith("  0.0% of readings") for line in bumped[:-1])

@@ -147,6 +147,37 @@ def test_the_drawn_pose_and_the_running_instruction_are_the_executors(browser, t
     page.close(tmp_path / "replay.png")
 
 
+def test_a_reactive_controllers_replay_shows_the_reference_runners_pose_and_action(browser, tmp_path) -> None:
+    import numpy as np
+
+    from cga.controllers.reactive_executor import run_reactive
+    from cga.controllers.segments import SEGMENT_PER_STATE
+    from cga.view.replay import record_replay, replay_page
+    from cga.world.arena import load_layout
+    from cga.world.robot import RobotModel
+
+    arena, robot, key = load_layout(2), RobotModel(), 3
+    controller = SEGMENT_PER_STATE.controller(SEGMENT_PER_STATE.random(np.random.default_rng(12), 1)[0])
+    replay = record_replay("segments", controller, arena, robot, key)
+    path = tmp_path / "reactive.html"
+    path.write_text(replay_page("segments", arena, robot, [replay]))
+    step_times = [s[0] for s in replay.trace.steps]
+    _, line_of = listing_lines(controller)
+    page = Page(browser, path)
+    for fraction in FRACTIONS:
+        ticks = max(1, round(replay.evaluation.time_ticks * fraction))
+        page.page.evaluate(f"cgaReplay.seek({ticks / 100!r})")
+        got = page.state()
+        at = run_reactive(controller, arena, replace(robot, timer_ticks=float(ticks)), key)
+        assert got["x"] == pytest.approx(at.x, abs=1e-9) and got["y"] == pytest.approx(at.y, abs=1e-9), ticks
+        state, index = replay.trace.steps[bisect.bisect_right(step_times, ticks * QUANTA_PER_TICK) - 1][1:]
+        assert (got["gene"], got["index"]) == (state, index)
+        lit = page.page.evaluate("[...document.querySelectorAll('#listing span')].findIndex(s => s.classList.contains('on'))")
+        assert lit == line_of[state][index]
+        assert page.page.inner_text("#ro-ins") == f"state {state}, action {index}"
+    page.close(tmp_path / "reactive.png")
+
+
 def test_play_advances_time_at_the_chosen_speed_and_pause_stops_it(browser, tmp_path) -> None:
     rec = _programs()["evolved"]
     path = tmp_path / "evolved.html"

@@ -39,3 +39,29 @@ def test_the_listing_lines_are_decodes_and_each_step_has_its_line(figure1) -> No
     assert len(line_of) == N_GENES
     for g, row in enumerate(line_of):
         assert lines[row[0] - 1].startswith(f"gene {g}:") and lines[row[LOOP_BACK]] == "}"
+
+
+def test_a_reactive_replay_lights_the_action_that_runs() -> None:
+    import numpy as np
+
+    from cga.controllers.reactive import ReactiveController, Sensing, listing_table
+    from cga.controllers.segments import SEGMENT_PER_STATE
+    from cga.world.arena import load_layout
+    from cga.world.robot import RobotModel
+
+    genome = SEGMENT_PER_STATE.random(np.random.default_rng(11), 1)[0]
+    controller = SEGMENT_PER_STATE.controller(genome)
+    replay = record_replay("segments", controller, load_layout(2), RobotModel(), 5)
+    lines, line_of = listing_lines(controller)
+    assert (lines, line_of) == listing_table(controller)
+    for _, state, index in replay.trace.steps:
+        assert lines[line_of[state][index]].strip() == "A {}  C {}  {:4d} ticks".format(
+            *({-1: "rev", 0: "off", 1: "fwd"}[v] for v in controller.action(state, index)[:2]),
+            controller.action(state, index)[2])
+    assert {r[1] for r in replay.trace.reads} == {0, 1}  # both sensors read
+    track = tracks_of_page(replay_page("r", load_layout(2), RobotModel(), [replay]))[0]
+    assert track["where"] == ["state", "action"] and track["listing"] == lines
+    table = np.zeros(101 * 101 * 2, dtype=np.int8)
+    policy = record_replay("policy", ReactiveController.policy(table + 8, 20), load_layout(2), RobotModel(), 5)
+    assert {(s[1], s[2]) for s in policy.trace.steps} <= {(0, 8), (1, 8)}
+    assert Sensing.READING == policy.program.sensing

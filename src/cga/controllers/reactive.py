@@ -30,7 +30,7 @@ from enum import IntEnum
 import numpy as np
 
 __all__ = ["Sensing", "ReactiveController", "LIGHT_LEVELS", "STATES", "ACTION_FIELDS", "MOTOR_SIGNS",
-           "state_of", "policy_arrays", "state_name", "listing"]
+           "state_of", "policy_arrays", "state_name", "listing", "listing_table", "trace_position"]
 
 #: Whole-percent light readings, 0..100 (§III.B).
 LIGHT_LEVELS = 101
@@ -155,25 +155,45 @@ def state_name(sensing: Sensing, state: int) -> str:
     return f"{touch}, S1 = {reading // LIGHT_LEVELS}, S3 = {reading % LIGHT_LEVELS}"
 
 
-def listing(controller: ReactiveController) -> str:
-    """The controller as text: each state's segment, one action a line
-    (``OUT_A OUT_C ticks``); a policy table as the share of states of each action."""
+def listing_table(controller: ReactiveController) -> tuple[list[str], list[list[int]]]:
+    """The controller as lines of text, and the line of each action (``table[row][col]``,
+    see :func:`trace_position`): each state's segment, one action a line (``OUT_A OUT_C
+    ticks``); a policy table as the share of readings of each of the 9 actions, clear
+    and bumped."""
     lines = [f"# reactive controller: {controller.sensing.name.lower()} sensing, "
              f"{len(controller.lengths)} state{'s' if len(controller.lengths) > 1 else ''}"]
+    table: list[list[int]] = []
     if controller.sensing is Sensing.READING:
         signs = [tuple(int(v) for v in a[0, :2]) for a in controller.actions]
         lines.append(f"# every action is held {int(controller.actions[0, 0, 2])} ticks")
         for bumped in (0, 1):
             picked = signs[bumped::2]
             lines.append(f"{'bumped' if bumped else 'clear'}:")
+            table.append([])
             for left, right in MOTOR_SIGNS:
-                n = picked.count((left, right))
-                if n:
-                    lines.append(f"  A {_MOTOR[left]} C {_MOTOR[right]}: {n / len(picked):6.1%} of readings")
-        return "\n".join(lines) + "\n"
+                table[-1].append(len(lines))
+                lines.append(f"  A {_MOTOR[left]} C {_MOTOR[right]}: {picked.count((left, right)) / len(picked):6.1%}"
+                             " of readings")
+        return lines, table
     for state, length in enumerate(controller.lengths):
         lines.append(f"{state_name(controller.sensing, state)}:")
+        table.append([])
         for index in range(int(length)):
             left, right, ticks = controller.action(state, index)
+            table[-1].append(len(lines))
             lines.append(f"  A {_MOTOR[left]}  C {_MOTOR[right]}  {ticks:4d} ticks")
-    return "\n".join(lines) + "\n"
+    return lines, table
+
+
+def trace_position(controller: ReactiveController, state: int, index: int) -> tuple[int, int]:
+    """Where action ``index`` of ``state`` is in :func:`listing_table`'s table: the
+    state and index, or for a policy table, the bumper and the action's index."""
+    if controller.sensing is Sensing.READING:
+        left, right = (int(v) for v in controller.actions[state, 0, :2])
+        return state % 2, 3 * (left + 1) + (right + 1)
+    return state, index
+
+
+def listing(controller: ReactiveController) -> str:
+    """:func:`listing_table`'s lines as one text."""
+    return "\n".join(listing_table(controller)[0]) + "\n"

@@ -26,13 +26,18 @@ for statement (``tests/fast/test_evaluator.py``).
 
 from __future__ import annotations
 
-from cga.controllers.reactive import ReactiveController, Sensing, state_of
+from typing import TYPE_CHECKING
+
+from cga.controllers.reactive import ReactiveController, Sensing, state_of, trace_position
 from cga.evaluation import Evaluation
 from cga.executor import STARTUP_OPCODES
 from cga.world.arena import Arena
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
 from cga.world.simulation import Simulation
+
+if TYPE_CHECKING:
+    from cga.trace import Trace
 
 __all__ = ["ControlLoop", "run_reactive"]
 
@@ -47,11 +52,14 @@ class ControlLoop:
         record: keep the trajectory events.
         noise: the robot's departures from the model (None: none).
         walls: count the wall-following samples.
+        trace: report each sensor reading to it (:mod:`cga.trace`); the events are then kept too.
     """
 
     def __init__(self, arena: Arena, robot: RobotModel | None = None, key: int = 0, record: bool = False,
-                 noise: Noise | None = None, walls: bool = False) -> None:
-        self.sim = Simulation(arena, robot or RobotModel(), record, noise, key, walls)
+                 noise: Noise | None = None, walls: bool = False, trace: Trace | None = None) -> None:
+        robot = robot or RobotModel()
+        self.sim = (Simulation(arena, robot, record, noise, key, walls) if trace is None
+                    else trace.simulation(arena, robot, noise, key, walls))
         #: Actions run so far.
         self.steps = 0
         for _ in range(STARTUP_OPCODES):
@@ -86,10 +94,13 @@ class ControlLoop:
 
 
 def run_reactive(controller: ReactiveController, arena: Arena, robot: RobotModel | None = None, key: int = 0,
-                 record: bool = False, noise: Noise | None = None, walls: bool = False) -> Evaluation:
+                 record: bool = False, noise: Noise | None = None, walls: bool = False,
+                 trace: Trace | None = None) -> Evaluation:
     """Run ``controller`` until the timer; its :class:`Evaluation` (``instructions`` counts
-    the actions run, ``branches`` the changes of state)."""
-    loop = ControlLoop(arena, robot, key, record, noise, walls)
+    the actions run, ``branches`` the changes of state).  ``trace``: report each
+    reading, and each action as it starts (at
+    :func:`cga.controllers.reactive.trace_position`), to it."""
+    loop = ControlLoop(arena, robot, key, record, noise, walls, trace)
     sim = loop.sim
     state = -1
     index = 0
@@ -102,6 +113,8 @@ def run_reactive(controller: ReactiveController, arena: Arena, robot: RobotModel
             state, index = now, 0
         if sim.expired:
             break
+        if trace is not None:
+            trace.step(sim.clock, *trace_position(controller, state, index))
         loop.act(*controller.action(state, index))
         index = (index + 1) % int(controller.lengths[state])
     return loop.result()

@@ -82,6 +82,7 @@
     }
     return {
       index: k, name: T.name, note: T.note, listing: T.listing, lineOf: T.line_of, end: T.end, result: T.result,
+      where: T.where || null,
       t, pose, state, t0, sx, sy, sth, v, w, moved, pts, segEnd,
       stepT: new Int32Array(bytes(T.step_t)), stepAt: new Uint8Array(bytes(T.step_at)),
       readT: new Int32Array(bytes(T.read_t)), readValue: new Uint8Array(bytes(T.read_value)),
@@ -247,6 +248,7 @@
     document.getElementById("ro-bump").textContent = prog.bumper === null ? "not read yet" : `${prog.bumper ? "pressed" : "free"} (at ${fmtS(prog.bumpAt)})`;
     document.getElementById("ro-motors").textContent = `${motorWord(m[0])}, ${motorWord(m[1])}` + (stopped ? " (against an obstacle)" : "");
     const running = prog.gene < 0 ? "starting" : (prog.gene >= tr.lineOf.length ? "halted (motors off)" :
+      tr.where ? `${tr.where[0]} ${prog.gene}, ${tr.where[1]} ${prog.index}` :
       `gene ${prog.gene}, ` + (prog.index < 6 ? `instruction ${prog.index}` : "loop back"));
     document.getElementById("ro-ins").textContent = running;
     document.getElementById("ro-fit").textContent = fitness.toFixed(2);

@@ -28,6 +28,8 @@ from typing import Any
 import numpy as np
 
 from cga.assembly import to_text
+from cga.controllers.reactive import ReactiveController, Sensing, listing_table
+from cga.controllers.reactive_executor import run_reactive
 from cga.evaluation import MAX_FITNESS, Evaluation, EventKind
 from cga.executor import run_program
 from cga.program import GENE_LENGTH, N_GENES, Program
@@ -51,7 +53,7 @@ class Replay:
     """One evaluation with its trace: what a track of the page shows."""
 
     name: str
-    program: Program
+    program: Program | ReactiveController
     evaluation: Evaluation
     trace: Trace
     note: str = ""
@@ -62,11 +64,16 @@ def run_title(arena: Arena, run: int, generation: int) -> str:
     return f"{arena.name}, run {run}, generation {generation}"
 
 
-def record_replay(name: str, program: Program, arena: Arena, robot: RobotModel, key: int,
+def record_replay(name: str, program: Program | ReactiveController, arena: Arena, robot: RobotModel, key: int,
                   note: str = "", noise: Noise | None = None, walls: bool = False) -> Replay:
-    """Run ``program`` with the reference executor (on a noisy robot: ``noise``), tracing it."""
+    """Run ``program`` with the reference (:mod:`cga.executor`, or for a reactive
+    controller :mod:`cga.controllers.reactive_executor`), on a noisy robot with
+    ``noise``, tracing it."""
     trace = Trace()
-    evaluation = run_program(program, arena, robot, key, trace=trace, noise=noise, walls=walls)
+    if isinstance(program, ReactiveController):
+        evaluation = run_reactive(program, arena, robot, key, noise=noise, walls=walls, trace=trace)
+    else:
+        evaluation = run_program(program, arena, robot, key, trace=trace, noise=noise, walls=walls)
     return Replay(name, program, evaluation, trace, note)
 
 
@@ -74,15 +81,23 @@ def _b64(values: Any, dtype: str) -> str:
     return base64.b64encode(np.asarray(values, dtype=dtype).tobytes()).decode("ascii")
 
 
-def listing_lines(program: Program) -> tuple[list[str], list[list[int]]]:
+def listing_lines(program: Program | ReactiveController) -> tuple[list[str], list[list[int]]]:
     """``cga decode``'s text as lines, and the line of each (gene, index): index 0-5
-    the instructions, :data:`cga.trace.LOOP_BACK` the gene's closing brace."""
+    the instructions, :data:`cga.trace.LOOP_BACK` the gene's closing brace; for a
+    reactive controller, :func:`cga.controllers.reactive.listing_table`."""
+    if isinstance(program, ReactiveController):
+        return listing_table(program)
     lines = to_text(program).rstrip("\n").split("\n")
     starts = [i for i, ln in enumerate(lines) if ln.startswith("gene ")]
     assert len(starts) == N_GENES
     table = [[s + 1 + i for i in range(GENE_LENGTH)] + [s + 1 + GENE_LENGTH] for s in starts]
     assert all(lines[row[LOOP_BACK]] == "}" for row in table)
     return lines, table
+
+
+def _reactive_where(controller: ReactiveController) -> list[str]:
+    """What the rows and columns of a reactive controller's listing are called on the page."""
+    return ["bumper", "action"] if controller.sensing is Sensing.READING else ["state", "action"]
 
 
 def track_data(replay: Replay) -> dict[str, Any]:
@@ -96,6 +111,7 @@ def track_data(replay: Replay) -> dict[str, Any]:
     return {
         "name": replay.name,
         "note": replay.note,
+        **({} if isinstance(replay.program, Program) else {"where": _reactive_where(replay.program)}),
         "listing": listing,
         "line_of": table,
         "end": round(ev.time_ticks * QUANTA_PER_TICK),
