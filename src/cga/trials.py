@@ -155,12 +155,10 @@ def run_trials(controller: Program | ReactiveController, trials: Trials, key: in
     """Run ``controller`` in every trial (the reference: :func:`cga.executor.run_program`
     for machine code, :func:`cga.controllers.reactive_executor.run_reactive` for a
     reactive controller); trial ``t`` with :func:`cga.randomness.trial_key` ``(key, t)``.
-    ``only``: just that trial (a list of one), with ``trace`` if given (machine code)."""
+    ``only``: just that trial (a list of one), with ``trace`` if given."""
     picked = range(trials.count) if only is None else (only,)
     if isinstance(controller, ReactiveController):
-        if trace is not None:
-            raise ValueError("a trace follows machine code only")
         return [run_reactive(controller, trials.arenas[t], trials.robot, trial_key(key, t), record, trials.noise,
-                             trials.walls) for t in picked]
+                             trials.walls, trace if only is not None else None) for t in picked]
     return [run_program(controller, trials.arenas[t], trials.robot, trial_key(key, t), record,
                         trace if only is not None else None, trials.noise, trials.walls) for t in picked]
