@@ -1,9 +1,10 @@
 """The reference runner of reactive controllers: the specification (issue 12, §IV.C).
 
-A :class:`cga.controllers.reactive.ReactiveController` runs as this NQC loop would
-on the RCX, and its time is counted as :mod:`cga.executor` counts the machine
-code's: one opcode time (``RobotModel.opcode_ticks``) per bytecode, the effect
-at its end, plus each ``Wait``.
+A :class:`cga.controllers.reactive.ReactiveController`'s time is counted as
+:mod:`cga.executor` counts the machine code's: one opcode time
+(``RobotModel.opcode_ticks``) per bytecode that a plain NQC loop would execute,
+the effect at its end, plus each ``Wait``.  (No NQC export of these controllers
+exists yet, so the counts below are the model's, not checked against ``nqc``.)
 
 * Start: the 8 opcodes every translation runs (:data:`cga.executor.STARTUP_OPCODES`).
 * Each step, until the timer (25000 ticks, §IV.C):
