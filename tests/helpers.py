@@ -32,3 +32,11 @@ def listed_opcodes(source: str, target: str = "RCX") -> list[str]:
     from cga.rcx.compiler import list_nqc
 
     return [line.split()[1] for line in list_nqc(source, target).splitlines() if line[:3].isdigit()]
+
+
+def small_experiment():  # type: ignore[no-untyped-def]
+    """A tiny experiment (2 runs of 2 layouts, 3 generations of 12, 100 random programs, seed 7)."""
+    from cga.experiment import ExperimentConfig, replace_config
+
+    return replace_config(ExperimentConfig(), runs=2, layouts=("1", "2"), generations=3, population=12,
+                          baseline_programs=100, seed=7)

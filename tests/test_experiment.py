@@ -8,10 +8,11 @@ from pathlib import Path
 import pytest
 
 from cga.errors import InputError
-from cga.experiment import ExperimentConfig, load_settings, replace_config, reproduce
+from cga.experiment import load_settings, replace_config, reproduce
 
-SMALL = replace_config(ExperimentConfig(), runs=2, layouts=("1", "2"), generations=3, population=12,
-                       baseline_programs=100, seed=7)
+from tests.helpers import small_experiment
+
+SMALL = small_experiment()
 
 
 def _hashes(folder: Path) -> dict[str, str]:
@@ -82,78 +83,6 @@ def test_different_seeds_give_different_results(tmp_path) -> None:
 
 
 # ---------------------------------------------------------------- worker faults
-import os  # noqa: E402
-import time  # noqa: E402
-
-from cga.experiment import Job, RunTask, WorkerFailure, evolve_run, gather  # noqa: E402
-
-
-def _dies_once(marker: str, value: int, tick=None) -> int:  # type: ignore[no-untyped-def]
-    if not os.path.exists(marker):
-        open(marker, "w").close()
-        os._exit(3)
-    return value * 2
-
-
-def _always_dies(tick=None) -> None:  # type: ignore[no-untyped-def]
-    os._exit(3)
-
-
-def _hangs(tick=None) -> None:  # type: ignore[no-untyped-def]
-    time.sleep(120)
-
-
-def _flaky_evolve(task, marker: str, tick=None):  # type: ignore[no-untyped-def]
-    """evolve_run, whose worker dies in the middle of its third evaluation, once."""
-    import cga.experiment as ex
-
-    real = ex.make_evaluator
-
-    def make(*args, **options):  # type: ignore[no-untyped-def]
-        inner = real(*args, **options)
-        calls = [0]
-
-        def evaluate(pop, keys):  # type: ignore[no-untyped-def]
-            calls[0] += 1
-            if calls[0] == 3 and not os.path.exists(marker):
-                open(marker, "w").close()
-                os._exit(9)
-            return inner(pop, keys)
-
-        return evaluate
-
-    ex.make_evaluator = make
-    return ex.evolve_run(task, tick=tick)
-
-
-def _noop(*_):  # type: ignore[no-untyped-def]
-    return None
-
-
-def test_a_dead_worker_is_detected_and_its_job_retried(tmp_path) -> None:
-    jobs = [Job(_dies_once, (str(tmp_path / "m"), 21), 1), Job(_dies_once, (str(tmp_path / "m"), 5), 1)]
-    assert gather(jobs, None, _noop, _noop, workers=2, retries=2) == [42, 10]
-
-
-def test_a_run_whose_worker_died_mid_evaluation_ends_byte_identical(tmp_path) -> None:
-    task = RunTask("2", 1, 1, SMALL, str(tmp_path / "run"))
-    clean = evolve_run(task)
-    [flaky] = gather([Job(_flaky_evolve, (task, str(tmp_path / "marker")), 4)], None, _noop, _noop, workers=2)
-    assert (tmp_path / "marker").exists()      # the worker really died once
-    assert flaky.files == clean.files
-
-
-def test_past_the_retry_bound_a_clear_error() -> None:
-    with pytest.raises(WorkerFailure, match="died 3 times"):
-        gather([Job(_always_dies, (), 1)], None, _noop, _noop, workers=2, retries=2)
-
-
-def test_a_hanging_job_is_cut_off() -> None:
-    t0 = time.monotonic()
-    with pytest.raises(WorkerFailure, match="longer than 1 s"):
-        gather([Job(_hangs, (), 1)], None, _noop, _noop, workers=2, timeout=1.0)
-    assert time.monotonic() - t0 < 30
-
 
 def test_force_replaces_a_finished_experiment(tmp_path) -> None:
     from cga.cli import main
@@ -198,35 +127,6 @@ def test_headers_read_as_words_for_one_generation_and_no_baseline(tmp_path) -> N
     assert "best of 1 random program " in (tmp_path / "one" / "configurations.md").read_text()
 
 
-def test_the_log_grows_by_whole_lines_while_a_run_goes(tmp_path) -> None:
-    """log.csv is appended per generation, so tail -f and cga show follow a run."""
-    folder = tmp_path / "run"
-    seen: list[list[str]] = []
-
-    def tick(n: int) -> None:
-        log = folder / "log.csv"
-        seen.append(log.read_text().split("\n") if log.exists() else [])
-
-    output = evolve_run(RunTask("2", 0, 1, replace_config(SMALL, generations=5), str(folder)), tick=tick)
-    # The tick of generation g comes before its row is appended: the header and rows 0..g-1.
-    assert [len(lines) for lines in seen] == [0, 3, 4, 5, 6, 7]
-    final = output.files["log.csv"].decode()
-    assert (folder / "log.csv").read_text() == final
-    for lines in seen[1:]:
-        assert lines[-1] == "" and final.startswith("\n".join(lines))
-
-
-def test_a_random_baseline_in_parts_is_the_whole_baseline() -> None:
-    from cga.experiment import merge_baselines, random_baseline
-
-    config = replace_config(SMALL, baseline_programs=700)
-    whole = random_baseline("2", 1, config)
-    parts = [random_baseline("2", 1, config, part=(i, 5)) for i in range(5)]
-    assert sum(p.programs for p in parts) == 700 and len({p.best for p in parts}) > 1
-    assert merge_baselines(parts) == [whole]
-    with pytest.raises(ValueError):
-        random_baseline("2", 1, config, part=(5, 5))
-
 
 BEFORE_TASKS = Path(__file__).parent / "data" / "before_tasks"
 #: The command that made ``tests/data/before_tasks`` at commit 4bdce57, before tasks
@@ -259,3 +159,4 @@ def test_the_paper_tasks_give_the_bytes_of_a_folder_made_before_tasks(tmp_path) 
     assert sorted(set(now) - set(expected)) == []
     for name in ("summary.csv", "configurations.csv"):
         _tables_match((BEFORE_TASKS / name).read_text(), (out / name).read_text())
+
