@@ -27,20 +27,18 @@ import numpy as np
 
 from cga.checkpoint import MANIFEST, Checkpointer, load_checkpoint
 from cga.config import to_toml
+from cga.controllers.machine_code import best_files, recorded_best
 from cga.evaluator import PooledEvaluator, ReferenceEvaluator, make_evaluator
 from cga.executors import local_pool
-from cga.export.nqc import to_nqc
 from cga.files import append_line, atomic_write_bytes, atomic_write_text, remove_stray_temporaries
 from cga.ga import CyclicGA, GenerationRecord
 from cga.program import Program
-from cga.programfile import FORMAT_VERSION, save_formats, to_scheme
+from cga.programfile import FORMAT_VERSION, to_scheme
 from cga.recorded import TASK_FILE
-from cga.report import csv_line, csv_table, render_trajectory, trajectory_csv
+from cga.report import csv_line, csv_table
 from cga.tasks import Task, load_task
-from cga.trace import Trace
-from cga.trials import Trials, run_trials
-from cga.view.frontpage import RUN_REPLAY
-from cga.view.replay import Replay, replay_page, run_title
+from cga.trials import Trials
+from cga.view.replay import run_title
 from cga.world.arena import Arena, builtin_layout, load_layout
 
 if TYPE_CHECKING:
@@ -213,8 +211,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
         history = run(CyclicGA(cfg.ga, evaluate, seed, observers))
     last = history[-1]
     program = Program.from_array(last.best_program)
-    trace = Trace()
-    evaluation = run_trials(program, trials, last.best_key, trace=trace, only=0)[0]
+    evaluation, trace = recorded_best(program, trials, last.best_key)
     score = evaluation.fitness if task.task is None else float(
         ReferenceEvaluator(trials)(last.best_program[None], np.array([last.best_key], dtype=np.uint64)).fitness[0])
     if abs(score - last.best) > 1e-6:
@@ -225,14 +222,8 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     meta = {"seed": cfg.seed, "spawn_key": list(seed.spawn_key), "layout": task.layout,
             "generation": last.generation, "fitness": last.best, "key": last.best_key}
     files = {"log.csv": _log_csv(history).encode(), "best_programs.scm": _best_programs(history).encode()}
-    for suffix, text in save_formats(program, meta).items():
-        files[f"best{suffix}"] = text.encode()
-    files["best.nqc"] = to_nqc(program, meta, cfg.robot).encode()
-    files["trajectory.csv"] = trajectory_csv(evaluation).encode()
-    title = run_title(arena, task.run, last.generation)
-    files["trajectory.png"] = render_trajectory(evaluation, arena, cfg.robot, title)
-    replay = Replay(f"run {task.run}", program, evaluation, trace)
-    files[RUN_REPLAY] = replay_page(title, arena, cfg.robot, [replay]).encode()
+    files |= best_files(program, meta, trials, evaluation, trace, run_title(arena, task.run, last.generation),
+                        f"run {task.run}")
     if task.task is not None:
         files[TASK_FILE] = to_toml(task.task).encode()
         files["task.json"] = (json.dumps(_task_record(task.task, program, cfg, score), indent=1) + "\n").encode()

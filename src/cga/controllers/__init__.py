@@ -1,0 +1,4 @@
+"""Controller kinds: what a chromosome is and how it is run, scored and written out
+(issue 12, "Where it goes").  :mod:`cga.controllers.kind` is the protocol,
+:mod:`cga.controllers.machine_code` the paper's multi-loop machine code (§IV.B).
+"""

@@ -1,0 +1,122 @@
+"""The methods a study can name, by name (issue 12, "Methods (each behind one interface)").
+
+Each entry says which settings a method takes (a frozen dataclass that
+:func:`cga.config.build` reads from a study's ``[settings.NAME]`` table, unknown
+keys rejected), how to make the method from its settings, a run's seed sequence and
+the study's evaluation budget, and on which controller kind
+(:class:`cga.controllers.kind.ControllerKind`) it searches.  The study code
+(:mod:`cga.study`) knows methods only through this table, so a method on another
+chromosome joins a study by one :func:`register_method` call in this module (or in
+a module this one imports: worker processes see what importing it registers).
+
+Built in: ``cyclic-ga`` (the paper's GA, §IV.B, :class:`cga.ga.GAConfig`; the budget
+sets its generations, ``budget / population - 1``, so the budget must be a multiple of
+its population), ``random-search`` and ``one-plus-lambda`` (their ``budget`` is the
+study's).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from cga.config import build
+from cga.controllers.kind import ControllerKind
+from cga.controllers.machine_code import MACHINE_CODE
+from cga.errors import InputError
+from cga.ga import GAConfig
+from cga.methods.cyclic_ga import CyclicGAMethod
+from cga.methods.evolution_strategy import OnePlusLambda, OnePlusLambdaConfig
+from cga.methods.method import Method
+from cga.methods.random_search import RandomSearch, RandomSearchConfig
+
+__all__ = ["MethodEntry", "METHODS", "register_method", "method_entry", "method_settings", "PAPER_METHOD"]
+
+#: The paper's method, which a study compares every other method against.
+PAPER_METHOD = "cyclic-ga"
+
+
+@dataclass(frozen=True, slots=True)
+class MethodEntry:
+    """One method of the registry.
+
+    Attributes:
+        name: what a study file calls it (``"one-plus-lambda"``).
+        settings: its settings dataclass (frozen; defaults documented there).
+        with_budget: the settings that spend exactly ``budget`` evaluations
+            (ValueError, naming the key, where they cannot).
+        make: the method from budgeted settings and a run's seed sequence.
+        kind: the controller kind it searches.
+        budget_keys: settings keys the study's budget sets; a study may not set them.
+    """
+
+    name: str
+    settings: type
+    with_budget: Callable[[Any, int], Any]
+    make: Callable[[Any, np.random.SeedSequence], Method]
+    kind: ControllerKind
+    budget_keys: tuple[str, ...]
+
+    def factory(self, settings: Any, seed: np.random.SeedSequence, budget: int) -> Method:
+        """The method of one run: ``settings`` with the study's ``budget``, seeded by ``seed``."""
+        return self.make(self.with_budget(settings, budget), seed)
+
+
+#: Every method a study can name.
+METHODS: dict[str, MethodEntry] = {}
+
+
+def register_method(entry: MethodEntry) -> MethodEntry:
+    """Add ``entry`` to :data:`METHODS` (a name can be registered once)."""
+    if entry.name in METHODS and METHODS[entry.name] != entry:
+        raise ValueError(f"method {entry.name!r} is registered already")
+    METHODS[entry.name] = entry
+    return entry
+
+
+def method_entry(name: str) -> MethodEntry:
+    """The entry called ``name``.
+
+    Raises:
+        ValueError: for a name not registered, listing the known ones.
+    """
+    if name not in METHODS:
+        raise ValueError(f"unknown method {name!r} (known: {', '.join(sorted(METHODS))})")
+    return METHODS[name]
+
+
+def method_settings(name: str, data: Mapping[str, Any], path: str = "<study>", prefix: str = "") -> Any:
+    """The settings of method ``name`` from a table (its defaults where keys are missing).
+
+    Raises:
+        InputError: naming ``path`` and the dotted key (``prefix`` + key): an unknown
+            key, a wrong type, a bad value, or a key the study's budget sets.
+    """
+    entry = method_entry(name)
+    for key in entry.budget_keys:
+        if key in data:
+            raise InputError(path, f"key {prefix + key!r}", "set by the study's budget (key 'budget'), "
+                                                            "the same for every method")
+    return build(entry.settings, dict(data), path, prefix)
+
+
+def _ga_budget(config: GAConfig, budget: int) -> GAConfig:
+    if budget % config.population or budget < 2 * config.population:
+        raise ValueError(f"budget must be a multiple of the GA's population ({config.population}), at least "
+                         f"two generations, so that the GA spends exactly the budget; got {budget}")
+    return dataclasses.replace(config, generations=budget // config.population - 1)
+
+
+def _own_budget(config: Any, budget: int) -> Any:
+    return dataclasses.replace(config, budget=budget)
+
+
+register_method(MethodEntry("cyclic-ga", GAConfig, _ga_budget, CyclicGAMethod, MACHINE_CODE, ("generations",)))
+register_method(MethodEntry("random-search", RandomSearchConfig, _own_budget, RandomSearch, MACHINE_CODE,
+                            ("budget",)))
+register_method(MethodEntry("one-plus-lambda", OnePlusLambdaConfig, _own_budget, OnePlusLambda, MACHINE_CODE,
+                            ("budget",)))
