@@ -85,7 +85,7 @@ def _kill_and_resume(first: list[str], resume: list[str], out: Path, kills: int,
             if _kill_after_progress(proc, out, float(rng.uniform(*wait))):
                 done += 1
                 in_write += any(out.rglob(".*.tmp"))
-                if (out / "settings.toml").exists() or (out / "sweep.toml").exists():
+                if any((out / name).exists() for name in ("settings.toml", "sweep.toml", "study.toml")):
                     cmd = resume
                 continue
         else:

@@ -127,6 +127,19 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in --out")
     p.add_argument("--force", action="store_true", help="replace a finished sweep folder given with --out")
 
+    p = _command(sub, "compare", "A study: methods x tasks x runs at one budget, and its report (issue 12).",
+                 _RUN_FAILED)
+    p.add_argument("study", metavar="STUDY.toml", help="the study file (see cga.study, examples/compare/)")
+    p.add_argument("--out", type=Path, help="results folder (default results/compare-seed<S>-<time>)")
+    p.add_argument("--resume", action="store_true", help="continue the interrupted study in --out")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="local worker processes, at least 1 (default: all cores)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
+    p.add_argument("--quick", action="store_true",
+                   help="a small variant for tests and a first look: 2 runs of 128 evaluations per cell")
+    p.add_argument("--no-memo", action="store_true", help="simulate every evaluation (same results, slower)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
     p = _command(sub, "evolve", "One run of the GA in one layout, or on one task.", _RUN_FAILED)
     _add_experiment_options(p)
     where = p.add_mutually_exclusive_group()
@@ -680,11 +693,29 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from cga.experiment import run_folder_default
+    from cga.study import compare, load_study, quick
+
+    if args.resume and not args.out:
+        raise InputError("command line", "--resume", "give the study's folder with --out")
+    config = load_study(args.study)
+    if args.quick:
+        config = quick(config)
+    out = args.out or run_folder_default(Path("results"), config.seed, "compare")
+    with open_executor(1, args.scheduler) as executor:
+        report = compare(config, out, workers=args.workers, progress=_progress(args.quiet, "compare"),
+                         executor=executor, resume=args.resume, memo=not args.no_memo)
+    print(report.read_text().split("\n## Seeds")[0])
+    print(f"results in {out}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``cga`` console script."""
     args = _parser().parse_args(argv)
-    experiment = args.command in ("reproduce", "sweep", "evolve")
-    commands = {"reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "evolve": _cmd_evolve,
+    experiment = args.command in ("reproduce", "sweep", "evolve", "compare")
+    commands = {"reproduce": _cmd_reproduce, "sweep": _cmd_sweep, "evolve": _cmd_evolve, "compare": _cmd_compare,
                 "simulate": _cmd_simulate, "decode": _cmd_decode, "export": _cmd_export,
                 "verify": _cmd_verify, "calibrate": _cmd_calibrate, "view": _cmd_view, "show": _cmd_show,
                 "robustness": _cmd_robustness}

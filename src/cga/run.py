@@ -45,7 +45,8 @@ if TYPE_CHECKING:
     from cga.experiment import ExperimentConfig
 
 __all__ = ["RunTask", "RunResult", "RunOutput", "MemoTally", "DEFAULT_TRIALS", "ROBUSTNESS_TRIALS",
-           "layout_slug", "run_seed", "run_identity", "evolve_run", "write_run", "load_run", "robustness_cells"]
+           "layout_slug", "run_seed", "LogAppender", "log_csv", "run_identity", "evolve_run", "write_run",
+           "write_run_files", "load_run", "robustness_cells"]
 
 #: Trials a task's run is judged on at its end (``task.json``; :mod:`cga.robustness`).
 DEFAULT_TRIALS = 200
@@ -114,12 +115,13 @@ class _Ticker:
             self.tick(1)
 
 
-def _log_csv(history: Sequence[GenerationRecord]) -> str:
+def log_csv(history: Sequence[GenerationRecord]) -> str:
+    """``log.csv``: a row per generation (step) of :meth:`cga.ga.GenerationRecord.row`."""
     rows = [r.row() for r in history]
     return csv_table(list(rows[0]), [list(r.values()) for r in rows])
 
 
-class _LogAppender:
+class LogAppender:
     """Observer that appends each generation's row to the run's ``log.csv`` as it
     comes, one whole line per write (``tail -f`` and ``cga show`` follow a run).
 
@@ -134,7 +136,7 @@ class _LogAppender:
     def restart(self, history: Sequence[GenerationRecord]) -> None:
         """The log as far as ``history`` goes (none: no file until generation 0)."""
         if history:
-            atomic_write_text(self.path, _log_csv(history))
+            atomic_write_text(self.path, log_csv(history))
         else:
             self.path.unlink(missing_ok=True)
 
@@ -189,7 +191,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     seed = run_seed(cfg.seed, task.slot, task.run)
     folder = Path(task.folder)
     identity = run_identity(task)
-    log = _LogAppender(folder)
+    log = LogAppender(folder)
     observers = [_Ticker(tick), Checkpointer(folder, identity, cfg.checkpoint_every), log]
     threads = workers if cfg.evaluator == "fast" else 1
     evaluate = make_evaluator(cfg.evaluator, trials, memo=task.memo, threads=threads)
@@ -221,7 +223,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
         )
     meta = {"seed": cfg.seed, "spawn_key": list(seed.spawn_key), "layout": task.layout,
             "generation": last.generation, "fitness": last.best, "key": last.best_key}
-    files = {"log.csv": _log_csv(history).encode(), "best_programs.scm": _best_programs(history).encode()}
+    files = {"log.csv": log_csv(history).encode(), "best_programs.scm": _best_programs(history).encode()}
     files |= best_files(program, meta, trials, evaluation, trace, run_title(arena, task.run, last.generation),
                         f"run {task.run}")
     if task.task is not None:
@@ -280,16 +282,21 @@ class MemoTally:
                 "reused exactly, not simulated")
 
 
-def write_run(folder: Path, output: RunOutput) -> RunResult:
+def write_run_files(folder: Path, files: dict[str, bytes]) -> None:
     """Write a run's files atomically; its checkpoints, no longer needed, go; then
     ``run.json``, the finished mark, last (a kill before it leaves a run that starts
     again and gives the same bytes, never a finished folder with checkpoints)."""
-    for name, data in output.files.items():
+    for name, data in files.items():
         if name != "run.json":
             atomic_write_bytes(folder / name, data)
     for p in [folder / MANIFEST, *folder.glob("checkpoint-*.npz")]:
         p.unlink(missing_ok=True)
-    atomic_write_bytes(folder / "run.json", output.files["run.json"])
+    atomic_write_bytes(folder / "run.json", files["run.json"])
+
+
+def write_run(folder: Path, output: RunOutput) -> RunResult:
+    """:func:`write_run_files` of a run; its record, with the folder it lies in."""
+    write_run_files(folder, output.files)
     return replace(output.result, folder=str(folder))
 
 

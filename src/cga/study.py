@@ -1,0 +1,375 @@
+"""A comparison study: methods x tasks x runs, a run folder per cell (issue 12, "The study").
+
+The paper closes with comparing the multi-loop CGA "to other learning methods"
+(§VII); ``cga compare STUDY.toml`` does that.  A study file (TOML, unknown keys
+rejected)::
+
+    seed = 1                     # the one seed at the top
+    runs = 15                    # seeds per cell
+    budget = 22464               # evaluations per run, the same for every method (64 x 351)
+    methods = ["cyclic-ga", "random-search", "one-plus-lambda"]   # names of cga.methods.registry
+    tasks = ["paper-2", "unseen"]                                  # built-in task names or task files
+    evaluator = "fast"
+    checkpoint_every = 50        # a checkpoint every this many steps of a method (0: none)
+
+    [settings.one-plus-lambda]   # optional: a method's settings (unknown keys rejected)
+    children = 63
+
+(A method's settings sit under ``settings``, not ``methods``: TOML cannot hold both
+``methods = [...]`` and a table ``[methods.NAME]``.)
+
+The folder::
+
+    OUT/
+      cga-folder.json          kind "study", the settings' hash (cga.folder); written first
+      study.toml               the study as run: its keys and every method's resolved settings
+      <task>/<method>/run-01/  one cell: log.csv, best.*, trajectory, replay.html, run.json (last);
+                               a checkpoint while it is unfinished
+      comparison.csv, comparison.md, convergence_<task>.png, final_fitness.png, success.png
+      timing.csv               wall time of each cell and of each invocation: the one file
+                               that differs between machines and after a resume
+
+``comparison.md`` is written last; it marks the study finished (a finished study is
+never overwritten; ``--resume`` continues an unfinished one, and finished cells are
+not redone).
+
+Fairness: every method gets the study's budget.  Run ``r`` of task ``t`` uses
+``SeedSequence(seed, spawn_key=(task_key(t), r))`` for every method, where
+:func:`task_key` is a number made from the task's folder name alone: so the seed
+depends neither on the method nor on the order of methods or tasks in the file, and
+the methods meet common random numbers (with the same seed, the GA's generation 0
+is random search's first batch and the (1+lambda) ES's first step).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import time
+from collections.abc import Callable, Mapping
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cga.checkpoint import Checkpointer, load_checkpoint
+from cga.config import build, load_toml, to_toml
+from cga.errors import InputError
+from cga.evaluator import EVALUATORS
+from cga.files import append_line, atomic_write_text, remove_stray_temporaries
+from cga.folder import FolderKind, claim, register_kind
+from cga.ga import GenerationRecord
+from cga.jobs import Job, gather
+from cga.methods import PAPER_BUDGET, run
+from cga.methods.registry import method_entry, method_settings
+from cga.programfile import FORMAT_VERSION
+from cga.run import LogAppender, layout_slug, log_csv, write_run_files
+from cga.stats import first_success
+from cga.tasks import Task, load_task
+from cga.tasks.task import BUILTIN_TASKS
+from cga.trials import WALL_SUCCESS, Trials
+from cga.view.replay import run_title
+
+__all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "load_study", "quick", "task_key", "cell_seed",
+           "study_text", "evolve_cell", "study_cells", "compare", "succeeded", "QUICK_RUNS", "QUICK_BUDGET"]
+
+#: The study's folder kind: finished once ``comparison.md`` is written.
+STUDY = register_kind(FolderKind("study", "comparison.md", "cga compare STUDY.toml --out {dir} --resume"))
+
+#: ``--quick``: runs per cell and the evaluation budget of a run (two GA generations of 64).
+QUICK_RUNS = 2
+QUICK_BUDGET = 128
+
+
+@dataclass(frozen=True, slots=True)
+class StudyConfig:
+    """A study; the defaults are the issue's (15 runs, the paper's budget).
+
+    Attributes:
+        seed: the one seed at the top.
+        runs: runs (seeds) per task and method.
+        budget: evaluations of every run (default 22,464 = 64 x 351, §IV.B).
+        methods: names of :data:`cga.methods.registry.METHODS`.
+        tasks: built-in task names or task files (:mod:`cga.tasks`).
+        evaluator: ``"fast"`` or ``"reference"``.
+        checkpoint_every: a checkpoint every this many steps of a method (0: none).
+        settings: method name -> its settings (a dataclass of the registry); a
+            method not named here has its defaults.
+    """
+
+    seed: int = 1
+    runs: int = 15
+    budget: int = PAPER_BUDGET
+    methods: tuple[str, ...] = ("cyclic-ga", "random-search", "one-plus-lambda")
+    tasks: tuple[str, ...] = ("paper-1", "paper-2", "paper-3")
+    evaluator: str = "fast"
+    checkpoint_every: int = 50
+    settings: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.seed < 2**128:
+            raise ValueError("seed must be a whole number from 0 to 2**128 - 1")
+        if not 1 <= self.runs <= 10_000:
+            raise ValueError("runs must be between 1 and 10,000")
+        if not 1 <= self.budget <= 10_000_000_000:
+            raise ValueError("budget must be between 1 and 10,000,000,000")
+        if not self.methods or len(set(self.methods)) != len(self.methods):
+            raise ValueError("methods must name at least one method, each once")
+        for name in self.methods:
+            try:
+                method_entry(name)
+            except ValueError as exc:
+                raise ValueError(f"methods: {exc}") from None
+        if not self.tasks or len({layout_slug(t) for t in self.tasks}) != len(self.tasks):
+            raise ValueError("tasks must name at least one task, each once (task files with distinct names)")
+        if self.evaluator not in EVALUATORS:
+            raise ValueError(f"evaluator must be one of {', '.join(EVALUATORS)}")
+        if not 0 <= self.checkpoint_every <= 10_000_000:
+            raise ValueError("checkpoint_every must be between 0 and 10,000,000")
+        for name in self.settings:
+            if name not in self.methods:
+                raise ValueError(f"settings: {name!r} is not one of the study's methods")
+
+    def method_settings(self, name: str) -> Any:
+        """The settings of method ``name``: the study's table, or the method's defaults."""
+        return self.settings.get(name) or method_entry(name).settings()
+
+
+def load_study(path: str | Path) -> StudyConfig:
+    """Read a study file (TOML; unknown keys rejected; every method's settings and
+    the budget checked against each method, every task loaded).
+
+    Raises:
+        InputError: naming the file and the key.
+    """
+    where = str(path)
+    data = load_toml(path)
+    tables = data.pop("settings", {})
+    if not isinstance(tables, dict):
+        raise InputError(where, "key 'settings'", "expected a table of method settings ([settings.NAME])")
+    base = build(StudyConfig, data, where)
+    settings: dict[str, Any] = {}
+    for name, table in tables.items():
+        if name not in base.methods:
+            raise InputError(where, f"key 'settings.{name}'", f"not one of the study's methods "
+                                                              f"({', '.join(base.methods)})")
+        if not isinstance(table, dict):
+            raise InputError(where, f"key 'settings.{name}'", "expected a table")
+        settings[name] = method_settings(name, table, where, f"settings.{name}.")
+    config = dataclasses.replace(base, settings=settings)
+    check(config, where)
+    return config
+
+
+def check(config: StudyConfig, where: str) -> None:
+    """Each method can spend the budget, and each task loads (a bad one: InputError)."""
+    for name in config.methods:
+        try:
+            method_entry(name).with_budget(config.method_settings(name), config.budget)
+        except ValueError as exc:
+            raise InputError(where, "key 'budget'", f"{name}: {exc}") from None
+    for task in config.tasks:
+        if task not in BUILTIN_TASKS and not Path(task).is_file():
+            raise InputError(where, "key 'tasks'", f"{task!r}: no such task file (built-in tasks: "
+                                                   f"{', '.join(BUILTIN_TASKS)})")
+        load_task(task)  # a bad task file: its own line, naming it
+
+
+def quick(config: StudyConfig) -> StudyConfig:
+    """``--quick``: the same study with :data:`QUICK_RUNS` runs of :data:`QUICK_BUDGET`
+    evaluations (for tests and a first look; its numbers say nothing)."""
+    return dataclasses.replace(config, runs=min(config.runs, QUICK_RUNS), budget=QUICK_BUDGET)
+
+
+def study_text(config: StudyConfig) -> str:
+    """The study as run (``study.toml``, hashed into the folder's marker): its keys,
+    every method's resolved settings (the budget applied) and every task's content,
+    so a changed task file or method default is never mixed into a study begun before."""
+    top = {f.name: getattr(config, f.name) for f in dataclasses.fields(config) if f.name != "settings"}
+    lines = [to_toml(_Plain(**top)).rstrip("\n")]
+    for name in config.methods:
+        resolved = method_entry(name).with_budget(config.method_settings(name), config.budget)
+        lines += ["", f"# {name}: its settings with the study's budget", to_toml(resolved, f"settings.{name}").rstrip("\n")]
+    for task in config.tasks:
+        lines += ["", f"# task {task!r} as run", "# " + to_toml(load_task(task)).rstrip("\n").replace("\n", "\n# ")]
+    return "\n".join(lines) + "\n"
+
+
+@dataclass(frozen=True, slots=True)
+class _Plain:
+    """The top-level keys of a study, for :func:`study_text`."""
+
+    seed: int
+    runs: int
+    budget: int
+    methods: tuple[str, ...]
+    tasks: tuple[str, ...]
+    evaluator: str
+    checkpoint_every: int
+
+
+def task_key(task: str) -> int:
+    """The spawn-key entry of a task: the first 4 bytes of the SHA-256 of its folder
+    name (``paper-2``, a task file's stem), so it depends on the task alone."""
+    return int.from_bytes(hashlib.sha256(layout_slug(task).encode()).digest()[:4], "big")
+
+
+def cell_seed(seed: int, task: str, run: int) -> np.random.SeedSequence:
+    """The seed sequence of run ``run`` (1-based) of ``task``, for every method alike."""
+    return np.random.SeedSequence(seed, spawn_key=(task_key(task), run))
+
+
+def succeeded(record: GenerationRecord | Mapping[str, Any], trials: Trials) -> bool:
+    """Did a step's best succeed: reach the light in every training trial of its
+    evaluation (``best_reached``), or, for wall following, follow a wall for
+    :data:`cga.trials.WALL_SUCCESS` of the timer (its fitness, ticks)."""
+    best = float(record.best if isinstance(record, GenerationRecord) else record["best"])
+    if trials.walls:
+        return best >= WALL_SUCCESS * trials.robot.timer_ticks
+    if isinstance(record, GenerationRecord):
+        return not math.isnan(record.best_time_to_light)
+    return bool(int(record["best_reached"]))
+
+
+@dataclass(frozen=True, slots=True)
+class Cell:
+    """One run of one method on one task: picklable, for a worker process or a cluster."""
+
+    task_name: str
+    task: Task
+    method: str
+    settings: Any
+    run: int
+    seed: int
+    budget: int
+    evaluator: str
+    checkpoint_every: int
+    folder: str
+    memo: bool = True
+
+    @property
+    def where(self) -> str:
+        """``<task>/<method>/run-NN``, the cell's folder inside the study."""
+        return f"{layout_slug(self.task_name)}/{self.method}/run-{self.run:02d}"
+
+
+@dataclass(frozen=True, slots=True)
+class CellOutput:
+    """A finished cell: the bytes of its files, and its wall time (for ``timing.csv`` only)."""
+
+    files: dict[str, bytes]
+    wall_s: float
+
+
+class _Evaluations:
+    """Observer: progress counted in evaluations."""
+
+    def __init__(self, tick: Callable[[int], None] | None) -> None:
+        self.tick = tick
+        self.seen = 0
+
+    def on_generation(self, method: Any, record: GenerationRecord) -> None:
+        if self.tick is not None:
+            self.tick(record.evaluations - self.seen)
+        self.seen = record.evaluations
+
+
+def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOutput:
+    """Do one cell (resuming from its checkpoint if it has one); return its files.
+
+    The final best is scored again by its kind's reference implementation with the
+    key it was scored with; a difference beyond 1e-6 stops the run loudly.
+    """
+    t0 = time.monotonic()
+    entry = method_entry(cell.method)
+    seed = cell_seed(cell.seed, cell.task_name, cell.run)
+    method = entry.factory(cell.settings, seed, cell.budget)
+    trials = cell.task.trials()
+    evaluate = entry.kind.evaluator(trials, evaluator=cell.evaluator, memo=cell.memo)
+    folder = Path(cell.folder)
+    identity = to_toml(cell.task) + f"\n# cell: {cell.where}, seed {cell.seed}, budget {cell.budget}\n" + \
+        to_toml(entry.with_budget(cell.settings, cell.budget))
+    log = LogAppender(folder)
+    progress = _Evaluations(tick)
+    if folder.is_dir():
+        remove_stray_temporaries(folder)
+        load_checkpoint(folder, method, identity)
+    if method.history:
+        progress.on_generation(method, method.history[-1])
+    log.restart(method.history)
+    history = run(method, evaluate, [progress, Checkpointer(folder, identity, cell.checkpoint_every), log])
+    last = history[-1]
+    score = entry.kind.reference_fitness(last.best_program, trials, last.best_key)
+    if abs(score - last.best) > 1e-6:
+        raise RuntimeError(f"{cell.folder}: the {cell.evaluator} evaluator scored the final best {last.best!r} "
+                           f"but the reference gives {score!r}")
+    meta = {"seed": cell.seed, "spawn_key": list(seed.spawn_key), "layout": cell.task_name,
+            "generation": last.generation, "fitness": last.best, "key": last.best_key}
+    files = {"log.csv": log_csv(history).encode()}
+    files |= entry.kind.files(last.best_program, meta, trials=trials, key=last.best_key,
+                              title=f"{cell.method}: " + run_title(trials.arenas[0], cell.run, last.generation),
+                              label=f"{cell.method} run {cell.run}")
+    firsts = first_success([succeeded(r, trials) for r in history], [r.evaluations for r in history])
+    record = {
+        "format": "cga-study-run", "version": FORMAT_VERSION, "task": cell.task_name, "method": cell.method,
+        "kind": entry.kind.name, "run": cell.run, "seed": cell.seed, "spawn_key": list(seed.spawn_key),
+        "budget": cell.budget, "evaluations": last.evaluations, "steps": len(history), "fitness": last.best,
+        "reference_fitness": score, "success": succeeded(last, trials), "first_success": firsts,
+        "test_success": entry.kind.test_success(last.best_program, cell.task, trials.robot, cell.seed),
+    }
+    files["run.json"] = (json.dumps(record, indent=1) + "\n").encode()
+    return CellOutput(files, time.monotonic() - t0)
+
+
+def study_cells(config: StudyConfig, out: Path, memo: bool = True) -> list[Cell]:
+    """Every cell of the study, task by task, method by method, run by run."""
+    tasks = {name: load_task(name) for name in config.tasks}
+    cells = []
+    for name in config.tasks:
+        for method in config.methods:
+            for r in range(1, config.runs + 1):
+                cell = Cell(name, tasks[name], method, config.method_settings(method), r, config.seed,
+                            config.budget, config.evaluator, config.checkpoint_every, "", memo)
+                cells.append(dataclasses.replace(cell, folder=str(out / cell.where)))
+    return cells
+
+
+def compare(config: StudyConfig, out: Path, workers: int = 1,
+            progress: Callable[[int, int], Callable[[int], None]] | None = None,
+            executor: Executor | None = None, resume: bool = False, memo: bool = True) -> Path:
+    """Run the study into ``out`` (claimed first: a new folder, or with ``resume`` an
+    unfinished study with the same settings), then write the report; returns the
+    report's path (``comparison.md``).
+
+    Raises:
+        InputError: before anything is written, when ``out`` may not hold this study.
+    """
+    from cga.comparison import write_report
+
+    t0 = time.monotonic()
+    text = study_text(config)
+    taken = claim(Path(out), STUDY, text, resume=resume)
+    taken.take()
+    out = taken.folder
+    atomic_write_text(out / "study.toml", text)
+    cells = study_cells(config, out, memo)
+    todo = [c for c in cells if not (Path(c.folder) / "run.json").exists()]
+    tick = progress(config.budget * len(todo), len(todo)) if progress else (lambda n: None)
+    timing = out / "timing.csv"
+    if not timing.exists():
+        append_line(timing, "what,task,method,run,wall_s\n")
+
+    def on_done(i: int, result: CellOutput) -> None:
+        cell = todo[i]
+        Path(cell.folder).mkdir(parents=True, exist_ok=True)
+        write_run_files(Path(cell.folder), result.files)
+        append_line(timing, f"cell,{cell.task_name},{cell.method},{cell.run},{result.wall_s:.3f}\n")
+
+    gather([Job(evolve_cell, (c,), config.budget) for c in todo], executor, tick, on_done, workers=workers)
+    report = write_report(config, out, cells)
+    append_line(timing, f"invocation,,,,{time.monotonic() - t0:.3f}\n")
+    return report

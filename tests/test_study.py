@@ -1,0 +1,165 @@
+"""Studies (cga compare): the study file, common random numbers, the folder, kill -9 and resume."""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cga.cli import main
+from cga.errors import InputError
+from cga.methods.registry import method_entry
+from cga.study import QUICK_BUDGET, QUICK_RUNS, StudyConfig, cell_seed, compare, load_study, study_cells, task_key
+from tests.test_checkpoint import _cga, _hashes, _kill_and_resume
+
+EXAMPLE = Path(__file__).parent.parent / "examples" / "compare" / "future-work.toml"
+
+
+def _study(tmp_path: Path, text: str, name: str = "study.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_a_study_file_is_read_with_its_method_settings(tmp_path) -> None:
+    config = load_study(_study(tmp_path, 'seed = 4\nruns = 3\nbudget = 640\ntasks = ["paper-2", "unseen"]\n'
+                                         '[settings.one-plus-lambda]\nchildren = 31\n'))
+    assert (config.seed, config.runs, config.budget, config.tasks) == (4, 3, 640, ("paper-2", "unseen"))
+    assert config.methods == ("cyclic-ga", "random-search", "one-plus-lambda")
+    assert config.method_settings("one-plus-lambda").children == 31
+    assert config.method_settings("random-search") == method_entry("random-search").settings()
+
+
+def test_the_shipped_study_is_the_issues_study() -> None:
+    config = load_study(EXAMPLE)
+    assert config.runs == 15 and config.budget == 22_464
+    assert set(config.tasks) == {"paper-1", "paper-2", "paper-3", "unseen", "trap", "wall-following"}
+    assert set(config.methods) == {"cyclic-ga", "random-search", "one-plus-lambda"}
+
+
+@pytest.mark.parametrize("text, key, words", [
+    ("runz = 3\n", "key 'runz'", "unknown key"),
+    ('methods = ["cyclic-ga", "neet"]\n', "key 'methods'", "unknown method 'neet'"),
+    ('methods = ["random-search"]\n[settings.cyclic-ga]\npopulation = 32\n', "key 'settings.cyclic-ga'",
+     "not one of the study's methods"),
+    ("[settings.random-search]\nbatchsize = 3\n", "key 'settings.random-search.batchsize'", "unknown key"),
+    ("[settings.cyclic-ga]\ngenerations = 3\n", "key 'settings.cyclic-ga.generations'", "study's budget"),
+    ("budget = 100\n", "key 'budget'", "multiple of the GA's population"),
+    ('tasks = ["paper-2", "nosuch"]\n', "key 'tasks'", "'nosuch': no such task file"),
+    ("runs = 0\n", "key 'runs'", "between 1 and"),
+    ('methods = ["random-search"]\n[methods.x]\n', "line 2", "not valid TOML"),
+])
+def test_a_bad_study_file_is_one_line_naming_the_file_and_key_exit_2(tmp_path, capsys, text: str, key: str,
+                                                                     words: str) -> None:
+    path = _study(tmp_path, text)
+    with pytest.raises(InputError, match=key):
+        load_study(path)
+    assert main(["compare", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("cga: ") and "Traceback" not in err
+    assert str(path) in err and words in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_every_method_of_a_run_has_the_same_seed_whatever_the_order() -> None:
+    one = StudyConfig(runs=2, budget=128, tasks=("paper-2", "trap"))
+    other = dataclasses.replace(one, methods=tuple(reversed(one.methods)), tasks=("trap", "paper-2"))
+    seeds = {(c.task_name, c.method, c.run): cell_seed(c.seed, c.task_name, c.run).spawn_key
+             for c in study_cells(one, Path("x"))}
+    assert seeds == {(c.task_name, c.method, c.run): cell_seed(c.seed, c.task_name, c.run).spawn_key
+                     for c in study_cells(other, Path("x"))}
+    assert len(set(seeds.values())) == 4       # per task and run, not per method
+    assert task_key("paper-2") != task_key("trap") and task_key("tasks/paper-2.toml") == task_key("paper-2")
+
+
+def test_common_random_numbers_the_gas_generation_0_is_the_first_batch_of_the_others() -> None:
+    seed = cell_seed(1, "paper-2", 3)
+    asked = {}
+    for name in ("cyclic-ga", "random-search", "one-plus-lambda"):
+        entry = method_entry(name)
+        asked[name] = entry.factory(entry.settings(), np.random.SeedSequence(seed.entropy, spawn_key=seed.spawn_key),
+                                    640).ask()
+    ga_pop, ga_keys = asked["cyclic-ga"]
+    assert ga_pop.shape == (64, 7, 7)
+    for name in ("random-search", "one-plus-lambda"):
+        assert np.array_equal(asked[name][0], ga_pop) and np.array_equal(asked[name][1], ga_keys)
+    other = method_entry("cyclic-ga").factory(method_entry("cyclic-ga").settings(), cell_seed(1, "paper-2", 4), 640)
+    assert not np.array_equal(other.ask()[0], ga_pop)
+
+
+TINY = 'seed = 2\nruns = 2\nbudget = 192\ntasks = ["paper-3"]\ncheckpoint_every = 1\n'
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory: pytest.TempPathFactory) -> tuple[StudyConfig, Path]:
+    folder = tmp_path_factory.mktemp("tiny")
+    config = load_study(_study(folder, TINY))
+    compare(config, folder / "out")
+    return config, folder / "out"
+
+
+def test_a_study_writes_a_run_folder_per_cell_and_the_report(tiny) -> None:
+    config, out = tiny
+    for method in config.methods:
+        for r in (1, 2):
+            run = out / "paper-3" / method / f"run-{r:02d}"
+            for name in ("log.csv", "best.scm", "best.json", "best.nqc", "trajectory.csv", "trajectory.png",
+                         "replay.html", "run.json"):
+                assert (run / name).is_file(), (run, name)
+            assert not list(run.glob("checkpoint*"))
+            assert (run / "log.csv").read_text().splitlines()[0] == (
+                out / "paper-3" / "cyclic-ga" / "run-01" / "log.csv").read_text().splitlines()[0]
+    for name in ("comparison.md", "comparison.csv", "convergence_paper-3.png", "final_fitness.png", "success.png",
+                 "study.toml", "timing.csv"):
+        assert (out / name).is_file(), name
+    assert "children = 63" in (out / "study.toml").read_text()       # resolved settings are recorded
+
+
+def test_a_finished_study_is_never_overwritten_nor_resumed(tiny, tmp_path, capsys) -> None:
+    config, out = tiny
+    before = _hashes(out)
+    study = _study(tmp_path, TINY)
+    assert main(["compare", str(study), "--out", str(out), "--quiet"]) == 2
+    assert "finished" in capsys.readouterr().err
+    assert main(["compare", str(study), "--out", str(out), "--resume", "--quiet"]) == 2
+    assert "nothing to resume" in capsys.readouterr().err
+    assert _hashes(out) == before
+
+
+def test_other_settings_in_an_unfinished_study_are_refused(tmp_path) -> None:
+    config = load_study(_study(tmp_path, TINY))
+    (tmp_path / "out").mkdir()
+    from cga.folder import claim
+    from cga.study import STUDY, study_text
+
+    claim(tmp_path / "out", STUDY, study_text(config)).take()
+    with pytest.raises(InputError, match="other settings"):
+        compare(dataclasses.replace(config, seed=3), tmp_path / "out")
+
+
+def test_quick_via_the_cli(tmp_path, capsys) -> None:
+    study = _study(tmp_path, 'runs = 5\nmethods = ["cyclic-ga", "random-search"]\ntasks = ["wall-following"]\n')
+    assert main(["compare", str(study), "--out", str(tmp_path / "q"), "--quick", "--quiet", "--workers", "1"]) == 0
+    text = (tmp_path / "q" / "study.toml").read_text()
+    assert f"runs = {QUICK_RUNS}\n" in text and f"budget = {QUICK_BUDGET}\n" in text
+    assert sorted(p.name for p in (tmp_path / "q" / "wall-following" / "random-search").iterdir()) == [
+        "run-01", "run-02"]
+    assert "random-search succeeds in" in capsys.readouterr().out
+
+
+def test_kill_9_mid_study_then_resume_is_byte_identical(tmp_path) -> None:
+    study = _study(tmp_path, 'seed = 6\nruns = 1\nbudget = 3200\ntasks = ["paper-1"]\ncheckpoint_every = 2\n')
+    common = ["--workers", "2", "--quiet"]
+    subprocess.run(_cga("compare", str(study), "--out", str(tmp_path / "ref"), *common), check=True,
+                   capture_output=True)
+    out = tmp_path / "killed"
+    kills, _ = _kill_and_resume(_cga("compare", str(study), "--out", str(out), *common),
+                                _cga("compare", str(study), "--out", str(out), "--resume", *common), out, 3, 2)
+    assert kills == 3
+    ref, got = _hashes(tmp_path / "ref"), _hashes(out)
+    ref.pop("timing.csv")
+    got.pop("timing.csv")
+    assert got == ref
