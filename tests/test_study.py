@@ -163,3 +163,11 @@ def test_kill_9_mid_study_then_resume_is_byte_identical(tmp_path) -> None:
     ref.pop("timing.csv")
     got.pop("timing.csv")
     assert got == ref
+
+
+def test_show_says_what_a_study_folder_holds(tiny, capsys) -> None:
+    config, out = tiny
+    assert main(["show", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert f"{out}: study, finished" in text and "6 cell folders begun, 6 finished" in text
+    assert "paper-3/random-search/run-02: finished, fitness" in text

@@ -37,7 +37,7 @@ from cga.errors import InputError
 from cga.files import atomic_write_text, read_record, remove_stray_temporaries
 
 __all__ = ["MARKER", "FolderKind", "KINDS", "register_kind", "REPRODUCE", "EVOLVE", "SWEEP", "SWEEP_POINT",
-           "Marker", "read_marker", "sha256_text", "Claim", "claim", "expect_kind", "describe"]
+           "STUDY", "Marker", "read_marker", "sha256_text", "Claim", "claim", "expect_kind", "describe"]
 
 MARKER = "cga-folder.json"
 _VERSION = 1
@@ -80,6 +80,8 @@ EVOLVE = register_kind(FolderKind("evolve", FRONT_PAGE, "cga evolve --resume {di
 SWEEP = register_kind(FolderKind("sweep", FRONT_PAGE, "cga sweep SWEEP.toml --out {dir} --resume"))
 SWEEP_POINT = register_kind(FolderKind("sweep-point", FRONT_PAGE,
                                        "cga sweep SWEEP.toml --out <the sweep's folder> --resume"))
+#: A study of ``cga compare`` (:mod:`cga.study`): finished once its report is written.
+STUDY = register_kind(FolderKind("study", "comparison.md", "cga compare STUDY.toml --out {dir} --resume"))
 
 
 def sha256_text(text: str) -> str:
@@ -277,12 +279,15 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
     return Claim(folder, marker, fresh=False)
 
 
-def _run_progress(run: Path, generations: int) -> str:
-    """Where one run folder stands: finished, or how far its log and checkpoint got."""
+def _run_progress(run: Path, generations: int | None) -> str:
+    """Where one run folder stands: finished, or how far its log and checkpoint got
+    (``generations``: of the run; None for a study's cell, whose steps vary by method)."""
     record = run / "run.json"
     if record.is_file():
         try:
             data = json.loads(record.read_text(encoding="utf-8"))
+            if "success" in data:  # a study's cell (cga.study)
+                return f"finished, fitness {float(data['fitness']):.1f}, succeeded: {'yes' if data['success'] else 'no'}"
             return f"finished, fitness {float(data['fitness']):.1f}, reached the light: " \
                    f"{'yes' if data['reached'] else 'no'}"
         except (OSError, ValueError, KeyError, TypeError):
@@ -292,7 +297,8 @@ def _run_progress(run: Path, generations: int) -> str:
     if log.is_file():
         rows = log.read_bytes().count(b"\n") - 1
         if rows > 0:
-            parts.append(f"generation {rows - 1} of {generations} logged")
+            parts.append(f"generation {rows - 1} of {generations} logged" if generations is not None
+                         else f"step {rows - 1} logged")
     manifest = run / "checkpoint.json"
     if manifest.is_file():
         try:
@@ -334,6 +340,11 @@ def describe(folder: Path) -> list[str]:
         for p in points:
             state = "finished" if (p / SWEEP_POINT.finished).exists() else "unfinished"
             lines += [f"{p.name}: {state}", *("  " + line for line in describe(p)[1:-1])]
+    elif kind is STUDY and (folder / "study.toml").is_file():
+        cells = sorted(p for p in folder.glob("*/*/run-*") if p.is_dir())
+        done = sum((p / "run.json").is_file() for p in cells)
+        lines.append(f"settings: study.toml; {len(cells)} cell folders begun, {done} finished")
+        lines += [f"{p.relative_to(folder)}: {_run_progress(p, None)}" for p in cells]
     elif (folder / "settings.toml").is_file():
         config = load_settings(folder / "settings.toml")
         lines.append(f"settings: settings.toml: seed {config.seed}, layouts {', '.join(config.layouts)}, "

@@ -61,7 +61,7 @@ from cga.config import build, load_toml, to_toml
 from cga.errors import InputError
 from cga.evaluator import EVALUATORS
 from cga.files import append_line, atomic_write_text, remove_stray_temporaries
-from cga.folder import FolderKind, claim, register_kind
+from cga.folder import STUDY, claim
 from cga.ga import GenerationRecord
 from cga.jobs import Job, gather
 from cga.methods import PAPER_BUDGET, run
@@ -76,9 +76,6 @@ from cga.view.replay import run_title
 
 __all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "load_study", "quick", "task_key", "cell_seed",
            "study_text", "evolve_cell", "study_cells", "compare", "succeeded", "QUICK_RUNS", "QUICK_BUDGET"]
-
-#: The study's folder kind: finished once ``comparison.md`` is written.
-STUDY = register_kind(FolderKind("study", "comparison.md", "cga compare STUDY.toml --out {dir} --resume"))
 
 #: ``--quick``: runs per cell and the evaluation budget of a run (two GA generations of 64).
 QUICK_RUNS = 2
