@@ -241,7 +241,9 @@ def _markdown(config: StudyConfig, out: Path, table: Sequence[Row]) -> str:
         "Success: on a light task the final best reached the light (within the success radius) in every "
         "training trial of its own evaluation (5 on unseen); on wall following it followed a wall for half "
         "the timer. Test success: the share of 200 hidden test layouts the final best succeeds in. "
-        "Evaluations to first success: a run that never succeeded counts as never. Mann-Whitney U "
+        "Evaluations to first success: the first logged step whose best succeeded (a run can succeed "
+        "on the way and end with a best that does not, since a best is scored with a fresh key); a run that "
+        "never succeeded counts as never. Mann-Whitney U "
         "(two-sided) on final fitness against the CGA (cyclic-ga), Holm's correction over every "
         "comparison here; A12: the chance that a run of the method beats a CGA run (ties half).", "",
         "## Conclusions", "", *_conclusions(config, table), "",
