@@ -182,31 +182,25 @@ def quick(config: StudyConfig) -> StudyConfig:
     return dataclasses.replace(config, runs=min(config.runs, QUICK_RUNS), budget=QUICK_BUDGET)
 
 
+#: The top-level keys of a study (all but ``settings``), as a dataclass :func:`cga.config.to_toml` writes.
+_TopLevel = dataclasses.make_dataclass(
+    "_TopLevel", [(f.name, f.type) for f in dataclasses.fields(StudyConfig) if f.name != "settings"], frozen=True)
+
+
 def study_text(config: StudyConfig) -> str:
     """The study as run (``study.toml``, hashed into the folder's marker): its keys,
     every method's resolved settings (the budget applied) and every task's content,
     so a changed task file or method default is never mixed into a study begun before."""
     top = {f.name: getattr(config, f.name) for f in dataclasses.fields(config) if f.name != "settings"}
-    lines = [to_toml(_Plain(**top)).rstrip("\n")]
+    lines = ["# The study as run, a record (cga compare takes the study file itself: a method's resolved",
+             "# settings below hold keys, like the GA's generations, that the study's budget sets)",
+             to_toml(_TopLevel(**top)).rstrip("\n")]
     for name in config.methods:
         resolved = method_entry(name).with_budget(config.method_settings(name), config.budget)
         lines += ["", f"# {name}: its settings with the study's budget", to_toml(resolved, f"settings.{name}").rstrip("\n")]
     for task in config.tasks:
         lines += ["", f"# task {task!r} as run", "# " + to_toml(load_task(task)).rstrip("\n").replace("\n", "\n# ")]
     return "\n".join(lines) + "\n"
-
-
-@dataclass(frozen=True, slots=True)
-class _Plain:
-    """The top-level keys of a study, for :func:`study_text`."""
-
-    seed: int
-    runs: int
-    budget: int
-    methods: tuple[str, ...]
-    tasks: tuple[str, ...]
-    evaluator: str
-    checkpoint_every: int
 
 
 def task_key(task: str) -> int:
