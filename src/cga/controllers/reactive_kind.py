@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from cga.controllers.reactive import ReactiveController, Sensing, listing
+from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
 from cga.errors import InputError
 from cga.evaluator import ReactiveReferenceEvaluator
 from cga.files import read_record
@@ -40,7 +41,8 @@ from cga.trace import Trace
 from cga.trials import Trials, run_trials
 from cga.world.robot import RobotModel
 
-__all__ = ["ReactiveKind", "Decode", "load_reactive", "REACTIVE_FORMAT", "REACTIVE_VERSION"]
+__all__ = ["ReactiveKind", "Decode", "load_reactive", "REACTIVE_FORMAT", "REACTIVE_VERSION", "SINGLE_LOOP_KIND",
+           "SEGMENT_KIND"]
 
 #: ``best.json``'s format and version.
 REACTIVE_FORMAT = "cga-reactive"
@@ -153,3 +155,9 @@ def load_reactive(path: str | Path) -> tuple[ReactiveController, dict[str, Any]]
     except (ValueError, TypeError) as exc:
         raise InputError(str(path), "key 'actions'", str(exc)) from None
     return controller, record
+
+
+#: The single-loop CGA's chromosome as a kind (:data:`cga.controllers.segments.SINGLE_LOOP`).
+SINGLE_LOOP_KIND = ReactiveKind("single-loop", SINGLE_LOOP.sensing, SINGLE_LOOP.decode)
+#: The segment-per-sensor-state CGA's (:data:`cga.controllers.segments.SEGMENT_PER_STATE`).
+SEGMENT_KIND = ReactiveKind("segment-per-state", SEGMENT_PER_STATE.sensing, SEGMENT_PER_STATE.decode)

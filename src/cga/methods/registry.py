@@ -18,6 +18,7 @@ study's).
 from __future__ import annotations
 
 import dataclasses
+from functools import partial
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -27,6 +28,8 @@ import numpy as np
 from cga.config import build
 from cga.controllers.kind import ControllerKind
 from cga.controllers.machine_code import MACHINE_CODE
+from cga.controllers.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND
+from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
 from cga.errors import InputError
 from cga.ga import GAConfig
 from cga.methods.cyclic_ga import CyclicGAMethod
@@ -120,3 +123,8 @@ register_method(MethodEntry("random-search", RandomSearchConfig, _own_budget, Ra
                             ("budget",)))
 register_method(MethodEntry("one-plus-lambda", OnePlusLambdaConfig, _own_budget, OnePlusLambda, MACHINE_CODE,
                             ("budget",)))
+# The paper's GA, operators and rates unchanged, on the chromosomes of Parker's earlier CGAs (seed §II).
+register_method(MethodEntry("single-loop-cga", GAConfig, _ga_budget, partial(CyclicGAMethod, chromosome=SINGLE_LOOP),
+                            SINGLE_LOOP_KIND, ("generations",)))
+register_method(MethodEntry("segment-cga", GAConfig, _ga_budget, partial(CyclicGAMethod, chromosome=SEGMENT_PER_STATE),
+                            SEGMENT_KIND, ("generations",)))
