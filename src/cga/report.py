@@ -30,7 +30,7 @@ from cga.world.arena import Arena  # noqa: E402
 from cga.world.motion import heading_trig, pose_at, wheel_motion  # noqa: E402
 from cga.world.robot import RobotModel  # noqa: E402
 
-__all__ = ["trajectory_csv", "path_points", "plot_trajectory", "render_trajectory", "plot_fitness",
+__all__ = ["trajectory_csv", "path_points", "draw_arena", "plot_trajectory", "render_trajectory", "plot_fitness",
            "figure_format", "figure_bytes", "count", "save_figure", "markdown_table", "csv_line", "csv_table",
            "write_tables"]
 
@@ -75,7 +75,9 @@ def path_points(evaluation: Evaluation, arena: Arena, robot: RobotModel) -> np.n
     return np.asarray(pts)
 
 
-def _arena_axes(ax: plt.Axes, arena: Arena) -> None:
+def draw_arena(ax: plt.Axes, arena: Arena, robot: RobotModel) -> None:
+    """The arena on ``ax``: walls, obstacles, the light with the robot's success radius
+    (dashed) and the start, in units (300 = 8 ft), with equal axes."""
     ax.add_patch(Rectangle((0, 0), arena.width, arena.height, fill=False, lw=2, color="k"))
     for x0, y0, x1, y1 in arena.rects:
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.45"))
@@ -86,6 +88,7 @@ def _arena_axes(ax: plt.Axes, arena: Arena) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x (units; 300 = 8 ft)")
     ax.set_ylabel("y (units)")
+    ax.add_patch(plt.Circle(arena.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
 
 
 def figure_format(path: str | Path) -> str:
@@ -127,8 +130,7 @@ def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, t
                       fmt: str = "png") -> bytes:
     """Figures 4-5 as bytes (PNG by default): the path over the arena; contacts marked, the radius drawn."""
     fig, ax = plt.subplots(figsize=(5.5, 5.5))
-    _arena_axes(ax, arena)
-    ax.add_patch(plt.Circle(arena.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
+    draw_arena(ax, arena, robot)
     pts = path_points(evaluation, arena, robot)
     ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=1.2, label="path")
     assert evaluation.events is not None
@@ -198,8 +200,7 @@ def plot_tracks(runs: Sequence[Evaluation], arenas: Sequence[Arena], robot: Robo
     fig, ax = plt.subplots(figsize=(5.5, 5.5))
     same = len({a.rects for a in arenas}) == 1
     first = arenas[0]
-    _arena_axes(ax, first if same else Arena(first.name, (), start=first.start))
-    ax.add_patch(plt.Circle(first.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
+    draw_arena(ax, first if same else Arena(first.name, (), start=first.start), robot)
     for i, (run, arena) in enumerate(zip(runs, arenas)):
         pts = path_points(run, arena, robot)
         ok = run.reached if success is None else success[i]
