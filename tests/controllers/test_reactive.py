@@ -60,6 +60,7 @@ def test_each_step_costs_what_its_nqc_would() -> None:
     assert loop.sim.clock == (STARTUP_OPCODES * robot.opcode_quanta) + step
     loop.act(0, -1, 7)  # off (1), reverse (2), Wait (1)
     assert loop.sim.clock - STARTUP_OPCODES * robot.opcode_quanta == step + 4 * robot.opcode_quanta + 700
+    assert not loop.result().halted  # a loop never halts, even in mid-run
     before = loop.sim.clock
     loop.sense(Sensing.BRIGHTER)  # a chk for the bumper, one for the light sensors
     assert loop.sim.clock - before == 2 * robot.opcode_quanta

@@ -90,8 +90,8 @@ class ControlLoop:
         self.steps += 1
 
     def result(self) -> Evaluation:
-        """The record so far (the loop never halts: ``halted`` is False at the timer)."""
-        return self.sim.result(not self.sim.expired, self.steps, 0)
+        """The record so far; the loop never halts, so ``halted`` is False (also in mid-run)."""
+        return self.sim.result(False, self.steps, 0)
 
 
 def run_reactive(controller: ReactiveController, arena: Arena, robot: RobotModel | None = None, key: int = 0,
