@@ -1,0 +1,148 @@
+"""A small reactive neural network as data, and its tabulation (issue 12, "Methods" item 6).
+
+The neuroevolution line the paper cites (Floreano and Mondada, §I) evolves the
+weights of a network that maps the sensors to the motors.  Here:
+
+* **Inputs** (3): ``S1 / 100``, ``S3 / 100`` (whole-percent light readings,
+  §III.B, so 0..1) and the bumper (0 or 1).
+* **Hidden layer**: ``hidden`` tanh units (default 4), each with a bias.
+* **Outputs** (2): tanh units with biases, the first for the left motor (OUT_A),
+  the second for the right (OUT_C).  An output below ``-1/3`` is reverse, above
+  ``1/3`` forward, otherwise off: the three motor settings get equal thirds of
+  tanh's range ``(-1, 1)``, so a network whose outputs are spread evenly picks
+  each setting equally often, and a zero network (every weight 0, CMA-ES's
+  start) is "off, off".
+* **Weights**: a flat float64 vector of ``6 * hidden + 2`` values in this order:
+  the input weights ``(hidden, 3)`` row by row, the hidden biases ``(hidden,)``,
+  the output weights ``(2, hidden)`` row by row, the output biases ``(2,)``.
+
+The network reads whole-percent readings, so it has only 101 x 101 x 2 = 20,402
+inputs; :func:`tabulate` evaluates it on all of them at once (NumPy, every
+network of a batch together) and gives the policy table of
+:mod:`cga.controllers.reactive` (``Sensing.READING``: state
+``(S1 * 101 + S3) * 2 + bumped``, action index ``3 * (left + 1) + (right + 1)``
+of :data:`cga.controllers.reactive.MOTOR_SIGNS`), which the compiled evaluator
+runs as a table.  :func:`act` is the readable reference for one reading; the
+tests prove the two equal on every state.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cga.controllers.reactive import LIGHT_LEVELS, STATES, Sensing
+
+__all__ = ["INPUTS", "OUTPUTS", "THRESHOLD", "READINGS", "weight_count", "motor_sign", "action_index",
+           "actions_of", "check_period", "act", "tabulate"]
+
+#: Network inputs: S1 / 100, S3 / 100, bumper.
+INPUTS = 3
+#: Network outputs: the left motor (OUT_A), the right motor (OUT_C).
+OUTPUTS = 2
+#: An output below ``-THRESHOLD`` is reverse, above ``THRESHOLD`` forward, else off.
+THRESHOLD = 1.0 / 3.0
+
+
+def _readings() -> np.ndarray:
+    state = np.arange(STATES[Sensing.READING])
+    bumped = state % 2
+    s3 = (state // 2) % LIGHT_LEVELS
+    s1 = state // (2 * LIGHT_LEVELS)
+    return np.stack([s1 / 100.0, s3 / 100.0, bumped.astype(np.float64)], axis=1)
+
+
+#: The network's input for every sensor state, ``(20402, 3)`` float64, row ``state``:
+#: ``(S1 / 100, S3 / 100, bumped)`` with ``state = (S1 * 101 + S3) * 2 + bumped``.
+READINGS = _readings()
+READINGS.setflags(write=False)
+
+
+def weight_count(hidden: int) -> int:
+    """Weights of a network with ``hidden`` hidden units: ``6 * hidden + 2``."""
+    if hidden < 1:
+        raise ValueError("a network has at least one hidden unit")
+    return hidden * INPUTS + hidden + OUTPUTS * hidden + OUTPUTS
+
+
+def motor_sign(output: float) -> int:
+    """A motor's setting for one output: -1 reverse, 0 off, 1 forward."""
+    if output < -THRESHOLD:
+        return -1
+    if output > THRESHOLD:
+        return 1
+    return 0
+
+
+def action_index(left: int, right: int) -> int:
+    """The index of ``(left, right)`` in :data:`cga.controllers.reactive.MOTOR_SIGNS`."""
+    return 3 * (left + 1) + (right + 1)
+
+
+def actions_of(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """Action indices (int8) of arrays of the two outputs, thresholded as :func:`motor_sign`."""
+    def sign(out: np.ndarray) -> np.ndarray:
+        return (out > THRESHOLD).astype(np.int8) - (out < -THRESHOLD).astype(np.int8)
+
+    return (3 * (sign(left) + 1) + (sign(right) + 1)).astype(np.int8)
+
+
+def _split(weights: np.ndarray, hidden: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(w_in (..., hidden, 3), b_in (..., hidden), w_out (..., 2, hidden), b_out (..., 2))``."""
+    a = hidden * INPUTS
+    b = a + hidden
+    c = b + OUTPUTS * hidden
+    lead = weights.shape[:-1]
+    return (weights[..., :a].reshape(*lead, hidden, INPUTS), weights[..., a:b],
+            weights[..., b:c].reshape(*lead, OUTPUTS, hidden), weights[..., c:])
+
+
+def _check(weights: np.ndarray, hidden: int) -> np.ndarray:
+    weights = np.asarray(weights, dtype=np.float64)
+    if weights.shape[-1:] != (weight_count(hidden),):
+        raise ValueError(f"a network with {hidden} hidden units has {weight_count(hidden)} weights, "
+                         f"got shape {weights.shape}")
+    return weights
+
+
+def check_period(period: int) -> None:
+    """Refuse a control period outside 1..32767 ticks (what an action's ticks can hold)."""
+    if not 1 <= period <= 32767:
+        raise ValueError("period must be between 1 and 32767 ticks")
+
+
+def _layer(inputs: list[Any], weights: np.ndarray, biases: np.ndarray) -> list[Any]:
+    """A tanh layer: unit ``j`` is ``tanh(((0 + w[j, 0] x[0]) + w[j, 1] x[1] + ...) + b[j])``,
+    summed in that order, for inputs that are numbers (one reading) or arrays (every reading)."""
+    out = []
+    for w, b in zip(weights, biases):
+        z: Any = 0.0
+        for x, wi in zip(inputs, w):
+            z = z + wi * x
+        out.append(np.tanh(z + b))
+    return out
+
+
+def act(weights: np.ndarray, hidden: int, s1: int, s3: int, bumped: bool) -> int:
+    """The reference: the action index the network ``weights`` ``(6 * hidden + 2,)`` picks
+    for one reading (``s1``, ``s3`` whole percent, the bumper)."""
+    w_in, b_in, w_out, b_out = _split(_check(weights, hidden), hidden)
+    x = [s1 / 100.0, s3 / 100.0, float(bool(bumped))]
+    left, right = _layer(_layer(x, w_in, b_in), w_out, b_out)
+    return action_index(motor_sign(float(left)), motor_sign(float(right)))
+
+
+def tabulate(weights: np.ndarray, hidden: int) -> np.ndarray:
+    """Policy tables of networks: ``weights`` ``(n, 6 * hidden + 2)`` float64 to
+    ``(n, 20402)`` int8 action indices, every sensor state at once (one network at a
+    time: its arrays stay in the cache, faster than the whole batch at once)."""
+    weights = _check(weights, hidden)
+    if weights.ndim != 2:
+        raise ValueError(f"expected weights (n, {weight_count(hidden)}), got shape {weights.shape}")
+    tables = np.empty((len(weights), READINGS.shape[0]), dtype=np.int8)
+    x = list(READINGS.T)
+    for n, (w_in, b_in, w_out, b_out) in enumerate(zip(*_split(weights, hidden))):
+        left, right = _layer(_layer(x, w_in, b_in), w_out, b_out)
+        tables[n] = actions_of(left, right)
+    return tables

@@ -1,0 +1,54 @@
+"""The reactive network as data: its tabulation equals the readable reference on every state."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cga.controllers.network import (READINGS, THRESHOLD, act, action_index, motor_sign, tabulate,
+                                     weight_count)
+from cga.controllers.reactive import MOTOR_SIGNS, STATES, Sensing, state_of
+
+
+def test_the_readings_are_numbered_as_the_reactive_states() -> None:
+    assert READINGS.shape == (STATES[Sensing.READING], 3)
+    for s1, s3, bumped in ((0, 0, False), (100, 100, True), (3, 97, True), (55, 2, False)):
+        assert tuple(READINGS[state_of(Sensing.READING, s1, s3, bumped)]) == (s1 / 100, s3 / 100, float(bumped))
+
+
+def test_outputs_are_thresholded_at_a_third_and_actions_indexed_as_motor_signs() -> None:
+    assert [motor_sign(v) for v in (-0.9, -THRESHOLD, 0.0, THRESHOLD, 0.34)] == [-1, 0, 0, 0, 1]
+    assert all(MOTOR_SIGNS[action_index(left, right)] == (left, right) for left, right in MOTOR_SIGNS)
+    assert weight_count(4) == 26 and weight_count(1) == 8
+
+
+@pytest.mark.parametrize("hidden", [1, 4, 6])
+def test_tabulation_equals_the_reference_on_every_state(hidden: int) -> None:
+    rng = np.random.default_rng(hidden)
+    weights = rng.normal(0.0, 2.0, (3, weight_count(hidden)))
+    tables = tabulate(weights, hidden)
+    assert tables.shape == (3, 20402) and tables.dtype == np.int8
+    states = np.arange(20402)
+    for n in range(3):
+        reference = [act(weights[n], hidden, s // 202, (s // 2) % 101, s % 2) for s in states]
+        assert np.array_equal(tables[n], reference)
+    assert any(len(np.unique(t)) > 1 for t in tables)   # not a test of constant tables only
+
+
+def test_a_known_network_turns_toward_the_brighter_side_and_the_zero_network_is_off() -> None:
+    assert set(tabulate(np.zeros((1, 26)), 4)[0].tolist()) == {action_index(0, 0)}
+    # One hidden unit h = tanh(10 (S1 - S3)); left = tanh(5 h), right = tanh(-5 h).
+    w = np.array([10.0, -10.0, 0.0, 0.0, 5.0, -5.0, 0.0, 0.0])
+    table = tabulate(w[None], 1)[0]
+    assert table[state_of(Sensing.READING, 90, 10, False)] == action_index(1, -1)
+    assert table[state_of(Sensing.READING, 10, 90, True)] == action_index(-1, 1)
+    assert table[state_of(Sensing.READING, 50, 50, False)] == action_index(0, 0)
+
+
+def test_weights_of_the_wrong_size_are_refused() -> None:
+    with pytest.raises(ValueError, match="26 weights"):
+        tabulate(np.zeros((2, 25)), 4)
+    with pytest.raises(ValueError):
+        tabulate(np.zeros(26), 4)
+    with pytest.raises(ValueError):
+        weight_count(0)
