@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import io
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -32,3 +33,18 @@ def toy_evaluate(population: np.ndarray, keys: np.ndarray) -> Scores:
 def fingerprint(history: list[GenerationRecord]) -> bytes:
     """Every field of every record, as bytes."""
     return b"".join(name.encode() + a.tobytes() for name, a in history_arrays(history).items())
+
+
+def through_npz(state: Mapping[str, np.ndarray | int]) -> dict[str, np.ndarray]:
+    """A method's state written to an ``.npz`` and read back as a checkpoint reads it (no pickle)."""
+    buf = io.BytesIO()
+    np.savez(buf, **state)
+    with np.load(io.BytesIO(buf.getvalue()), allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+def assert_same_state(after: Mapping[str, np.ndarray | int], expected: Mapping[str, np.ndarray | int]) -> None:
+    """The two states have the same names and the same bytes under each."""
+    assert sorted(after) == sorted(expected)
+    for name in expected:
+        assert np.asarray(after[name]).tobytes() == np.asarray(expected[name]).tobytes(), name

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 
 import numpy as np
 import pytest
@@ -11,7 +10,7 @@ from cga.ga import CyclicGA, GAConfig, generation_rng, random_population
 from cga.methods import (PAPER_BUDGET, CyclicGAMethod, OnePlusLambda, OnePlusLambdaConfig, RandomSearch,
                          RandomSearchConfig, run)
 from cga.randomness import draw_keys
-from tests.methods.helpers import SMALL, fingerprint, toy_evaluate
+from tests.methods.helpers import SMALL, assert_same_state, fingerprint, through_npz, toy_evaluate
 
 
 def _drive(method, evaluate) -> list[int]:
@@ -74,19 +73,12 @@ def test_state_through_npz_then_resume_equals_the_uninterrupted_run(make_method,
     first = make_method(np.random.SeedSequence(9))
     for _ in range(3):
         first.tell(evaluate(*first.ask()))
-    buf = io.BytesIO()
-    np.savez(buf, **first.state())
-    with np.load(io.BytesIO(buf.getvalue()), allow_pickle=False) as z:
-        saved = {k: z[k] for k in z.files}
     resumed = make_method(np.random.SeedSequence(9))
-    resumed.restore(saved)
+    resumed.restore(through_npz(first.state()))
     assert resumed.generation == 2 and resumed.evaluations == first.evaluations
     run(resumed, evaluate)
     assert fingerprint(resumed.history) == fingerprint(whole.history)
-    after, expected = resumed.state(), whole.state()
-    assert sorted(after) == sorted(expected)
-    for name in expected:
-        assert np.asarray(after[name]).tobytes() == np.asarray(expected[name]).tobytes(), name
+    assert_same_state(resumed.state(), whole.state())
 
 
 def test_a_state_exists_between_steps_only(make_method, evaluate) -> None:

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cga.ga import GAConfig, Scores, mutate, random_population
-from cga.methods.method import PAPER_BUDGET, IncumbentSearch
+from cga.methods.method import PAPER_BUDGET, IncumbentSearch, check_budget
 
 __all__ = ["OnePlusLambdaConfig", "OnePlusLambda"]
 
@@ -73,8 +73,7 @@ class OnePlusLambdaConfig:
         for name in ("bit_flip_rate", "replace_rate"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1]")
-        if not 1 <= self.budget <= 10_000_000_000:
-            raise ValueError("budget must be between 1 and 10,000,000,000")
+        check_budget(self.budget)
 
 
 class OnePlusLambda(IncumbentSearch[OnePlusLambdaConfig]):

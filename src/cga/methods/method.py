@@ -44,7 +44,8 @@ from cga.ga import Evaluate, GAConfig, GenerationRecord, Scores, generation_rng,
 from cga.program import GENE_LENGTH, N_GENES
 from cga.randomness import draw_keys
 
-__all__ = ["PAPER_BUDGET", "State", "Method", "Budgeted", "Incumbent", "IncumbentSearch", "budget_of", "run"]
+__all__ = ["PAPER_BUDGET", "State", "Method", "Budgeted", "Incumbent", "IncumbentSearch", "best_so_far",
+           "check_budget", "budget_of", "run"]
 
 def budget_of(config: GAConfig) -> int:
     """The evaluations of a GA run: ``population * (generations + 1)`` (generation 0 included)."""
@@ -119,6 +120,22 @@ class Incumbent:
                    Scores(*(np.asarray(v)[index:index + 1].copy() for v in scores)))
 
 
+def check_budget(budget: int) -> None:
+    """Refuse a run's evaluation budget outside 1..10,000,000,000."""
+    if not 1 <= budget <= 10_000_000_000:
+        raise ValueError("budget must be between 1 and 10,000,000,000")
+
+
+def best_so_far(incumbent: Incumbent | None, scores: Scores) -> int | None:
+    """The batch index of the best of ``scores`` if it beats ``incumbent`` (or there is
+    none yet), else None: the incumbent of a search that keeps the best so far
+    (ties keep the earlier program)."""
+    best = int(np.argmax(scores.fitness))
+    if incumbent is None or float(scores.fitness[best]) > incumbent.fitness:
+        return best
+    return None
+
+
 class Budgeted(Protocol):
     """Settings that name the run's evaluation budget."""
 
@@ -146,6 +163,10 @@ class IncumbentSearch(ABC, Generic[C]):
         seed: the run's seed sequence.
     """
 
+    #: The shape of one controller of a batch, and its dtype (the machine code's by default).
+    shape: tuple[int, ...] = (N_GENES, 1 + GENE_LENGTH)
+    dtype: type = np.int16
+
     def __init__(self, config: C, seed: np.random.SeedSequence) -> None:
         if config.budget < 1:
             raise ValueError("budget must be at least 1")
@@ -165,7 +186,7 @@ class IncumbentSearch(ABC, Generic[C]):
 
     @abstractmethod
     def _propose(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """The next batch of ``n`` programs, ``(n, 7, 7)`` int16, from the step's generator."""
+        """The next batch of ``n`` programs, ``(n, *shape)`` of ``dtype``, from the step's generator."""
 
     @abstractmethod
     def _choose(self, population: np.ndarray, scores: Scores) -> int | None:
@@ -190,7 +211,7 @@ class IncumbentSearch(ABC, Generic[C]):
         rng = generation_rng(self.seed, self.generation)
         n = min(self._size(), self.budget - self.evaluations)
         population = self._propose(rng, n)
-        assert population.shape == (n, N_GENES, 1 + GENE_LENGTH) and population.dtype == np.int16
+        assert population.shape == (n, *self.shape) and population.dtype == self.dtype
         self._pending = population, draw_keys(rng, n)
         return self._pending
 

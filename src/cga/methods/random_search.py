@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cga.ga import Scores, random_population
-from cga.methods.method import PAPER_BUDGET, IncumbentSearch
+from cga.methods.method import PAPER_BUDGET, IncumbentSearch, best_so_far, check_budget
 
 __all__ = ["RandomSearchConfig", "RandomSearch"]
 
@@ -40,8 +40,7 @@ class RandomSearchConfig:
     def __post_init__(self) -> None:
         if not 1 <= self.batch <= 1_000_000:
             raise ValueError("batch must be between 1 and 1,000,000")
-        if not 1 <= self.budget <= 10_000_000_000:
-            raise ValueError("budget must be between 1 and 10,000,000,000")
+        check_budget(self.budget)
 
 
 class RandomSearch(IncumbentSearch[RandomSearchConfig]):
@@ -59,7 +58,4 @@ class RandomSearch(IncumbentSearch[RandomSearchConfig]):
         return random_population(rng, n)
 
     def _choose(self, population: np.ndarray, scores: Scores) -> int | None:
-        best = int(np.argmax(scores.fitness))
-        if self.incumbent is None or float(scores.fitness[best]) > self.incumbent.fitness:
-            return best
-        return None
+        return best_so_far(self.incumbent, scores)
