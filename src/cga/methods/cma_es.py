@@ -1,0 +1,128 @@
+"""CMA-ES on the weights of a reactive network (issue 12, "Methods" item 6).
+
+The `cma` package's :class:`cma.CMAEvolutionStrategy` (Hansen's reference
+implementation) searches the ``6 * hidden + 2`` weights of the network of
+:mod:`cga.controllers.network`, by its own ask and tell:
+
+* the batch of a step is the library's ``popsize`` weight vectors, ``(n, W)``
+  float64 (fixed shape, so the log's best stacks); :meth:`CMAESMethod.decode`
+  tabulates them into policy tables and the evaluator's arrays;
+* ``x0`` = 0 (every weight 0: the "off, off" network, no bias toward any
+  behaviour); ``sigma0`` = 1 (the initial samples are N(0, 1) weights: with
+  inputs in 0..1 and tanh units that gives networks whose outputs cross the
+  motor thresholds, so every action appears in the first batch);
+  ``popsize``: the library's default ``4 + floor(3 ln W)`` (13 for W = 26,
+  and 22,464 = 13 x 1,728, so the paper's budget is whole steps);
+* fitness is maximized (Equation (1), §IV.B); cma minimizes, so it is told ``-fitness``;
+* randomness: cma draws its normal samples through its ``randn`` option, which
+  is given the step's generator (:func:`cga.ga.generation_rng`); its ``seed``
+  option is NaN, so it never seeds or reads NumPy's global state (tested);
+* the library's stop conditions (``es.stop()``) are not used: the run spends
+  the whole budget, as every method of a comparison does.  Its log files and
+  messages are turned off.
+
+Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay of ask and tell
+with the recorded scores).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from cga.controllers.network import check_period, tabulate, weight_count
+from cga.controllers.reactive import policy_arrays
+from cga.methods.method import PAPER_BUDGET, check_budget
+from cga.methods.replayed import ReplayedSearch
+
+__all__ = ["CMAESConfig", "CMAESMethod", "cma_es"]
+
+
+@dataclass(frozen=True, slots=True)
+class CMAESConfig:
+    """Settings of CMA-ES on a reactive network.
+
+    Attributes:
+        hidden: hidden tanh units (default 4: 26 weights; enough for "turn toward
+            the brighter side, back off after a bump", small enough for CMA-ES's
+            full covariance to learn in the budget).
+        period: the control period, ticks of 10 ms: the network's action is held
+            this long before the next reading (default 20 = 0.2 s: 2 cm of travel
+            at 10.6 cm/s or 20 degrees of spin, finer than the paper's 30-tick
+            turn; see :mod:`cga.methods.neat_method`).
+        sigma0: the initial step size (default 1.0; see the module docstring).
+        popsize: the batch; 0 is the library's default ``4 + floor(3 ln W)``.
+        budget: evaluations of the run (default 22,464 = 64 x 351, the paper's).
+    """
+
+    hidden: int = 4
+    period: int = 20
+    sigma0: float = 1.0
+    popsize: int = 0
+    budget: int = PAPER_BUDGET
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.hidden <= 64:
+            raise ValueError("hidden must be between 1 and 64")
+        check_period(self.period)
+        if not 0.0 < self.sigma0 < 1e6:
+            raise ValueError("sigma0 must be positive")
+        if self.popsize != 0 and not 2 <= self.popsize <= 100_000:
+            raise ValueError("popsize must be 0 (the library's default) or between 2 and 100,000")
+        check_budget(self.budget)
+
+
+class CMAESMethod(ReplayedSearch[CMAESConfig]):
+    """CMA-ES over network weights, behind the method interface.
+
+    Args:
+        config: the settings.
+        seed: the run's seed sequence.
+    """
+
+    dtype = np.float64
+
+    def _start(self) -> None:
+        import cma  # type: ignore[import-untyped]
+
+        self.shape = (weight_count(self.config.hidden),)
+        self._rng: np.random.Generator | None = None
+        self._asked: list[np.ndarray] = []
+        options: dict[str, Any] = {"seed": np.nan, "randn": self._randn, "verbose": -9, "verb_log": 0,
+                                   "verb_disp": 0, "tolfun": 0.0, "tolx": 0.0, "maxiter": np.inf,
+                                   "maxfevals": np.inf}
+        if self.config.popsize:
+            options["popsize"] = self.config.popsize
+        self.es = cma.CMAEvolutionStrategy(np.zeros(self.shape[0]), self.config.sigma0, options)
+
+    def _randn(self, *shape: int) -> np.ndarray:
+        if self._rng is None:
+            raise RuntimeError("cma drew a random number outside a step")
+        return self._rng.standard_normal(shape)
+
+    def _size(self) -> int:
+        return int(self.es.popsize)
+
+    def _propose(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        self._rng = rng
+        try:
+            self._asked = self.es.ask()
+        finally:
+            self._rng = None
+        return np.array(self._asked[:n], dtype=np.float64)
+
+    def _learn(self, batch: np.ndarray, fitness: np.ndarray) -> None:
+        self.es.tell(self._asked, (-fitness).tolist())
+
+    def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A batch of weights ``(n, W)`` as the reactive evaluator's ``(actions, lengths)``."""
+        return policy_arrays(tabulate(batch, self.config.hidden), self.config.period)
+
+
+def cma_es(settings: CMAESConfig, seed: np.random.SeedSequence, budget: int) -> CMAESMethod:
+    """The registry's factory: CMA-ES with ``settings`` and ``budget`` evaluations."""
+    from dataclasses import replace
+
+    return CMAESMethod(replace(settings, budget=budget), seed)

@@ -1,0 +1,332 @@
+"""NEAT on reactive networks (issue 12, "Methods" item 6), with `neat-python`.
+
+Stanley and Miikkulainen's NEAT evolves the topology and the weights of a
+network together.  This module drives the library's own :class:`neat.Population`
+one generation per step (its ``run(fitness, 1)``: evaluation, reproduction,
+speciation) from a :class:`neat.Config` that it writes from
+:class:`NEATConfig`:
+
+* 3 inputs (``S1 / 100``, ``S3 / 100``, bumper, as :mod:`cga.controllers.network`),
+  2 outputs (left and right motor, thresholded at -1/3 and 1/3 as there), no hidden
+  node at the start, every input connected to every output (``initial_connection
+  = full``), feed-forward; nodes and connections are added and deleted by mutation;
+* one activation for every node (default ``tanh``: neat-python's ``tanh(2.5 z)``),
+  aggregation ``sum``; activations and aggregations do not mutate;
+* population 64 and 351 generations (64 x 351 = 22,464, the paper's budget);
+  the other values are neat-python's example configuration for XOR
+  (``config-feedforward``) except where :class:`NEATConfig` says why.
+
+Each genome's network (:meth:`neat.nn.FeedForwardNetwork.create`) is tabulated over
+the 20,402 sensor states, vectorized (:func:`tabulate_network`, proven equal to the
+library's ``activate`` on every state of sample genomes), so a batch is ``(n,
+20402)`` int8 policy tables and the compiled evaluator runs them.
+
+Randomness: neat-python draws from Python's global :mod:`random`.  This module
+never lets it: for building the first population and for each step's
+reproduction, every ``neat`` module's reference to :mod:`random` (the module, or
+its functions imported by name) is pointed at a private :class:`random.Random`
+seeded from the run's seed sequence (the step's generator,
+:func:`cga.ga.generation_rng`), and put back afterwards (:func:`private_random`).
+So two runs interleaved give the bytes of the two run one after the other (tested).
+
+Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay with the recorded scores).
+"""
+
+from __future__ import annotations
+
+import random
+import sys
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cga.controllers.network import INPUTS, OUTPUTS, READINGS, actions_of, check_period
+from cga.controllers.reactive import STATES, Sensing, policy_arrays
+from cga.methods.method import PAPER_BUDGET, check_budget
+from cga.methods.replayed import ReplayedSearch
+
+__all__ = ["NEATConfig", "NEATMethod", "neat_method", "config_text", "tabulate_network", "private_random",
+           "ACTIVATIONS", "AGGREGATIONS"]
+
+_Array = np.ndarray
+
+#: The activations a network may use, as neat-python defines them, vectorized.
+ACTIVATIONS: dict[str, Callable[[_Array], _Array]] = {
+    "tanh": lambda z: np.tanh(np.clip(2.5 * z, -60.0, 60.0)),
+    "sigmoid": lambda z: 1.0 / (1.0 + np.exp(-np.clip(5.0 * z, -60.0, 60.0))),
+    "relu": lambda z: np.where(z > 0.0, z, 0.0),
+    "identity": lambda z: z,
+}
+
+
+def _sum(inputs: list[_Array], size: int) -> _Array:
+    total: _Array = np.zeros(size)            # Python's sum() starts at 0 and adds left to right
+    for x in inputs:
+        total = total + x
+    return total
+
+
+def _max(inputs: list[_Array], size: int) -> _Array:
+    if not inputs:
+        return np.zeros(size)
+    best = inputs[0]
+    for x in inputs[1:]:
+        best = np.where(x > best, x, best)      # max() keeps the first of equals
+    return best
+
+
+def _mean(inputs: list[_Array], size: int) -> _Array:
+    return _sum(inputs, size) / len(inputs) if inputs else np.zeros(size)
+
+
+#: The aggregations a network may use, as neat-python defines them, vectorized.
+AGGREGATIONS: dict[str, Callable[[list[_Array], int], _Array]] = {"sum": _sum, "max": _max, "mean": _mean}
+
+
+@dataclass(frozen=True, slots=True)
+class NEATConfig:
+    """Settings of NEAT (the rest of neat-python's configuration is fixed in :func:`config_text`).
+
+    Attributes:
+        pop_size: genomes per generation (default 64, the GA's population, so a step
+            costs what a GA generation costs and the budget is 351 generations).
+        activation: every node's activation, one of :data:`ACTIVATIONS` (default tanh,
+            as the CMA-ES network's units).
+        aggregation: every node's aggregation, one of :data:`AGGREGATIONS` (default sum).
+        conn_add_prob, conn_delete_prob, node_add_prob, node_delete_prob: structural
+            mutation probabilities per genome (defaults 0.5, 0.5, 0.2, 0.2: the
+            library's XOR example).
+        weight_mutate_rate, weight_mutate_power, weight_replace_rate: weight mutation
+            (0.8, 0.5, 0.1: the XOR example); biases mutate the same way.
+        compatibility_threshold: the speciation distance (3.0: the XOR example).
+        max_stagnation: generations without improvement before a species is removed
+            (default 20, as the XOR example).
+        species_elitism: species kept from stagnation (default 2, the XOR example).
+        elitism: the best genomes of each species copied unchanged (default 2, the XOR example).
+        survival_threshold: the fraction of each species that may reproduce (0.2).
+        period: the control period in ticks of 10 ms (default 20 = 0.2 s: 2 cm of
+            travel at 10.6 cm/s, or 20 degrees of spin, per decision; finer than the
+            paper's 30-tick turn, and 1,250 decisions in the 25,000-tick timer).
+        budget: evaluations of the run (default 22,464 = 64 x 351, the paper's).
+    """
+
+    pop_size: int = 64
+    activation: str = "tanh"
+    aggregation: str = "sum"
+    conn_add_prob: float = 0.5
+    conn_delete_prob: float = 0.5
+    node_add_prob: float = 0.2
+    node_delete_prob: float = 0.2
+    weight_mutate_rate: float = 0.8
+    weight_mutate_power: float = 0.5
+    weight_replace_rate: float = 0.1
+    compatibility_threshold: float = 3.0
+    max_stagnation: int = 20
+    species_elitism: int = 2
+    elitism: int = 2
+    survival_threshold: float = 0.2
+    period: int = 20
+    budget: int = PAPER_BUDGET
+
+    def __post_init__(self) -> None:
+        if not 2 <= self.pop_size <= 100_000:
+            raise ValueError("pop_size must be between 2 and 100,000")
+        if self.activation not in ACTIVATIONS:
+            raise ValueError(f"activation must be one of {', '.join(ACTIVATIONS)}")
+        if self.aggregation not in AGGREGATIONS:
+            raise ValueError(f"aggregation must be one of {', '.join(AGGREGATIONS)}")
+        for name in ("conn_add_prob", "conn_delete_prob", "node_add_prob", "node_delete_prob",
+                     "weight_mutate_rate", "weight_replace_rate", "survival_threshold"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"{name} must be a probability in [0, 1]")
+        if not 0.0 <= self.weight_mutate_power <= 100.0 or not 0.0 < self.compatibility_threshold <= 1000.0:
+            raise ValueError("weight_mutate_power must be in 0..100 and compatibility_threshold in (0, 1000]")
+        for name in ("max_stagnation", "species_elitism", "elitism"):
+            if not 0 <= getattr(self, name) <= 100_000:
+                raise ValueError(f"{name} must be between 0 and 100,000")
+        check_period(self.period)
+        check_budget(self.budget)
+
+
+def config_text(cfg: NEATConfig) -> str:
+    """neat-python's configuration file for ``cfg`` (all four sections)."""
+    mutation = (f"mutate_power = {cfg.weight_mutate_power!r}\n"
+                f"{{0}}_mutate_rate = {cfg.weight_mutate_rate!r}\n{{0}}_replace_rate = {cfg.weight_replace_rate!r}\n")
+    floats = "".join(f"{name}_init_mean = 0.0\n{name}_init_stdev = 1.0\n{name}_max_value = 30.0\n"
+                     f"{name}_min_value = -30.0\n{name}_" + mutation.format(name) for name in ("bias", "weight"))
+    return f"""[NEAT]
+fitness_criterion = max
+fitness_threshold = 1e300
+pop_size = {cfg.pop_size}
+reset_on_extinction = True
+no_fitness_termination = True
+
+[DefaultGenome]
+num_inputs = {INPUTS}
+num_outputs = {OUTPUTS}
+num_hidden = 0
+feed_forward = True
+initial_connection = full
+activation_default = {cfg.activation}
+activation_mutate_rate = 0.0
+activation_options = {cfg.activation}
+aggregation_default = {cfg.aggregation}
+aggregation_mutate_rate = 0.0
+aggregation_options = {cfg.aggregation}
+{floats}response_init_mean = 1.0
+response_init_stdev = 0.0
+response_max_value = 30.0
+response_min_value = -30.0
+response_mutate_power = 0.0
+response_mutate_rate = 0.0
+response_replace_rate = 0.0
+enabled_default = True
+enabled_mutate_rate = 0.01
+compatibility_disjoint_coefficient = 1.0
+compatibility_weight_coefficient = 0.5
+conn_add_prob = {cfg.conn_add_prob!r}
+conn_delete_prob = {cfg.conn_delete_prob!r}
+node_add_prob = {cfg.node_add_prob!r}
+node_delete_prob = {cfg.node_delete_prob!r}
+
+[DefaultSpeciesSet]
+compatibility_threshold = {cfg.compatibility_threshold!r}
+
+[DefaultStagnation]
+species_fitness_func = max
+max_stagnation = {cfg.max_stagnation}
+species_elitism = {cfg.species_elitism}
+
+[DefaultReproduction]
+elitism = {cfg.elitism}
+survival_threshold = {cfg.survival_threshold!r}
+min_species_size = 2
+"""
+
+
+@contextmanager
+def private_random(rnd: random.Random) -> Iterator[None]:
+    """Point every loaded ``neat`` module's use of the global :mod:`random` at ``rnd`` meanwhile.
+
+    A module attribute that is the :mod:`random` module becomes ``rnd``; one that is a
+    function of the global generator imported by name (``from random import gauss``)
+    becomes ``rnd``'s method of that name.  All are put back on leaving.
+    """
+    shared = getattr(random, "_inst")
+    saved: list[tuple[Any, str, Any]] = []
+    try:
+        for name, module in list(sys.modules.items()):
+            if module is None or not (name == "neat" or name.startswith("neat.")):
+                continue
+            for attr, value in list(vars(module).items()):
+                if value is random:
+                    saved.append((module, attr, value))
+                    setattr(module, attr, rnd)
+                elif getattr(value, "__self__", None) is shared:
+                    saved.append((module, attr, value))
+                    setattr(module, attr, getattr(rnd, value.__name__))
+        yield
+    finally:
+        for module, attr, value in reversed(saved):
+            setattr(module, attr, value)
+
+
+def tabulate_network(network: Any, activations: dict[Any, str], aggregations: dict[Any, str]) -> np.ndarray:
+    """A :class:`neat.nn.FeedForwardNetwork`'s policy table, ``(20402,)`` int8, from its
+    ``node_evals``, every sensor state at once.
+
+    Args:
+        network: the library's network (inputs S1/100, S3/100, bumper; outputs left, right).
+        activations, aggregations: the name of each of the library's functions
+            (its configured ``activation_defs`` / ``aggregation_function_defs``).
+
+    Each node is ``activation(bias + response * aggregation(value_i * weight_i))``
+    in the library's order; a node without a value (an output no path reaches) is 0,
+    as in the library's ``activate``.
+    """
+    size = STATES[Sensing.READING]
+    values: dict[int, np.ndarray] = {k: READINGS[:, i] for i, k in enumerate(network.input_nodes)}
+    for node, act, agg, bias, response, links in network.node_evals:
+        inputs = [values.get(i, np.zeros(size)) * w for i, w in links]
+        s = AGGREGATIONS[aggregations[agg]](inputs, size)
+        values[node] = ACTIVATIONS[activations[act]](bias + response * s)
+    left, right = (values.get(k, np.zeros(size)) for k in network.output_nodes)
+    return actions_of(left, right)
+
+
+class NEATMethod(ReplayedSearch[NEATConfig]):
+    """NEAT behind the method interface: a step is one neat-python generation.
+
+    The batch is the population's genomes in the order of their keys, tabulated,
+    ``(n, 20402)`` int8; the library may change the population's size a little
+    from generation to generation (its spawn amounts are rounded), so a step
+    asks for what the population has, or what the budget has left.
+
+    Args:
+        config: the settings.
+        seed: the run's seed sequence.
+    """
+
+    shape = (STATES[Sensing.READING],)
+    dtype = np.int8
+
+    def _start(self) -> None:
+        import neat  # type: ignore[import-untyped]
+        import neat.nn  # type: ignore[import-untyped]
+
+        with tempfile.TemporaryDirectory() as folder:
+            path = Path(folder) / "neat.ini"
+            path.write_text(config_text(self.config), encoding="utf-8")
+            self.neat_config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+                                           neat.DefaultStagnation, str(path))
+        genome = self.neat_config.genome_config
+        self._activations = {genome.activation_defs.get(n): n for n in ACTIVATIONS}
+        self._aggregations = {genome.aggregation_function_defs.get(n): n for n in AGGREGATIONS}
+        # The first population: from the run's seed itself (the steps use its children).
+        first = int(self.seed.generate_state(1, np.uint64)[0])
+        with private_random(random.Random(first)):
+            self.population = neat.Population(self.neat_config)
+        self._step_seed = 0
+        self._genomes: list[Any] = []
+
+    def _size(self) -> int:
+        return len(self.population.population)
+
+    def tables(self, genomes: list[Any]) -> np.ndarray:
+        """The policy tables of ``genomes`` (neat-python genomes of this run's configuration)."""
+        import neat.nn  # type: ignore[import-untyped]
+
+        out = np.empty((len(genomes), STATES[Sensing.READING]), dtype=np.int8)
+        for i, genome in enumerate(genomes):
+            net = neat.nn.FeedForwardNetwork.create(genome, self.neat_config)
+            out[i] = tabulate_network(net, self._activations, self._aggregations)
+        return out
+
+    def _propose(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        self._step_seed = int(rng.integers(0, 2**63))
+        self._genomes = [g for _, g in sorted(self.population.population.items())][:n]
+        return self.tables(self._genomes)
+
+    def _learn(self, batch: np.ndarray, fitness: np.ndarray) -> None:
+        for genome, f in zip(self._genomes, fitness.tolist()):
+            genome.fitness = f
+
+        def assigned(genomes: list[Any], config: Any) -> None:
+            """The fitness was set from the batch's scores."""
+
+        with private_random(random.Random(self._step_seed)):
+            self.population.run(assigned, 1)
+
+    def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A batch of policy tables ``(n, 20402)`` as the reactive evaluator's ``(actions, lengths)``."""
+        return policy_arrays(batch, self.config.period)
+
+
+def neat_method(settings: NEATConfig, seed: np.random.SeedSequence, budget: int) -> NEATMethod:
+    """The registry's factory: NEAT with ``settings`` and ``budget`` evaluations."""
+    return NEATMethod(replace(settings, budget=budget), seed)

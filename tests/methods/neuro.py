@@ -1,0 +1,47 @@
+"""Helpers of the neuroevolution tests: small CMA-ES and NEAT runs and their evaluator."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from cga.controllers.reactive import Sensing
+from cga.fast.evaluator import ReactiveEvaluator
+from cga.ga import Evaluate, Scores
+from cga.methods.cma_es import CMAESConfig, CMAESMethod
+from cga.methods.neat_method import NEATConfig, NEATMethod
+from cga.methods.replayed import ReplayedSearch
+from cga.world.arena import load_layout
+from cga.world.robot import RobotModel
+
+MakeNeuro = Callable[[np.random.SeedSequence], CMAESMethod | NEATMethod]
+
+#: Each neuroevolution method with a budget of 100 evaluations, not a whole number of steps.
+NEURO: dict[str, MakeNeuro] = {
+    "cma-es": lambda seed: CMAESMethod(CMAESConfig(budget=100), seed),           # 7 x 13 + 9
+    "neat": lambda seed: NEATMethod(NEATConfig(pop_size=16, budget=100), seed),   # ~6 x 16 + the rest
+}
+
+
+def reactive_evaluate(timer_ticks: float = 2000.0) -> ReactiveEvaluator:
+    """Configuration 2 with a short timer (a twelfth of the paper's), for reactive policies."""
+    return ReactiveEvaluator(load_layout(2), Sensing.READING, RobotModel(timer_ticks=timer_ticks))
+
+
+def evaluator_of(method: CMAESMethod | NEATMethod, reactive: ReactiveEvaluator) -> Evaluate:
+    """Scores ``method``'s batches: decode, then the compiled evaluator."""
+    def evaluate(batch: np.ndarray, keys: np.ndarray) -> Scores:
+        return reactive(*method.decode(batch), keys)
+
+    return evaluate
+
+
+def drive(method: ReplayedSearch, evaluate: Evaluate, steps: int | None = None) -> list[bytes]:
+    """Ask, evaluate and tell until done (or ``steps`` steps); the bytes asked each step."""
+    asked = []
+    while not method.done and (steps is None or len(asked) < steps):
+        batch, keys = method.ask()
+        asked.append(batch.tobytes() + keys.tobytes())
+        method.tell(evaluate(batch, keys))
+    return asked

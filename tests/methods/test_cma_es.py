@@ -1,0 +1,52 @@
+"""CMA-ES through the cma package: library defaults, fitness maximized, decode to the evaluator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cga.controllers.network import tabulate
+from cga.controllers.reactive import policy_arrays
+from cga.ga import Scores
+from cga.methods.cma_es import CMAESConfig, CMAESMethod, cma_es
+
+
+def _toy(batch: np.ndarray, keys: np.ndarray) -> Scores:
+    """Fitness -|w - 0.5|^2, best at every weight 0.5: a maximizer must approach it."""
+    f = -((batch - 0.5) ** 2).sum(axis=1)
+    z = np.zeros(len(batch))
+    return Scores(f, z, np.full(len(batch), np.nan), z, z)
+
+
+def test_the_librarys_default_popsize_x0_zero_and_the_factorys_budget() -> None:
+    method = cma_es(CMAESConfig(), np.random.SeedSequence(0), 22_464)
+    assert method.budget == 22_464 and method.config.budget == 22_464
+    assert method._size() == 4 + int(3 * np.log(26)) == 13      # 22,464 = 13 x 1,728 whole steps
+    assert np.array_equal(method.es.mean, np.zeros(26))
+    batch, keys = method.ask()
+    assert batch.shape == (13, 26) and batch.dtype == np.float64 and keys.shape == (13,)
+    assert CMAESMethod(CMAESConfig(popsize=20, budget=100), np.random.SeedSequence(0))._size() == 20
+
+
+def test_fitness_is_maximized() -> None:
+    """cma minimizes; the method tells it -fitness, so the mean moves to the maximum."""
+    method = CMAESMethod(CMAESConfig(budget=13 * 150), np.random.SeedSequence(1))
+    while not method.done:
+        method.tell(_toy(*method.ask()))
+    assert np.abs(method.es.mean - 0.5).max() < 0.05
+    assert method.history[-1].best > -0.01 > method.history[0].best
+
+
+def test_decode_is_the_tabulated_policy_held_for_the_period() -> None:
+    method = CMAESMethod(CMAESConfig(hidden=3, period=7, budget=20), np.random.SeedSequence(2))
+    batch, _ = method.ask()
+    actions, lengths = method.decode(batch)
+    expected = policy_arrays(tabulate(batch, 3), 7)
+    assert np.array_equal(actions, expected[0]) and np.array_equal(lengths, expected[1])
+    assert set(np.unique(actions[..., 2]).tolist()) == {7}
+
+
+@pytest.mark.parametrize("bad", [{"hidden": 0}, {"sigma0": 0.0}, {"popsize": 1}, {"period": 40000}])
+def test_bad_settings_are_refused(bad: dict[str, object]) -> None:
+    with pytest.raises(ValueError):
+        CMAESConfig(**bad)  # type: ignore[arg-type]

@@ -1,0 +1,74 @@
+"""NEAT through neat-python: its networks tabulated as the library computes them, private randomness."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cga.controllers.network import READINGS, action_index, motor_sign
+from cga.methods.neat_method import NEATConfig, NEATMethod, config_text, neat_method
+from tests.methods.helpers import fingerprint
+from tests.methods.neuro import drive, evaluator_of, reactive_evaluate
+
+
+def _library_table(method: NEATMethod, genome: object) -> np.ndarray:
+    import neat.nn
+
+    net = neat.nn.FeedForwardNetwork.create(genome, method.neat_config)
+    out = []
+    for s1, s3, bumped in READINGS.tolist():
+        left, right = net.activate([s1, s3, bumped])
+        out.append(action_index(motor_sign(left), motor_sign(right)))
+    return np.array(out, dtype=np.int8)
+
+
+@pytest.mark.parametrize(("activation", "aggregation"), [("tanh", "sum"), ("sigmoid", "max"),
+                                                         ("relu", "mean"), ("identity", "sum")])
+def test_tables_equal_the_librarys_activate_on_every_state(activation: str, aggregation: str) -> None:
+    """On genomes that have grown hidden nodes, and on a first-generation one."""
+    method = NEATMethod(NEATConfig(pop_size=16, budget=16 * 6, activation=activation, aggregation=aggregation,
+                                   node_add_prob=0.9, conn_add_prob=0.9), np.random.SeedSequence(3))
+    drive(method, evaluator_of(method, reactive_evaluate()), steps=5)
+    genomes = sorted(method.population.population.values(), key=lambda g: (-len(g.nodes), g.key))[:2]
+    assert len(genomes[0].nodes) > 2                    # at least one hidden node besides the 2 outputs
+    first = NEATMethod(NEATConfig(pop_size=2, activation=activation, aggregation=aggregation),
+                       np.random.SeedSequence(0))
+    for m, genome in [(method, genomes[0]), (method, genomes[1]),
+                      (first, next(iter(first.population.population.values())))]:
+        table = m.tables([genome])[0]
+        assert np.array_equal(table, _library_table(m, genome))
+    assert len(np.unique(method.tables(genomes))) > 1
+
+
+def test_two_runs_interleaved_give_the_bytes_of_the_two_in_turn() -> None:
+    reactive = reactive_evaluate()
+    seeds = [np.random.SeedSequence(7, spawn_key=(0, r)) for r in range(2)]
+    alone = []
+    for seed in seeds:
+        method = neat_method(NEATConfig(pop_size=16), seed, 96)
+        alone.append(b"".join(drive(method, evaluator_of(method, reactive))) + fingerprint(method.history))
+    a, b = (neat_method(NEATConfig(pop_size=16), seed, 96) for seed in seeds)
+    asked: list[list[bytes]] = [[], []]
+    while not (a.done and b.done):
+        for i, m in enumerate((a, b)):
+            if not m.done:
+                asked[i] += drive(m, evaluator_of(m, reactive), steps=1)
+    together = [b"".join(asked[i]) + fingerprint(m.history) for i, m in enumerate((a, b))]
+    assert together == alone and alone[0] != alone[1]
+
+
+def test_the_library_config_carries_the_settings() -> None:
+    text = config_text(NEATConfig(pop_size=40, conn_add_prob=0.25, activation="sigmoid"))
+    assert "pop_size = 40\n" in text and "conn_add_prob = 0.25\n" in text
+    assert "activation_options = sigmoid\n" in text and "num_inputs = 3\n" in text and "num_outputs = 2\n" in text
+    method = NEATMethod(NEATConfig(pop_size=40), np.random.SeedSequence(0))
+    assert method.neat_config.pop_size == 40 and method.neat_config.genome_config.feed_forward
+    assert len(method.population.population) == 40
+    assert method.ask()[0].shape == (40, 20402)
+
+
+@pytest.mark.parametrize("bad", [{"activation": "sin"}, {"aggregation": "product"}, {"pop_size": 1},
+                                 {"conn_add_prob": 1.5}, {"period": 0}])
+def test_bad_settings_are_refused(bad: dict[str, object]) -> None:
+    with pytest.raises(ValueError):
+        NEATConfig(**bad)  # type: ignore[arg-type]
