@@ -50,3 +50,19 @@ def test_decode_is_the_tabulated_policy_held_for_the_period() -> None:
 def test_bad_settings_are_refused(bad: dict[str, object]) -> None:
     with pytest.raises(ValueError):
         CMAESConfig(**bad)  # type: ignore[arg-type]
+
+
+def test_a_clipped_last_step_is_evaluated_but_not_told_to_cma() -> None:
+    """100 = 7 x 13 + 9: seven whole steps are told; the 9 of the eighth count and may be the best."""
+    method = CMAESMethod(CMAESConfig(budget=100), np.random.SeedSequence(4))
+    sizes = []
+    while not method.done:
+        batch, keys = method.ask()
+        sizes.append(len(batch))
+        scores = _toy(batch, keys)
+        if len(sizes) == 8:
+            scores = scores._replace(fitness=np.full(len(batch), 1.0))   # the clipped step holds the best
+        method.tell(scores)
+    assert sizes == [13] * 7 + [9] and method.evaluations == 100
+    assert method.es.countiter == 7 and method.es.countevals == 91
+    assert method.history[-1].best == 1.0 and method.history[-1].best_index == 0

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -72,3 +77,29 @@ def test_the_library_config_carries_the_settings() -> None:
 def test_bad_settings_are_refused(bad: dict[str, object]) -> None:
     with pytest.raises(ValueError):
         NEATConfig(**bad)  # type: ignore[arg-type]
+
+
+_RUN = """
+import hashlib, sys
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from cga.methods.neat_method import NEATConfig, NEATMethod
+from tests.methods.helpers import fingerprint
+from tests.methods.neuro import drive, evaluator_of, reactive_evaluate
+m = NEATMethod(NEATConfig(pop_size=16, budget=80, node_add_prob=0.9, conn_add_prob=0.9), np.random.SeedSequence(3))
+asked = b"".join(drive(m, evaluator_of(m, reactive_evaluate())))
+sys.stdout.write(hashlib.sha256(asked + fingerprint(m.history)).hexdigest())
+"""
+
+
+def test_a_run_does_not_depend_on_pythons_hash_seed() -> None:
+    """Workers are other processes, each with its own string-hash seed: the run must not see it."""
+    root = Path(__file__).resolve().parents[2]
+    digests = {subprocess.run([sys.executable, "-c", _RUN], cwd=root, capture_output=True, text=True, check=True,
+                              env={**os.environ, "PYTHONHASHSEED": str(h), "PYTHONPATH": str(root)}).stdout
+               for h in (1, 2)}
+    assert len(digests) == 1 and len(digests.pop()) == 64

@@ -7,6 +7,7 @@ import random
 import numpy as np
 import pytest
 
+from cga.checkpoint import load_checkpoint, save_checkpoint
 from cga.fast.evaluator import ReactiveEvaluator
 from tests.methods.helpers import assert_same_state, fingerprint, through_npz
 from tests.methods.neuro import NEURO, MakeNeuro, drive, evaluator_of, reactive_evaluate
@@ -98,3 +99,18 @@ def test_a_short_run_improves_on_its_first_step(make: MakeNeuro) -> None:
         method = type(method)(type(method.config)(budget=600), method.seed)
     drive(method, evaluator_of(method, reactive))
     assert method.history[-1].best > method.history[0].best
+
+
+def test_a_checkpoint_file_resumes_the_run_to_the_same_bytes(make: MakeNeuro, reactive: ReactiveEvaluator,
+                                                             tmp_path) -> None:
+    """Through cga.checkpoint's files (the ``.npz`` and its manifest), as a run folder's checkpoint."""
+    whole = make(np.random.SeedSequence(6))
+    drive(whole, evaluator_of(whole, reactive))
+    first = make(np.random.SeedSequence(6))
+    drive(first, evaluator_of(first, reactive), steps=2)
+    save_checkpoint(tmp_path, first, "settings")
+    resumed = make(np.random.SeedSequence(6))
+    assert load_checkpoint(tmp_path, resumed, "settings")
+    drive(resumed, evaluator_of(resumed, reactive))
+    assert fingerprint(resumed.history) == fingerprint(whole.history)
+    assert_same_state(resumed.state(), whole.state())

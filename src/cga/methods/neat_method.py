@@ -29,7 +29,9 @@ seeded from the run's seed sequence (the step's generator,
 :func:`cga.ga.generation_rng`), and put back afterwards (:func:`private_random`).
 So two runs interleaved give the bytes of the two run one after the other (tested).
 
-Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay with the recorded scores).
+Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay with the recorded
+scores); a replayed step tabulates only the genome that becomes the best so far,
+the one the log keeps, so a resume costs the library's steps, not 22,464 tabulations.
 """
 
 from __future__ import annotations
@@ -310,7 +312,12 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
     def _propose(self, rng: np.random.Generator, n: int) -> np.ndarray:
         self._step_seed = int(rng.integers(0, 2**63))
         self._genomes = [g for _, g in sorted(self.population.population.items())][:n]
-        return self.tables(self._genomes)
+        if self._needed == -1:
+            return self.tables(self._genomes)
+        batch = np.zeros((n, STATES[Sensing.READING]), dtype=np.int8)   # a replay: only the best so far
+        if self._needed is not None:
+            batch[self._needed] = self.tables([self._genomes[self._needed]])[0]
+        return batch
 
     def _learn(self, batch: np.ndarray, fitness: np.ndarray) -> None:
         for genome, f in zip(self._genomes, fitness.tolist()):

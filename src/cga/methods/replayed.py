@@ -42,6 +42,10 @@ class ReplayedSearch(IncumbentSearch[C]):
     def __init__(self, config: C, seed: np.random.SeedSequence) -> None:
         super().__init__(config, seed)
         self._told: list[Scores] = []
+        #: While :meth:`restore` replays a step: the batch index that becomes the best so
+        #: far (None: none does); a subclass may compute only that controller of the batch,
+        #: the one the log keeps.  -1 outside a replay: every controller is needed.
+        self._needed: int | None = -1
         self._start()
 
     @abstractmethod
@@ -88,11 +92,16 @@ class ReplayedSearch(IncumbentSearch[C]):
         ReplayedSearch.__init__(self, self.config, self.seed)
         start = 0
         for size in arrays["told_sizes"].tolist():
-            batch, _ = self.ask()
+            step = Scores(*(np.asarray(v)[start:start + size] for v in told))
+            self._needed = best_so_far(self.incumbent, step)
+            try:
+                batch, _ = self.ask()
+            finally:
+                self._needed = -1
             if len(batch) != size:
                 raise ValueError(f"step {self.generation} asks for {len(batch)} evaluations, "
                                  f"the checkpoint has {size}: other settings or seed")
-            self.tell(Scores(*(np.asarray(v)[start:start + size] for v in told)))
+            self.tell(step)
             start += size
         if (self.generation, self.evaluations) != (int(arrays["generation"]), int(arrays["evaluations"])):
             raise ValueError("the replayed run does not end where the checkpoint does")
