@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from cga.checkpoint import load_checkpoint, save_checkpoint
+from cga.controllers.reactive import Sensing
+from cga.evaluator import ReactiveReferenceEvaluator
 from cga.fast.evaluator import ReactiveEvaluator
 from tests.methods.helpers import assert_same_state, fingerprint, through_npz
 from tests.methods.neuro import NEURO, MakeNeuro, drive, evaluator_of, reactive_evaluate
@@ -114,3 +116,18 @@ def test_a_checkpoint_file_resumes_the_run_to_the_same_bytes(make: MakeNeuro, re
     drive(resumed, evaluator_of(resumed, reactive))
     assert fingerprint(resumed.history) == fingerprint(whole.history)
     assert_same_state(resumed.state(), whole.state())
+
+
+def test_the_reference_runner_scores_a_decoded_best_as_the_compiled_evaluator(make: MakeNeuro,
+                                                                             reactive: ReactiveEvaluator) -> None:
+    """The final check a run folder makes: the log's best, decoded, scores the same in the reference."""
+    method = make(np.random.SeedSequence(5))
+    drive(method, evaluator_of(method, reactive), steps=2)
+    batch = np.stack([method.history[-1].best_program, method.history[0].best_program])
+    keys = np.array([method.history[-1].best_key, 7], dtype=np.uint64)
+    actions, lengths = method.decode(batch)
+    fast = reactive(actions, lengths, keys)
+    reference = ReactiveReferenceEvaluator(reactive.trials, Sensing.READING)(actions, lengths, keys)
+    for name in ("fitness", "min_distance", "x", "y"):
+        assert np.array_equal(getattr(fast, name), getattr(reference, name)), name
+    assert float(fast.fitness[0]) == method.history[-1].best

@@ -37,7 +37,7 @@ from cga.controllers.reactive import policy_arrays
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch
 
-__all__ = ["CMAESConfig", "CMAESMethod", "cma_es"]
+__all__ = ["CMAESConfig", "CMAESMethod", "cma_es", "decode"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,7 +118,13 @@ class CMAESMethod(ReplayedSearch[CMAESConfig]):
 
     def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A batch of weights ``(n, W)`` as the reactive evaluator's ``(actions, lengths)``."""
-        return policy_arrays(tabulate(batch, self.config.hidden), self.config.period)
+        return decode(self.config, batch)
+
+
+def decode(settings: CMAESConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Weights ``(n, W)`` of networks with ``settings.hidden`` units as the reactive
+    evaluator's ``(actions, lengths)``: their policy tables, each action held ``settings.period``."""
+    return policy_arrays(tabulate(batch, settings.hidden), settings.period)
 
 
 def cma_es(settings: CMAESConfig, seed: np.random.SeedSequence, budget: int) -> CMAESMethod:

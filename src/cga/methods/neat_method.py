@@ -52,7 +52,7 @@ from cga.controllers.reactive import STATES, Sensing, policy_arrays
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch
 
-__all__ = ["NEATConfig", "NEATMethod", "neat_method", "config_text", "tabulate_network", "private_random",
+__all__ = ["NEATConfig", "NEATMethod", "neat_method", "decode", "config_text", "tabulate_network", "private_random",
            "ACTIVATIONS", "AGGREGATIONS"]
 
 _Array = np.ndarray
@@ -331,7 +331,13 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
 
     def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A batch of policy tables ``(n, 20402)`` as the reactive evaluator's ``(actions, lengths)``."""
-        return policy_arrays(batch, self.config.period)
+        return decode(self.config, batch)
+
+
+def decode(settings: NEATConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Policy tables ``(n, 20402)`` as the reactive evaluator's ``(actions, lengths)``, each
+    action held ``settings.period``."""
+    return policy_arrays(batch, settings.period)
 
 
 def neat_method(settings: NEATConfig, seed: np.random.SeedSequence, budget: int) -> NEATMethod:
