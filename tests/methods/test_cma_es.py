@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cga.config import build
 from cga.controllers.network import tabulate
 from cga.controllers.reactive import policy_arrays
+from cga.errors import InputError
 from cga.ga import Scores
 from cga.methods.cma_es import CMAESConfig, CMAESMethod, cma_es
 
@@ -66,3 +68,11 @@ def test_a_clipped_last_step_is_evaluated_but_not_told_to_cma() -> None:
     assert sizes == [13] * 7 + [9] and method.evaluations == 100
     assert method.es.countiter == 7 and method.es.countevals == 91
     assert method.history[-1].best == 1.0 and method.history[-1].best_index == 0
+
+
+def test_settings_come_from_toml_with_unknown_keys_and_bad_values_named() -> None:
+    assert build(CMAESConfig, {"hidden": 3, "sigma0": 0.5}) == CMAESConfig(hidden=3, sigma0=0.5)
+    with pytest.raises(InputError, match="'cma-es.sigma'.*unknown key"):
+        build(CMAESConfig, {"sigma": 0.5}, "study.toml", "cma-es.")
+    with pytest.raises(InputError, match="'cma-es.period'"):
+        build(CMAESConfig, {"period": 0}, "study.toml", "cma-es.")

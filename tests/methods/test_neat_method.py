@@ -10,7 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cga.config import build
 from cga.controllers.network import READINGS, action_index, motor_sign
+from cga.errors import InputError
 from cga.methods.neat_method import NEATConfig, NEATMethod, config_text, neat_method
 from tests.methods.helpers import fingerprint
 from tests.methods.neuro import drive, evaluator_of, reactive_evaluate
@@ -103,3 +105,11 @@ def test_a_run_does_not_depend_on_pythons_hash_seed() -> None:
                               env={**os.environ, "PYTHONHASHSEED": str(h), "PYTHONPATH": str(root)}).stdout
                for h in (1, 2)}
     assert len(digests) == 1 and len(digests.pop()) == 64
+
+
+def test_settings_come_from_toml_with_unknown_keys_and_bad_values_named() -> None:
+    assert build(NEATConfig, {"pop_size": 32, "period": 10}) == NEATConfig(pop_size=32, period=10)
+    with pytest.raises(InputError, match="'neat.pop_sise'.*unknown key"):
+        build(NEATConfig, {"pop_sise": 32}, "study.toml", "neat.")
+    with pytest.raises(InputError, match="'neat.compatibility_threshold'"):
+        build(NEATConfig, {"compatibility_threshold": 0.0}, "study.toml", "neat.")

@@ -146,8 +146,10 @@ class NEATConfig:
                      "weight_mutate_rate", "weight_replace_rate", "survival_threshold"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1]")
-        if not 0.0 <= self.weight_mutate_power <= 100.0 or not 0.0 < self.compatibility_threshold <= 1000.0:
-            raise ValueError("weight_mutate_power must be in 0..100 and compatibility_threshold in (0, 1000]")
+        if not 0.0 <= self.weight_mutate_power <= 100.0:
+            raise ValueError("weight_mutate_power must be between 0 and 100")
+        if not 0.0 < self.compatibility_threshold <= 1000.0:
+            raise ValueError("compatibility_threshold must be above 0 and at most 1000")
         for name in ("max_stagnation", "species_elitism", "elitism"):
             if not 0 <= getattr(self, name) <= 100_000:
                 raise ValueError(f"{name} must be between 0 and 100,000")
