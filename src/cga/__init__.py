@@ -11,14 +11,23 @@ Evolve Multi-Loop Control Programs".  The public API:
 * the experiment: :class:`ExperimentConfig`, :func:`reproduce`.
 """
 
-from cga.evaluation import Evaluation, fitness
-from cga.executor import run_program
-from cga.experiment import ExperimentConfig, reproduce
-from cga.ga import CyclicGA, GAConfig
-from cga.program import Gene, Program
-from cga.programfile import load_program
-from cga.world.arena import Arena, load_layout
-from cga.world.robot import RobotModel
+import os
+
+# cga spreads work over processes and its kernel's own threads; BLAS threads on top of
+# those only contend.  CMA-ES's eigendecomposition of a 26 x 26 covariance took 33 ms a
+# step with OpenBLAS's threads in a study's workers on 2 cores, 1.8 ms with one
+# (benchmarks/neuro.py).  This takes effect when cga is imported before NumPy, as by the
+# ``cga`` command and its workers; a value the user set is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from cga.evaluation import Evaluation, fitness  # noqa: E402
+from cga.executor import run_program  # noqa: E402
+from cga.experiment import ExperimentConfig, reproduce  # noqa: E402
+from cga.ga import CyclicGA, GAConfig  # noqa: E402
+from cga.program import Gene, Program  # noqa: E402
+from cga.programfile import load_program  # noqa: E402
+from cga.world.arena import Arena, load_layout  # noqa: E402
+from cga.world.robot import RobotModel  # noqa: E402
 
 __all__ = [
     "Arena",

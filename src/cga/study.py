@@ -165,6 +165,10 @@ def load_study(path: str | Path) -> StudyConfig:
 def check(config: StudyConfig, where: str) -> None:
     """Each method can spend the budget, and each task loads (a bad one: InputError)."""
     for name in config.methods:
+        missing = method_entry(name).missing()
+        if missing:
+            raise InputError(where, "key 'methods'", f"{name} needs the package {', '.join(missing)}, which is not "
+                                                     "installed (pip install -e '.[neuro]')")
         try:
             method_entry(name).with_budget(config.method_settings(name), config.budget)
         except ValueError as exc:
@@ -280,7 +284,8 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
     seed = cell_seed(cell.seed, cell.task_name, cell.run)
     method = entry.factory(cell.settings, seed, cell.budget)
     trials = cell.task.trials()
-    evaluate = entry.kind.evaluator(trials, evaluator=cell.evaluator, memo=cell.memo)
+    kind = entry.controller_kind(cell.settings)
+    evaluate = kind.evaluator(trials, evaluator=cell.evaluator, memo=cell.memo)
     folder = Path(cell.folder)
     identity = to_toml(cell.task) + f"\n# cell: {cell.where}, seed {cell.seed}, budget {cell.budget}\n" + \
         to_toml(entry.with_budget(cell.settings, cell.budget))
@@ -294,23 +299,23 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
     log.restart(method.history)
     history = run(method, evaluate, [progress, Checkpointer(folder, identity, cell.checkpoint_every), log])
     last = history[-1]
-    score = entry.kind.reference_fitness(last.best_program, trials, last.best_key)
+    score = kind.reference_fitness(last.best_program, trials, last.best_key)
     if abs(score - last.best) > 1e-6:
         raise RuntimeError(f"{cell.folder}: the {cell.evaluator} evaluator scored the final best {last.best!r} "
                            f"but the reference gives {score!r}")
     meta = {"seed": cell.seed, "spawn_key": list(seed.spawn_key), "layout": cell.task_name,
             "generation": last.generation, "fitness": last.best, "key": last.best_key}
     files = {"log.csv": log_csv(history).encode()}
-    files |= entry.kind.files(last.best_program, meta, trials=trials, key=last.best_key,
+    files |= kind.files(last.best_program, meta, trials=trials, key=last.best_key,
                               title=f"{cell.method}: " + run_title(trials.arenas[0], cell.run, last.generation),
                               label=f"{cell.method} run {cell.run}")
     firsts = first_success([succeeded(r, trials) for r in history], [r.evaluations for r in history])
     record = {
         "format": "cga-study-run", "version": FORMAT_VERSION, "task": cell.task_name, "method": cell.method,
-        "kind": entry.kind.name, "run": cell.run, "seed": cell.seed, "spawn_key": list(seed.spawn_key),
+        "kind": kind.name, "run": cell.run, "seed": cell.seed, "spawn_key": list(seed.spawn_key),
         "budget": cell.budget, "evaluations": last.evaluations, "steps": len(history), "fitness": last.best,
         "reference_fitness": score, "success": succeeded(last, trials), "first_success": firsts,
-        "test_success": entry.kind.test_success(last.best_program, cell.task, trials.robot, cell.seed),
+        "test_success": kind.test_success(last.best_program, cell.task, trials.robot, cell.seed),
     }
     files["run.json"] = (json.dumps(record, indent=1) + "\n").encode()
     return CellOutput(files, time.monotonic() - t0)

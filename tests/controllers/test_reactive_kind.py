@@ -54,12 +54,16 @@ def test_the_folder_files_replay_the_best_exactly(tmp_path: Path) -> None:
     assert files["trajectory.csv"].decode().count("\n") > 3
 
 
-def test_a_policy_kind_draws_its_table() -> None:
+def test_a_policy_kind_draws_its_table_and_keeps_it_in_best_json(tmp_path: Path) -> None:
     kind = ReactiveKind("table", Sensing.READING, _tables)
     table = np.random.default_rng(3).integers(0, 9, 20402).astype(np.int8)
-    files = kind.files(table, {"key": 1}, trials=Trials((load_layout(2),), RobotModel(timer_ticks=2000.0)), key=1,
-                       title="t", label="l")
+    trials = Trials((load_layout(2),), RobotModel(timer_ticks=2000.0))
+    files = kind.files(table, {"key": 1}, trials=trials, key=1, title="t", label="l")
     assert files["policy.png"][:4] == b"\x89PNG"
+    (tmp_path / "best.json").write_bytes(files["best.json"])
+    controller, record = load_reactive(tmp_path / "best.json")
+    assert controller == kind.controller(table) and record["period"] == 20 and "actions" not in record
+    assert run_trials(controller, trials, 1)[0].fitness == kind.reference_fitness(table, trials, 1)
 
 
 def test_test_success_is_the_assessment_on_the_hidden_layouts() -> None:

@@ -28,8 +28,10 @@ def test_the_built_in_methods_are_registered_on_the_machine_code() -> None:
 @pytest.mark.parametrize("budget", [128, 320])
 def test_every_method_spends_exactly_the_study_budget(name: str, budget: int) -> None:
     entry = method_entry(name)
-    method = entry.factory(method_settings(name, {}), np.random.SeedSequence(3), budget)
-    evaluate = toy_evaluate if entry.kind.name == "machine-code" else entry.kind.evaluator(SHORT_TRIALS)
+    settings = method_settings(name, {})
+    method = entry.factory(settings, np.random.SeedSequence(3), budget)
+    kind = entry.controller_kind(settings)
+    evaluate = toy_evaluate if kind.name == "machine-code" else kind.evaluator(SHORT_TRIALS)
     history = run(method, evaluate)
     assert method.evaluations == budget and history[-1].evaluations == budget
 
@@ -72,3 +74,30 @@ def test_settings_reject_unknown_keys_budget_keys_and_unknown_methods() -> None:
         method_settings("random-search", {"budget": 3}, "s.toml", "settings.random-search.")
     with pytest.raises(ValueError, match="unknown method 'neet'"):
         method_entry("neet")
+
+
+def test_the_neuroevolution_kinds_decode_with_the_runs_own_settings() -> None:
+    from cga.controllers.network import weight_count
+    from cga.methods.cma_es import CMAESConfig
+
+    entry = method_entry("cma-es")
+    small, large = CMAESConfig(hidden=2, period=10), CMAESConfig(hidden=5, period=30)
+    weights = np.random.default_rng(1).normal(size=(3, weight_count(5)))
+    actions, lengths = entry.controller_kind(large).decode(weights)
+    assert actions.shape == (3, 20402, 1, 3) and (actions[..., 2] == 30).all() and (lengths == 1).all()
+    with pytest.raises(ValueError):
+        entry.controller_kind(small).decode(weights)  # 5 hidden units' weights are not 2's
+    assert method_entry("neat").controller_kind(method_entry("neat").settings()).name == "policy-table"
+
+
+def test_a_method_whose_package_is_missing_is_named_in_the_study_file(tmp_path, monkeypatch) -> None:
+    import importlib.util
+
+    from cga.study import load_study
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "neat" else real(name, *a))
+    path = tmp_path / "s.toml"
+    path.write_text('methods = ["cyclic-ga", "neat"]\ntasks = ["paper-2"]\n')
+    with pytest.raises(InputError, match=r"s.toml.*key 'methods'.*neat needs the package neat"):
+        load_study(path)

@@ -11,9 +11,10 @@ reference (:class:`cga.evaluator.ReactiveReferenceEvaluator`) scores them.
 A run folder holds the final best as:
 
 * ``best.json``: the method's array as given (``"genome"``), the kind, the stamp
-  (seed, generation, fitness, key) and the decoded controller (``"sensing"``,
-  ``"actions"``, ``"lengths"``): :func:`load_reactive` reads it back, so the run's
-  fitness can be recomputed from the folder (tested);
+  (seed, generation, fitness, key) and the decoded controller (``"sensing"``, and
+  ``"actions"`` and ``"lengths"``, or for a policy ``"table"`` and ``"period"``):
+  :func:`load_reactive` reads it back, so the run's fitness can be recomputed from
+  the folder (tested);
 * ``best.txt``: the listing (each state's segment; a policy's share of each action);
 * ``policy.png`` for a policy over the whole reading (a map over S1 and S3);
 * ``trajectory.csv``, ``trajectory.png`` and the replay page, from the reference
@@ -113,8 +114,11 @@ class ReactiveKind:
         decoded = self.controller(array)
         record = {"format": REACTIVE_FORMAT, "version": REACTIVE_VERSION, "kind": self.name,
                   **{k: v for k, v in meta.items()}, "dtype": str(array.dtype), "genome": array.tolist(),
-                  "sensing": decoded.sensing.name, "actions": decoded.actions.tolist(),
-                  "lengths": decoded.lengths.tolist()}
+                  "sensing": decoded.sensing.name}
+        if decoded.sensing is Sensing.READING:  # a policy: its table and period (a third of the actions' size)
+            record |= {"table": _table(decoded).tolist(), "period": int(decoded.actions[0, 0, 2])}
+        else:
+            record |= {"actions": decoded.actions.tolist(), "lengths": decoded.lengths.tolist()}
         trace = Trace()
         evaluation = run_trials(decoded, trials, key, trace=trace, only=0)[0]
         arena, robot = trials.arenas[0], trials.robot
@@ -123,8 +127,7 @@ class ReactiveKind:
                  "trajectory.png": render_trajectory(evaluation, arena, robot, title),
                  RUN_REPLAY: replay_page(title, arena, robot, [Replay(label, decoded, evaluation, trace)]).encode()}
         if decoded.sensing is Sensing.READING:
-            table = 3 * (decoded.actions[:, 0, 0] + 1) + (decoded.actions[:, 0, 1] + 1)
-            files["policy.png"] = render_policy(table, title)
+            files["policy.png"] = render_policy(_table(decoded), title)
         return files
 
     def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel, key: int) -> float | None:
@@ -138,6 +141,11 @@ class ReactiveKind:
         return assess(self.controller(controller), task, robot, trials, seed=key)[0].success.rate
 
 
+def _table(controller: ReactiveController) -> np.ndarray:
+    """A policy's table: each state's action index (:data:`cga.controllers.reactive.MOTOR_SIGNS`)."""
+    return 3 * (controller.actions[:, 0, 0] + 1) + (controller.actions[:, 0, 1] + 1)
+
+
 def load_reactive(path: str | Path) -> tuple[ReactiveController, dict[str, Any]]:
     """The controller a ``best.json`` holds, and the record (its stamp: seed, key, fitness...).
 
@@ -148,8 +156,11 @@ def load_reactive(path: str | Path) -> tuple[ReactiveController, dict[str, Any]]
     if record.get("sensing") not in Sensing.__members__:
         raise InputError(str(path), "key 'sensing'", f"must be one of {', '.join(Sensing.__members__)}")
     try:
-        controller = ReactiveController(Sensing[record["sensing"]], np.array(record["actions"], dtype=np.int16),
-                                        np.array(record["lengths"], dtype=np.int16))
+        if record["sensing"] == Sensing.READING.name:
+            controller = ReactiveController.policy(np.array(record["table"], dtype=np.int16), int(record["period"]))
+        else:
+            controller = ReactiveController(Sensing[record["sensing"]], np.array(record["actions"], dtype=np.int16),
+                                            np.array(record["lengths"], dtype=np.int16))
     except KeyError as exc:
         raise InputError(str(path), f"key {exc.args[0]!r}", "missing or unknown") from None
     except (ValueError, TypeError) as exc:

@@ -18,6 +18,7 @@ study's).
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 from functools import partial
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -28,13 +29,18 @@ import numpy as np
 from cga.config import build
 from cga.controllers.kind import ControllerKind
 from cga.controllers.machine_code import MACHINE_CODE
-from cga.controllers.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND
+from cga.controllers.reactive import Sensing
+from cga.controllers.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND, ReactiveKind
 from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
 from cga.errors import InputError
 from cga.ga import GAConfig
+from cga.methods.cma_es import CMAESConfig, CMAESMethod
+from cga.methods.cma_es import decode as decode_weights
 from cga.methods.cyclic_ga import CyclicGAMethod
 from cga.methods.evolution_strategy import OnePlusLambda, OnePlusLambdaConfig
 from cga.methods.method import Method
+from cga.methods.neat_method import NEATConfig, NEATMethod
+from cga.methods.neat_method import decode as decode_tables
 from cga.methods.random_search import RandomSearch, RandomSearchConfig
 
 __all__ = ["MethodEntry", "METHODS", "register_method", "method_entry", "method_settings", "PAPER_METHOD"]
@@ -53,20 +59,31 @@ class MethodEntry:
         with_budget: the settings that spend exactly ``budget`` evaluations
             (ValueError, naming the key, where they cannot).
         make: the method from budgeted settings and a run's seed sequence.
-        kind: the controller kind it searches.
+        kind: the controller kind it searches, or a function of its settings that
+            gives it (a network's size and control period decide how its batches decode).
         budget_keys: settings keys the study's budget sets; a study may not set them.
+        requires: the optional packages it imports (an extra of ``pyproject.toml``).
     """
 
     name: str
     settings: type
     with_budget: Callable[[Any, int], Any]
     make: Callable[[Any, np.random.SeedSequence], Method]
-    kind: ControllerKind
+    kind: ControllerKind | Callable[[Any], ControllerKind]
     budget_keys: tuple[str, ...]
+    requires: tuple[str, ...] = ()
 
     def factory(self, settings: Any, seed: np.random.SeedSequence, budget: int) -> Method:
         """The method of one run: ``settings`` with the study's ``budget``, seeded by ``seed``."""
         return self.make(self.with_budget(settings, budget), seed)
+
+    def controller_kind(self, settings: Any) -> ControllerKind:
+        """The controller kind of a run with ``settings``."""
+        return self.kind if isinstance(self.kind, ControllerKind) else self.kind(settings)
+
+    def missing(self) -> list[str]:
+        """The packages of :attr:`requires` that are not installed."""
+        return [name for name in self.requires if importlib.util.find_spec(name) is None]
 
 
 #: Every method a study can name.
@@ -128,3 +145,16 @@ register_method(MethodEntry("single-loop-cga", GAConfig, _ga_budget, partial(Cyc
                             SINGLE_LOOP_KIND, ("generations",)))
 register_method(MethodEntry("segment-cga", GAConfig, _ga_budget, partial(CyclicGAMethod, chromosome=SEGMENT_PER_STATE),
                             SEGMENT_KIND, ("generations",)))
+
+
+def _network_kind(settings: CMAESConfig) -> ReactiveKind:
+    return ReactiveKind("network", Sensing.READING, partial(decode_weights, settings))
+
+
+def _table_kind(settings: NEATConfig) -> ReactiveKind:
+    return ReactiveKind("policy-table", Sensing.READING, partial(decode_tables, settings))
+
+
+# Neuroevolution (§I): a reactive network's weights by CMA-ES, its topology and weights by NEAT.
+register_method(MethodEntry("cma-es", CMAESConfig, _own_budget, CMAESMethod, _network_kind, ("budget",), ("cma",)))
+register_method(MethodEntry("neat", NEATConfig, _own_budget, NEATMethod, _table_kind, ("budget",), ("neat",)))
