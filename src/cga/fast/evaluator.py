@@ -918,8 +918,9 @@ class ReactiveEvaluator(_KernelTrials):
                 or lengths.shape != actions.shape[:2] or keys.shape != actions.shape[:1]:
             raise ValueError(f"expected actions (n, {states}, longest, 3), lengths (n, {states}) and keys (n,); "
                              f"got {actions.shape}, {lengths.shape}, {keys.shape}")
+        signs = actions[..., :2]
         if actions.size and (lengths.min() < 1 or lengths.max() > actions.shape[2]
-                             or np.abs(actions[..., :2]).max() > 1 or actions[..., 2].min() < 1):
+                             or signs.min() < -1 or signs.max() > 1 or actions[..., 2].min() < 1):
             raise ValueError("lengths outside 1..longest, signs outside -1..1 or ticks below 1")
         out = np.zeros((len(actions), self.trials.count, _N_OUT))
         world = self._world()

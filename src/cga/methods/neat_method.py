@@ -59,7 +59,8 @@ _Array = np.ndarray
 
 #: The activations a network may use, as neat-python defines them, vectorized.
 ACTIVATIONS: dict[str, Callable[[_Array], _Array]] = {
-    "tanh": lambda z: np.tanh(np.clip(2.5 * z, -60.0, 60.0)),
+    # the library clamps at +-60 first; tanh is exactly +-1.0 beyond +-19.1 in float64, so the clamp changes nothing
+    "tanh": lambda z: np.tanh(2.5 * z),
     "sigmoid": lambda z: 1.0 / (1.0 + np.exp(-np.clip(5.0 * z, -60.0, 60.0))),
     "relu": lambda z: np.where(z > 0.0, z, 0.0),
     "identity": lambda z: z,
