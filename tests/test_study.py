@@ -36,8 +36,10 @@ def test_a_study_file_is_read_with_its_method_settings(tmp_path) -> None:
 def test_the_shipped_study_is_the_issues_study() -> None:
     config = load_study(EXAMPLE)
     assert config.runs == 15 and config.budget == 22_464
-    assert set(config.tasks) == {"paper-1", "paper-2", "paper-3", "unseen", "trap", "wall-following"}
-    assert set(config.methods) == {"cyclic-ga", "random-search", "one-plus-lambda"}
+    assert set(config.tasks) == {"paper-1", "paper-2", "paper-3", "unseen", "trap"}
+    from cga.methods.registry import METHODS
+
+    assert set(config.methods) == set(METHODS)  # every method there is
 
 
 @pytest.mark.parametrize("text, key, words", [
