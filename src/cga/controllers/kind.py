@@ -33,7 +33,10 @@ class ControllerKind(Protocol):
         name: the kind's name (``"machine-code"``), recorded in each run's ``run.json``.
     """
 
-    name: str
+    @property
+    def name(self) -> str:
+        """The kind's name."""
+        ...
 
     def evaluator(self, trials: Trials, *, evaluator: str = "fast", threads: int = 1,
                   memo: bool = True) -> Evaluate:
