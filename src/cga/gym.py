@@ -74,7 +74,7 @@ except ImportError:  # pragma: no cover - the message is the point
     raise ImportError("cga.gym needs gymnasium, an optional extra: pip install 'cga[gym]'") from None
 
 from cga.config import build
-from cga.controllers.reactive import LIGHT_LEVELS, MOTOR_SIGNS, Sensing, state_of
+from cga.controllers.reactive import CONTROL_PERIOD_TICKS, LIGHT_LEVELS, MOTOR_SIGNS, Sensing, check_period
 from cga.controllers.reactive_executor import ControlLoop
 from cga.evaluation import MAX_FITNESS, Evaluation
 from cga.randomness import MASK64, trial_key
@@ -89,7 +89,7 @@ __all__ = ["ArenaEnv", "ENV_ID", "PERIOD_TICKS", "RESET_OPTIONS"]
 #: The id :func:`gymnasium.make` knows this environment by.
 ENV_ID = "cga/Arena-v0"
 #: The default control period, ticks (10 ms): the neuroevolution methods' (issue 12).
-PERIOD_TICKS = 20
+PERIOD_TICKS = CONTROL_PERIOD_TICKS
 #: The keys ``reset(options=...)`` takes.
 RESET_OPTIONS = ("trial", "key")
 #: The default task: the paper's configuration 2 (§IV.D), whose row of obstacles stands
@@ -135,8 +135,7 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
                  render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
-        if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or not 1 <= period <= 32767:
-            raise ValueError(f"period must be a whole number of ticks from 1 to 32767, not {period!r}")
+        check_period(period)
         if task is not None and layout is not None:
             raise ValueError("give a task or a layout, not both")
         if robot is not None and not isinstance(robot, RobotModel):
@@ -164,7 +163,6 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
         self._scale = trials.robot.timer_ticks if trials.walls else MAX_FITNESS
         self._loop: ControlLoop | None = None
         self._over = True
-        self._state = -1
         self._progress = 0.0
         self._reading = (0, 0, False)
         #: The trial (index into :attr:`trials`) and the evaluation key of the episode.
@@ -193,8 +191,8 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
         self.trial, self.key = trial, key
         self._loop = ControlLoop(self.trials.arenas[trial], self.trials.robot, trial_key(key, trial), self.record,
                                  self.trials.noise, self.trials.walls)
-        self._reading = self._loop.sense(Sensing.READING)
-        self._state = state_of(Sensing.READING, *self._reading)
+        self._loop.observe(Sensing.READING)
+        self._reading = self._loop.reading
         self._progress = self._fitness()
         self._over = False
         return self._observation(), self._info()
@@ -216,12 +214,9 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
             bumped = sim.bumped()
             s1, s3 = sim.light()
             self._reading = (s1, s3, bumped)
-        else:  # the reading that begins the next period, as run_reactive does it
-            self._reading = loop.sense(Sensing.READING)
-            now = state_of(Sensing.READING, *self._reading)
-            if now != self._state:
-                sim.branch(self._state, now)
-                self._state = now
+        else:  # the reading that begins the next period, as run_reactive takes it
+            loop.observe(Sensing.READING)
+            self._reading = loop.reading
         terminated = not self.trials.walls and sim.time_to_light >= 0.0
         truncated = sim.expired and not terminated
         progress = MAX_FITNESS if terminated else self._fitness()

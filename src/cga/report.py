@@ -221,10 +221,9 @@ def render_policy(table: np.ndarray, title: str = "") -> bytes:
     """
     from matplotlib.colors import ListedColormap
 
-    from cga.controllers.reactive import LIGHT_LEVELS, MOTOR_SIGNS
+    from cga.controllers.reactive import LIGHT_LEVELS, MOTOR_SIGNS, MOTOR_WORDS
 
     grid = np.asarray(table).reshape(LIGHT_LEVELS, LIGHT_LEVELS, 2)
-    names = {-1: "rev", 0: "off", 1: "fwd"}
     colours = ["#7f0000", "#d7301f", "#fc8d59", "#2166ac", "#f0f0f0", "#67a9cf", "#fdd49e", "#1a9850", "#006837"]
     fig, axes = plt.subplots(1, 2, figsize=(9.5, 4.4), constrained_layout=True)
     for bumped, ax in enumerate(axes):
@@ -234,7 +233,7 @@ def render_policy(table: np.ndarray, title: str = "") -> bytes:
         ax.set_ylabel("S1 (left), %")
         ax.set_title("bumped" if bumped else "clear")
     bar = fig.colorbar(im, ax=axes, ticks=range(9), shrink=0.9)
-    bar.ax.set_yticklabels([f"A {names[a]} C {names[c]}" for a, c in MOTOR_SIGNS])
+    bar.ax.set_yticklabels([f"A {MOTOR_WORDS[a]} C {MOTOR_WORDS[c]}" for a, c in MOTOR_SIGNS])
     if title:
         fig.suptitle(title)
     return figure_bytes(fig)

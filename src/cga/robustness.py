@@ -30,7 +30,7 @@ from cga.trials import Trials, run_trials, trial_table
 from cga.world.arena import Arena, LIGHT
 from cga.world.robot import RobotModel
 
-__all__ = ["Assessment", "assess", "assessment_trials", "ASSESS_KEY", "DEFAULT_TRIALS"]
+__all__ = ["Assessment", "assess", "assessment_trials", "hidden_success", "ASSESS_KEY", "DEFAULT_TRIALS"]
 
 #: Spawn key of the stream an assessment draws its evaluation key from.
 ASSESS_KEY = 20_000
@@ -130,3 +130,13 @@ def assess(program: Program | ReactiveController, task: Task, robot: RobotModel 
         fitness=tuple(float(f) for f in fit), key=key, seed=seed)
     recorded = run_trials(program, spec, key, record=True) if record else None
     return result, recorded
+
+
+def hidden_success(controller: Program | ReactiveController, task: Task, robot: RobotModel | None,
+                   seed: int) -> float | None:
+    """The share of ``task``'s first 200 hidden test trials (fewer if it has fewer) in which
+    ``controller`` succeeds, assessed with ``seed``; None for a task without a generator."""
+    if task.generator is None:
+        return None
+    trials = min(DEFAULT_TRIALS, len(task.test_arenas()))
+    return assess(controller, task, robot, trials, seed=seed)[0].success.rate

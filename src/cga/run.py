@@ -43,9 +43,10 @@ from cga.world.arena import Arena, builtin_layout, load_layout
 
 if TYPE_CHECKING:
     from cga.experiment import ExperimentConfig
+    from cga.methods.method import Method
 
 __all__ = ["RunTask", "RunResult", "RunOutput", "MemoTally", "DEFAULT_TRIALS", "ROBUSTNESS_TRIALS",
-           "layout_slug", "run_seed", "LogAppender", "log_csv", "run_identity", "evolve_run", "write_run",
+           "layout_slug", "run_seed", "LogAppender", "log_csv", "run_identity", "resume", "evolve_run", "write_run",
            "write_run_files", "load_run", "robustness_cells"]
 
 #: Trials a task's run is judged on at its end (``task.json``; :mod:`cga.robustness`).
@@ -172,6 +173,18 @@ class RunOutput:
     robustness: tuple[str, str] | None = None  # robustness_cells of the best, for the summary
 
 
+def resume(folder: Path, method: CyclicGA | Method, identity: str, log: LogAppender) -> bool:
+    """Pick up a run where a kill left it in ``folder``: clear the kill's temporary
+    files, load the checkpoint (True if there was one) and rewrite ``log.csv`` to the
+    checkpoint's history.  A run that has not started yet starts from nothing."""
+    loaded = False
+    if folder.is_dir():
+        remove_stray_temporaries(folder)
+        loaded = load_checkpoint(folder, method, identity)
+    log.restart(method.history)
+    return loaded
+
+
 def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers: int = 1) -> RunOutput:
     """Do one run; return its record and its files (``write_run`` writes them).
 
@@ -199,11 +212,8 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
         workers = 1
 
     def run(ga: CyclicGA) -> list[GenerationRecord]:
-        if folder.is_dir():
-            remove_stray_temporaries(folder)
-            if load_checkpoint(folder, ga, identity) and tick is not None:
-                tick(len(ga.history))
-        log.restart(ga.history)
+        if resume(folder, ga, identity, log) and tick is not None:
+            tick(len(ga.history))
         return ga.run()
 
     if workers > 1:

@@ -56,18 +56,18 @@ from typing import Any
 
 import numpy as np
 
-from cga.checkpoint import Checkpointer, load_checkpoint
+from cga.checkpoint import Checkpointer
 from cga.config import build, load_toml, to_toml
 from cga.errors import InputError
 from cga.evaluator import EVALUATORS
-from cga.files import append_line, atomic_write_text, remove_stray_temporaries
+from cga.files import append_line, atomic_write_text
 from cga.folder import STUDY, claim
 from cga.ga import GenerationRecord
 from cga.jobs import Job, gather
 from cga.methods import PAPER_BUDGET, run
 from cga.methods.registry import method_entry, method_settings
 from cga.programfile import FORMAT_VERSION
-from cga.run import LogAppender, layout_slug, log_csv, write_run_files
+from cga.run import LogAppender, layout_slug, log_csv, resume, write_run_files
 from cga.stats import first_success
 from cga.tasks import Task, load_task
 from cga.tasks.task import BUILTIN_TASKS
@@ -291,12 +291,8 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
         to_toml(entry.with_budget(cell.settings, cell.budget))
     log = LogAppender(folder)
     progress = _Evaluations(tick)
-    if folder.is_dir():
-        remove_stray_temporaries(folder)
-        load_checkpoint(folder, method, identity)
-    if method.history:
+    if resume(folder, method, identity, log):
         progress.on_generation(method, method.history[-1])
-    log.restart(method.history)
     history = run(method, evaluate, [progress, Checkpointer(folder, identity, cell.checkpoint_every), log])
     last = history[-1]
     score = kind.reference_fitness(last.best_program, trials, last.best_key)

@@ -63,5 +63,5 @@ def test_a_reactive_replay_lights_the_action_that_runs() -> None:
     assert track["where"] == ["state", "action"] and track["listing"] == lines
     table = np.zeros(101 * 101 * 2, dtype=np.int8)
     policy = record_replay("policy", ReactiveController.policy(table + 8, 20), load_layout(2), RobotModel(), 5)
-    assert {(s[1], s[2]) for s in policy.trace.steps} <= {(0, 8), (1, 8)}
+    assert policy.trace.steps and {(s[1], s[2]) for s in policy.trace.steps} <= {(0, 8), (1, 8)}
     assert Sensing.READING == policy.program.sensing

@@ -77,12 +77,9 @@ class MachineCode:
     def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel, key: int) -> float | None:
         """:func:`cga.robustness.assess` on the task's first 200 hidden test layouts
         (fewer if it has fewer); None for a task without a generator."""
-        from cga.robustness import DEFAULT_TRIALS, assess
+        from cga.robustness import hidden_success
 
-        if task.generator is None:
-            return None
-        trials = min(DEFAULT_TRIALS, len(task.test_arenas()))
-        return assess(Program.from_array(np.asarray(controller)), task, robot, trials, seed=key)[0].success.rate
+        return hidden_success(Program.from_array(np.asarray(controller)), task, robot, key)
 
 
 #: The machine code's kind.

@@ -32,10 +32,10 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.reactive import LIGHT_LEVELS, STATES, Sensing
+from cga.controllers.reactive import LIGHT_LEVELS, STATES, Sensing, action_index, check_period
 
-__all__ = ["INPUTS", "OUTPUTS", "THRESHOLD", "READINGS", "weight_count", "motor_sign", "action_index",
-           "actions_of", "check_period", "act", "tabulate"]
+__all__ = ["INPUTS", "OUTPUTS", "THRESHOLD", "READINGS", "weight_count", "motor_sign", "actions_of", "act",
+           "tabulate", "action_index", "check_period"]  # the last two are cga.controllers.reactive's
 
 #: Network inputs: S1 / 100, S3 / 100, bumper.
 INPUTS = 3
@@ -75,17 +75,12 @@ def motor_sign(output: float) -> int:
     return 0
 
 
-def action_index(left: int, right: int) -> int:
-    """The index of ``(left, right)`` in :data:`cga.controllers.reactive.MOTOR_SIGNS`."""
-    return 3 * (left + 1) + (right + 1)
-
-
 def actions_of(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """Action indices (int8) of arrays of the two outputs, thresholded as :func:`motor_sign`."""
     def sign(out: np.ndarray) -> np.ndarray:
         return (out > THRESHOLD).astype(np.int8) - (out < -THRESHOLD).astype(np.int8)
 
-    return (3 * (sign(left) + 1) + (sign(right) + 1)).astype(np.int8)
+    return action_index(sign(left), sign(right)).astype(np.int8)
 
 
 def _split(weights: np.ndarray, hidden: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -104,12 +99,6 @@ def _check(weights: np.ndarray, hidden: int) -> np.ndarray:
         raise ValueError(f"a network with {hidden} hidden units has {weight_count(hidden)} weights, "
                          f"got shape {weights.shape}")
     return weights
-
-
-def check_period(period: int) -> None:
-    """Refuse a control period outside 1..32767 ticks (what an action's ticks can hold)."""
-    if not 1 <= period <= 32767:
-        raise ValueError("period must be between 1 and 32767 ticks")
 
 
 def _layer(inputs: list[Any], weights: np.ndarray, biases: np.ndarray) -> list[Any]:

@@ -26,11 +26,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import TypeVar
 
 import numpy as np
 
 __all__ = ["Sensing", "ReactiveController", "LIGHT_LEVELS", "STATES", "ACTION_FIELDS", "MOTOR_SIGNS",
-           "state_of", "policy_arrays", "state_name", "listing", "listing_table", "trace_position"]
+           "state_of", "policy_arrays", "MOTOR_WORDS", "action_index", "check_period", "CONTROL_PERIOD_TICKS", "MAX_TICKS", "state_name", "listing", "listing_table", "trace_position"]
 
 #: Whole-percent light readings, 0..100 (§III.B).
 LIGHT_LEVELS = 101
@@ -38,6 +39,25 @@ LIGHT_LEVELS = 101
 ACTION_FIELDS = 3
 #: The 9 actions of a reactive policy, index ``3 * (left + 1) + (right + 1)``: (left, right) signs.
 MOTOR_SIGNS = tuple((left, right) for left in (-1, 0, 1) for right in (-1, 0, 1))
+#: A reactive policy's control period by default, ticks of 10 ms (0.2 s; ``docs/model.md`` item 55):
+#: the neuroevolution methods' and the Gymnasium environment's.
+CONTROL_PERIOD_TICKS = 20
+#: The longest an action can be held, ticks: what NQC's ``Wait`` and an int16 hold.
+MAX_TICKS = 32767
+
+
+_Sign = TypeVar("_Sign", int, np.ndarray)
+
+
+def action_index(left: _Sign, right: _Sign) -> _Sign:
+    """The index of ``(left, right)`` in :data:`MOTOR_SIGNS` (signs, or arrays of them)."""
+    return 3 * (left + 1) + (right + 1)
+
+
+def check_period(ticks: int) -> None:
+    """Refuse a control period that is not a whole number of ticks in 1..:data:`MAX_TICKS`."""
+    if isinstance(ticks, bool) or not isinstance(ticks, (int, np.integer)) or not 1 <= ticks <= MAX_TICKS:
+        raise ValueError(f"period must be a whole number of ticks from 1 to {MAX_TICKS}, not {ticks!r}")
 
 
 class Sensing(IntEnum):
@@ -129,8 +149,7 @@ def policy_arrays(tables: np.ndarray, ticks: int) -> tuple[np.ndarray, np.ndarra
     states = STATES[Sensing.READING]
     if tables.ndim != 2 or tables.shape[1] != states or (tables.size and (tables.min() < 0 or tables.max() > 8)):
         raise ValueError(f"policy tables are (n, {states}) action indices 0..8, got shape {tables.shape}")
-    if not 1 <= ticks <= 32767:
-        raise ValueError("the control period must be 1 to 32767 ticks")
+    check_period(ticks)
     by_index = np.empty((len(MOTOR_SIGNS), ACTION_FIELDS), dtype=np.int16)
     by_index[:, :2] = MOTOR_SIGNS
     by_index[:, 2] = ticks
@@ -139,7 +158,9 @@ def policy_arrays(tables: np.ndarray, ticks: int) -> tuple[np.ndarray, np.ndarra
     return actions, np.ones((len(tables), states), dtype=np.int16)
 
 
-_MOTOR = {-1: "rev", 0: "off", 1: "fwd"}
+#: A motor sign in a listing.
+MOTOR_WORDS = {-1: "rev", 0: "off", 1: "fwd"}
+
 
 
 def state_name(sensing: Sensing, state: int) -> str:
@@ -171,8 +192,8 @@ def listing_table(controller: ReactiveController) -> tuple[list[str], list[list[
             table.append([])
             for left, right in MOTOR_SIGNS:
                 table[-1].append(len(lines))
-                lines.append(f"  A {_MOTOR[left]} C {_MOTOR[right]}: {picked.count((left, right)) / len(picked):6.1%}"
-                             " of readings")
+                share = picked.count((left, right)) / len(picked)
+                lines.append(f"  A {MOTOR_WORDS[left]} C {MOTOR_WORDS[right]}: {share:6.1%} of readings")
         return lines, table
     for state, length in enumerate(controller.lengths):
         lines.append(f"{state_name(controller.sensing, state)}:")
@@ -180,7 +201,7 @@ def listing_table(controller: ReactiveController) -> tuple[list[str], list[list[
         for index in range(int(length)):
             left, right, ticks = controller.action(state, index)
             table[-1].append(len(lines))
-            lines.append(f"  A {_MOTOR[left]}  C {_MOTOR[right]}  {ticks:4d} ticks")
+            lines.append(f"  A {MOTOR_WORDS[left]}  C {MOTOR_WORDS[right]}  {ticks:4d} ticks")
     return lines, table
 
 
@@ -189,7 +210,7 @@ def trace_position(controller: ReactiveController, state: int, index: int) -> tu
     state and index, or for a policy table, the bumper and the action's index."""
     if controller.sensing is Sensing.READING:
         left, right = (int(v) for v in controller.actions[state, 0, :2])
-        return state % 2, 3 * (left + 1) + (right + 1)
+        return state % 2, action_index(left, right)
     return state, index
 
 

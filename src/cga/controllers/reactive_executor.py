@@ -63,6 +63,10 @@ class ControlLoop:
                     else trace.simulation(arena, robot, noise, key, walls))
         #: Actions run so far.
         self.steps = 0
+        #: The sensor state of the last :meth:`observe` (-1 before the first).
+        self.state = -1
+        #: The reading of the last :meth:`observe`: ``(S1, S3, bumped)``.
+        self.reading = (0, 0, False)
         for _ in range(STARTUP_OPCODES):
             self.sim.opcode()
 
@@ -76,6 +80,19 @@ class ControlLoop:
         self.sim.opcode()  # chk SENSOR_1, SENSOR_3
         s1, s3 = self.sim.light()
         return s1, s3, bumped
+
+    def observe(self, sensing: Sensing) -> bool:
+        """:meth:`sense`, then the sensor state (:func:`cga.controllers.reactive.state_of`):
+        :attr:`reading` and :attr:`state`.  A change of state after the first is a
+        branch (an event, counted in ``branches``).  True if the state changed."""
+        self.reading = self.sense(sensing)
+        now = state_of(sensing, *self.reading)
+        if now == self.state:
+            return False
+        if self.state >= 0:
+            self.sim.branch(self.state, now)
+        self.state = now
+        return True
 
     def act(self, left: int, right: int, ticks: int) -> None:
         """Set OUT_A to ``left`` and OUT_C to ``right`` (-1, 0, 1), then wait ``ticks``."""
@@ -103,19 +120,14 @@ def run_reactive(controller: ReactiveController, arena: Arena, robot: RobotModel
     :func:`cga.controllers.reactive.trace_position`), to it."""
     loop = ControlLoop(arena, robot, key, record, noise, walls, trace)
     sim = loop.sim
-    state = -1
     index = 0
     while not sim.expired:
-        s1, s3, bumped = loop.sense(controller.sensing)
-        now = state_of(controller.sensing, s1, s3, bumped)
-        if now != state:
-            if state >= 0:
-                sim.branch(state, now)
-            state, index = now, 0
+        if loop.observe(controller.sensing):
+            index = 0
         if sim.expired:
             break
         if trace is not None:
-            trace.step(sim.clock, *trace_position(controller, state, index))
-        loop.act(*controller.action(state, index))
-        index = (index + 1) % int(controller.lengths[state])
+            trace.step(sim.clock, *trace_position(controller, loop.state, index))
+        loop.act(*controller.action(loop.state, index))
+        index = (index + 1) % int(controller.lengths[loop.state])
     return loop.result()

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.reactive import ReactiveController, Sensing, listing
+from cga.controllers.reactive import ReactiveController, Sensing, action_index, listing
 from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
 from cga.errors import InputError
 from cga.evaluator import ReactiveReferenceEvaluator
@@ -133,17 +133,14 @@ class ReactiveKind:
     def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel, key: int) -> float | None:
         """:func:`cga.robustness.assess` on the task's first 200 hidden test layouts
         (fewer if it has fewer); None for a task without a generator."""
-        from cga.robustness import DEFAULT_TRIALS, assess
+        from cga.robustness import hidden_success
 
-        if task.generator is None:
-            return None
-        trials = min(DEFAULT_TRIALS, len(task.test_arenas()))
-        return assess(self.controller(controller), task, robot, trials, seed=key)[0].success.rate
+        return hidden_success(self.controller(controller), task, robot, key)
 
 
 def _table(controller: ReactiveController) -> np.ndarray:
     """A policy's table: each state's action index (:data:`cga.controllers.reactive.MOTOR_SIGNS`)."""
-    return 3 * (controller.actions[:, 0, 0] + 1) + (controller.actions[:, 0, 1] + 1)
+    return action_index(controller.actions[:, 0, 0], controller.actions[:, 0, 1])
 
 
 def load_reactive(path: str | Path) -> tuple[ReactiveController, dict[str, Any]]:

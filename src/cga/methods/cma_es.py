@@ -32,7 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.network import check_period, tabulate, weight_count
+from cga.controllers.network import tabulate, weight_count
+from cga.controllers.reactive import CONTROL_PERIOD_TICKS, check_period
 from cga.controllers.reactive import policy_arrays
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch
@@ -58,7 +59,7 @@ class CMAESConfig:
     """
 
     hidden: int = 4
-    period: int = 20
+    period: int = CONTROL_PERIOD_TICKS
     sigma0: float = 1.0
     popsize: int = 0
     budget: int = PAPER_BUDGET

@@ -47,8 +47,8 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.network import INPUTS, OUTPUTS, READINGS, actions_of, check_period
-from cga.controllers.reactive import STATES, Sensing, policy_arrays
+from cga.controllers.network import INPUTS, OUTPUTS, READINGS, actions_of
+from cga.controllers.reactive import CONTROL_PERIOD_TICKS, STATES, Sensing, check_period, policy_arrays
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch
 
@@ -133,7 +133,7 @@ class NEATConfig:
     species_elitism: int = 2
     elitism: int = 2
     survival_threshold: float = 0.2
-    period: int = 20
+    period: int = CONTROL_PERIOD_TICKS
     budget: int = PAPER_BUDGET
 
     def __post_init__(self) -> None:
