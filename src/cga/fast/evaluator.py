@@ -6,8 +6,9 @@ time charges, flushes and sensor reads), calling the compiled copies of the
 world's own functions.  It supports every instruction and any rectangle layout;
 there is no feature it lacks and so nothing it silently falls back on.
 
-Compilation happens once per process and is cached on disk by numba
-(``cache=True``); :func:`warm_up` triggers it and reports the seconds it took.
+Compilation happens once per process and is cached on disk, keyed by the source
+of everything compiled in (:mod:`cga.fast.cache`); :func:`warm_up` triggers it and
+reports the seconds it took.
 """
 
 from __future__ import annotations
@@ -19,13 +20,14 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
 from cga.controllers.reactive import STATES, ReactiveController, Sensing
 from cga.evaluation import Evaluation, Event, fitness
 from cga.executor import STARTUP_OPCODES
+from cga.fast.cache import kernel_jit
 from cga.fast.kernels import L, M, N, W
 from cga.fast.memo import EvaluationMemo
 from cga.ga import Scores
@@ -73,7 +75,7 @@ _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 
 
-@njit(cache=True)
+@kernel_jit()
 def _splitmix(state):  # type: ignore[no-untyped-def]
     state = state + _GOLDEN
     z = state
@@ -82,7 +84,7 @@ def _splitmix(state):  # type: ignore[no-untyped-def]
     return state, z ^ (z >> np.uint64(31))
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _event(ev, n, clock, kind, x, y, th, a, b):  # type: ignore[no-untyped-def]
     """Record event ``n`` (see :class:`cga.evaluation.Event`) if ``ev`` has room for it."""
     if n < ev.shape[0]:
@@ -95,14 +97,14 @@ def _event(ev, n, clock, kind, x, y, th, a, b):  # type: ignore[no-untyped-def]
         ev[n, 6] = b
 
 
-@njit(cache=True)
+@kernel_jit()
 def _draw(ns, nd):  # type: ignore[no-untyped-def]
     """One noise draw in [-1, 1) (:meth:`cga.randomness.RandomStream.uniform`)."""
     ns, z = _splitmix(ns)
     return ns, nd + 1, ((z >> np.uint64(11)) * (1.0 / 9007199254740992.0)) * 2.0 - 1.0
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _opcode(clock, cost, timer, jitter, ns, nd):  # type: ignore[no-untyped-def]
     """Mirror of :meth:`cga.world.simulation.Simulation.opcode`: one opcode's time."""
     q = cost
@@ -112,7 +114,7 @@ def _opcode(clock, cost, timer, jitter, ns, nd):  # type: ignore[no-untyped-def]
     return min(clock + q, timer), ns, nd
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,  # type: ignore[no-untyped-def]
            rects, buf, params, walls):
     """Mirror of :meth:`cga.world.simulation.Simulation.flush` (clock in quanta);
@@ -140,7 +142,7 @@ def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts
     return x, y, th, c, s, clock, min_d, ttl, contacts, band, n_ev + 1
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _drive(pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts, band,  # type: ignore[no-untyped-def]
            n_ev, ev, rects, buf, params, walls, mismatch, speed_noise, ns, nd):
     """Mirror of ``Simulation._drive`` for both outputs: give the wheels the signs of
@@ -163,7 +165,7 @@ def _drive(pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_
     return sa, sc, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _note_read(seen, reads, n_reads, slot):  # type: ignore[no-untyped-def]
     """Append ``slot`` to ``reads`` the first time it is read (``seen``: a bit per slot)."""
     bit = np.uint64(1) << np.uint64(slot)
@@ -174,7 +176,7 @@ def _note_read(seen, reads, n_reads, slot):  # type: ignore[no-untyped-def]
     return seen, n_reads
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _light(x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field, sigma, ns, nd):  # type: ignore[no-untyped-def]
     """``(S1, S3)`` now (off by ``sigma`` points on a noisy robot), and the beams'
     directions, computed again only if the heading ``th`` is not the ``beams_th`` they are for."""
@@ -190,7 +192,7 @@ def _light(x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field, sigma
     return r1, r3, beams_th, c1, s1, c3, s3, ns, nd
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _start(start, nz, key, params, iparams, rects):  # type: ignore[no-untyped-def]
     """Mirror of the start of ``Simulation`` and of every translation: the start pose
     (jittered, and the motor mismatch drawn, on a noisy robot: ``Simulation._start_noise``),
@@ -228,7 +230,7 @@ def _start(start, nz, key, params, iparams, rects):  # type: ignore[no-untyped-d
     return x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _finish(out, x, y, th, clock, min_d, ttl, halted, contacts, branches, executed, draws, n_ev, ev_rows,  # type: ignore[no-untyped-def]
             n_reads, band, nd):
     """Write the result vector (:data:`OUT_FIELDS`)."""
@@ -279,7 +281,7 @@ def _borrowed(typingctx, arr):  # type: ignore[no-untyped-def]
 
     return arr(arr), codegen
 
-@njit(cache=True)
+@kernel_jit()
 def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, reads, skip_cycles,  # type: ignore[no-untyped-def]
          buf, snap_f, snap_i, snap_ok, seen, n_reads):
     """Evaluate one program in one trial; results into ``out``, events into ``ev`` (may
@@ -538,7 +540,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     return seen, n_reads
 
 
-@njit(cache=True, nogil=True)
+@kernel_jit(nogil=True)
 def _run_trials(pop, table, rects, rect_ofs, starts, params, iparams, field, nz, keys, out, reads,  # type: ignore[no-untyped-def]
                 skip_cycles):
     """:func:`_run` for each program of ``pop`` in each trial: trial ``t`` runs among
@@ -564,7 +566,7 @@ def _run_trials(pop, table, rects, rect_ofs, starts, params, iparams, field, nz,
                                  snap_ok, seen, n_reads)
 
 
-@njit(cache=True)
+@kernel_jit()
 def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, field, nz, key, ev, out,  # type: ignore[no-untyped-def]
                   buf):
     """Mirror of :func:`cga.controllers.reactive_executor.run_reactive`: one reactive
@@ -655,7 +657,7 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
             0, band, nd)
 
 
-@njit(cache=True, nogil=True)
+@kernel_jit(nogil=True)
 def _run_reactive_trials(actions, lengths, sensing, rects, rect_ofs, starts, params, iparams, field, nz,  # type: ignore[no-untyped-def]
                          keys, out):
     """:func:`_run_reactive` for each controller ``i`` (``actions[i]``, ``lengths[i]``) in

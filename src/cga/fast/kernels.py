@@ -2,7 +2,7 @@
 
 :func:`compile_module` re-creates each named function of a module with a
 globals table in which its helpers are the compiled ones, then compiles it with
-``numba.njit(cache=True)``.  No line of geometry or light is written twice.
+numba (:func:`cga.fast.cache.kernel_jit`: cached, keyed by the sources).  No line of geometry or light is written twice.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 import types
 from typing import Any
 
-from numba import njit
+from cga.fast.cache import kernel_jit
 
 from cga.world import light, motion, noise, walls
 
@@ -30,7 +30,7 @@ def compile_module(module: types.ModuleType, names: tuple[str, ...], inline: tup
         clone = types.FunctionType(f.__code__, table, f.__name__, f.__defaults__, f.__closure__)
         clone.__module__ = module.__name__
         clone.__qualname__ = f.__qualname__
-        out[name] = njit(cache=True, inline="always" if name in inline else "never")(clone)
+        out[name] = kernel_jit(inline="always" if name in inline else "never")(clone)
     table.update(out)
     return types.SimpleNamespace(**out)
 
