@@ -165,12 +165,20 @@ def first_contact(x: float, y: float, th: float, c: float, s: float, v: float, w
         bx0, bx1 = min(x, ex), max(x, ex)
         by0, by1 = min(y, ey), max(y, ey)
     else:
+        # The arc's circle, cut to the square of half-side the path's length around the
+        # start (no point of the path is farther from it), widened by more than the
+        # rounding of pose_at: a short motion on a wide arc has a small box.
         horizon = min(duration, _TWO_PI / abs(w))
         r = v / w
         cx = x - r * s
         cy = y + r * c
         ar = abs(r)
-        bx0, bx1, by0, by1 = cx - ar, cx + ar, cy - ar, cy + ar
+        reach = abs(v) * horizon
+        slack = EPS + 1e-15 * (ar + abs(x) + abs(y) + reach)
+        bx0 = max(cx - ar, x - reach) - slack
+        bx1 = min(cx + ar, x + reach) + slack
+        by0 = max(cy - ar, y - reach) - slack
+        by1 = min(cy + ar, y + reach) + slack
     # The path stays inside its bounding box: if the box is free, nothing stops it.
     near = bx0 < EPS or by0 < EPS or bx1 > width - EPS or by1 > height - EPS
     if not near:
@@ -235,9 +243,9 @@ def approach(x: float, y: float, th: float, c: float, s: float, v: float, w: flo
     if v == 0.0 or duration <= 0.0:
         return d0, t_in
     far = max(beat, radius) * (1.0 + 1e-9) + 1e-9
+    if d0 - abs(v) * duration > far:  # no point of the path (its length |v| duration) is nearer
+        return math.inf, -1.0
     if w == 0.0:
-        if d0 - abs(v) * duration > far:  # no point of the segment is nearer than that
-            return math.inf, -1.0
         ux = v * c
         uy = v * s
         a = ux * ux + uy * uy
