@@ -134,3 +134,12 @@ def _box(cx: float, cy: float) -> tuple[float, float, float, float]:
 ])
 def test_each_check_rejects_what_it_names(rects: list, reason: str | None) -> None:
     assert rejection(rects) == reason
+
+
+def test_each_process_makes_a_layout_once() -> None:
+    gen = LayoutGenerator(seed=12, test_count=3)
+    first = gen.test()
+    assert all(a is b for a, b in zip(first, gen.test()))  # kept, not made again
+    fresh = generate_layout(np.random.SeedSequence(12, spawn_key=gen.spawn_key("test", 1)), "generated-test-1")
+    assert first[1] == fresh
+    assert gen.layout("test", 1, radius=25.0) is not first[1]  # other arguments, another layout

@@ -38,6 +38,7 @@ a training one.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -167,6 +168,14 @@ def generate_layout(seed: np.random.SeedSequence, name: str,
     raise ValueError(f"no acceptable layout in {MAX_DRAWS} draws for these start poses and success radius")
 
 
+@functools.lru_cache(maxsize=4096)
+def _cached_layout(seed: int, spawn_key: tuple[int, int], name: str,
+                   starts: tuple[tuple[float, float, float], ...], radius: float) -> Layout:
+    """:func:`generate_layout` of layout ``spawn_key`` of generator ``seed``, kept per process
+    (a layout is immutable; 4096 of them are a few MB)."""
+    return generate_layout(np.random.SeedSequence(seed, spawn_key=spawn_key), name, starts, radius)
+
+
 @dataclass(frozen=True, slots=True)
 class LayoutGenerator:
     """Seeded layouts for training and a hidden test set (§III.A; issue 11, item 2).
@@ -196,9 +205,14 @@ class LayoutGenerator:
 
     def layout(self, split: str, index: int, starts: Sequence[tuple[float, float, float]] = (START,),
                radius: float = 20.0) -> Layout:
-        """Layout ``index`` (0-based) of ``split``, named ``generated-train-3`` and so on."""
-        seed = np.random.SeedSequence(self.seed, spawn_key=self.spawn_key(split, index))
-        return generate_layout(seed, f"generated-{split}-{index}", starts, radius)
+        """Layout ``index`` (0-based) of ``split``, named ``generated-train-3`` and so on.
+
+        Each process keeps the layouts it made (:func:`_cached_layout`): a layout is a
+        pure function of these arguments, and judging a result on the 200 test layouts
+        made them again in every run.
+        """
+        return _cached_layout(self.seed, self.spawn_key(split, index), f"generated-{split}-{index}",
+                              tuple((p[0], p[1], p[2]) for p in starts), radius)
 
     def training(self, starts: Sequence[tuple[float, float, float]] = (START,),
                  radius: float = 20.0) -> tuple[Layout, ...]:
