@@ -251,3 +251,13 @@ def test_median_first_success_ranks_never_above_every_number() -> None:
     assert median_first_success([64 * 12] * 7 + [None] * 8) is None
     with pytest.raises(ValueError):
         median_first_success([])
+
+
+def test_the_95_percent_z_is_scipys_to_the_bit() -> None:
+    from cga.stats import Z_95
+
+    assert Z_95 == float(scipy_stats.norm.ppf(1.0 - (1.0 - 0.95) / 2.0))
+    # other confidences still ask scipy: a 90 % interval is narrower
+    low, high = wilson_interval(7, 20)
+    low90, high90 = wilson_interval(7, 20, 0.9)
+    assert low < low90 < high90 < high

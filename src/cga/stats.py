@@ -31,7 +31,10 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats as _scipy_stats  # type: ignore[import-untyped]  # (no stubs shipped)
+
+#: ``scipy.stats.norm.ppf(0.975)`` to the bit: the z of a 95 % interval.  scipy (0.6 s
+#: to import) is imported only for other confidences and for the Mann-Whitney test.
+Z_95 = 1.959963984540054
 
 __all__ = [
     "SuccessRate",
@@ -98,7 +101,13 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tu
         raise ValueError(f"successes must be in 0..{trials}, got {successes}")
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence must be strictly between 0 and 1, got {confidence}")
-    z = float(_scipy_stats.norm.ppf(1.0 - (1.0 - confidence) / 2.0))
+    q = 1.0 - (1.0 - confidence) / 2.0
+    if q == 1.0 - (1.0 - 0.95) / 2.0:
+        z = Z_95
+    else:
+        from scipy import stats as scipy_stats  # type: ignore[import-untyped]  # (no stubs shipped)
+
+        z = float(scipy_stats.norm.ppf(q))
     n = float(trials)
     p = successes / n
     z2n = z * z / n
@@ -244,7 +253,9 @@ def mann_whitney(a: Iterable[float], b: Iterable[float]) -> float:
     Returns:
         the p-value in [0, 1].
     """
-    return float(_scipy_stats.mannwhitneyu(_sample(a, "a"), _sample(b, "b"), alternative="two-sided").pvalue)
+    from scipy import stats as scipy_stats  # type: ignore[import-untyped]
+
+    return float(scipy_stats.mannwhitneyu(_sample(a, "a"), _sample(b, "b"), alternative="two-sided").pvalue)
 
 
 def holm(pvalues: Iterable[float]) -> list[float]:
