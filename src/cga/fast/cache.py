@@ -70,10 +70,16 @@ class SourceKeyedCache(FunctionCache):
 
 
 def kernel_jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
-    """``numba.njit(**options)`` with the cache of :class:`SourceKeyedCache`."""
+    """``numba.njit(error_model="numpy", **options)`` with the cache of :class:`SourceKeyedCache`.
+
+    numba's default error model checks every division for a zero divisor, to raise
+    Python's ZeroDivisionError; the kernels divide only by what is not zero (the
+    reference, running the same source as Python, would raise first), and the numpy
+    model leaves the checks out.
+    """
 
     def wrap(f: Callable[..., Any]) -> Any:
-        dispatcher = njit(cache=False, **options)(f)
+        dispatcher = njit(cache=False, error_model="numpy", **options)(f)
         dispatcher._cache = SourceKeyedCache(dispatcher.py_func)
         return dispatcher
 
