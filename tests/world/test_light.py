@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from cga.world.light import beam_directions, beam_hit, beam_reading, far_wall, near_wall, sensor_readings
@@ -55,3 +56,20 @@ def test_reading_is_clamped_and_whole() -> None:
     # far corner facing away from the light: 10 % less 0.1 per unit is below zero
     assert beam_reading(290.0, 290.0, math.cos(math.radians(45.0)), math.sin(math.radians(45.0)), 300.0, 300.0, FIELD) == 9
     assert beam_reading(5.0, 5.0, math.cos(math.radians(45.0)), math.sin(math.radians(45.0)), 300.0, 300.0, FIELD) == 0
+
+
+def test_readings_at_reads_anew_where_the_pose_changed_and_reuses_them_where_not() -> None:
+    from cga.world.light import NO_READING, readings_at
+
+    rng = np.random.default_rng(7)
+    last = NO_READING
+    for _ in range(300):
+        x, y, th = (float(v) for v in rng.uniform((0.0, 0.0, -7.0), (300.0, 300.0, 7.0)))
+        if rng.random() < 0.3:  # the heading held: the beams' directions are reused
+            th = last[2] if not math.isnan(last[2]) else th
+        r1, r3, last = readings_at(x, y, th, last, BEAM, 300.0, 300.0, FIELD)
+        assert (r1, r3) == sensor_readings(x, y, *beam_directions(th, BEAM), 300.0, 300.0, FIELD)
+        assert last[:3] == (x, y, th) and last[7:] == (r1, r3)
+    # at the pose of the memo, its readings come back without being computed again
+    pinned = (*last[:7], -1, -2)
+    assert readings_at(last[0], last[1], last[2], pinned, BEAM, 300.0, 300.0, FIELD) == (-1, -2, pinned)

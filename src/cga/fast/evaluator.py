@@ -37,6 +37,7 @@ from cga.randomness import NOISE_OFFSET, TRIAL_STRIDE, trial_key
 from cga.trials import Trials
 from cga.evaluator import as_trials
 from cga.world.arena import Arena
+from cga.world.light import NO_READING
 from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import BAND, SAMPLE_QUANTA
@@ -57,14 +58,14 @@ _first_contact = M.first_contact
 _approach = M.approach
 _pose_at = M.pose_at
 _bumper_pressed = M.bumper_pressed
-_sensor_readings = L.sensor_readings
-_beam_directions = L.beam_directions
+_readings_at = L.readings_at
 _is_blocked = M.is_blocked
 _band_samples = W.band_samples
 _spread = N.spread
 _jittered_quanta = N.jittered_quanta
 _noisy_reading = N.noisy_reading
 _wheel_gains = N.wheel_gains
+_NO_READING = NO_READING
 _SAMPLE_Q = SAMPLE_QUANTA
 _BAND_LO, _BAND_HI = BAND
 _TRIAL_STRIDE = np.uint64(TRIAL_STRIDE)
@@ -177,19 +178,16 @@ def _note_read(seen, reads, n_reads, slot):  # type: ignore[no-untyped-def]
 
 
 @kernel_jit(inline="always")
-def _light(x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field, sigma, ns, nd):  # type: ignore[no-untyped-def]
-    """``(S1, S3)`` now (off by ``sigma`` points on a noisy robot), and the beams'
-    directions, computed again only if the heading ``th`` is not the ``beams_th`` they are for."""
-    if th != beams_th:
-        c1, s1, c3, s3 = _beam_directions(th, beam)
-        beams_th = th
-    r1, r3 = _sensor_readings(x, y, c1, s1, c3, s3, width, height, field)
+def _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd):  # type: ignore[no-untyped-def]
+    """``(S1, S3)`` now (off by ``sigma`` points on a noisy robot), and the memo ``lit``
+    of :func:`cga.world.light.readings_at` for the next reading."""
+    r1, r3, lit = _readings_at(x, y, th, lit, beam, width, height, field)
     if sigma != 0.0:
         ns, nd, u = _draw(ns, nd)
         r1 = _noisy_reading(r1, u, sigma)
         ns, nd, u = _draw(ns, nd)
         r3 = _noisy_reading(r3, u, sigma)
-    return r1, r3, beams_th, c1, s1, c3, s3, ns, nd
+    return r1, r3, lit, ns, nd
 
 
 @kernel_jit(inline="always")
@@ -294,9 +292,8 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     of it to the reference.  ``pa``/``fa`` and ``pc``/``fc`` are the outputs' power
     and direction (``Simulation.power``, ``Simulation.forward``), ``ml``/``mr`` the
     wheels' signs and ``gl``/``gr`` their speed fractions; ``c``, ``s`` the heading's
-    cosine and sine, and ``c1`` .. ``s3`` the beams'
-    (:func:`cga.world.light.beam_directions`), kept for the heading ``beams_th``
-    they were computed at.  ``nz`` is :meth:`cga.world.noise.Noise.as_tuple`; the
+    cosine and sine, and ``lit`` the last light reading with its pose and beams
+    (:func:`cga.world.light.readings_at`).  ``nz`` is :meth:`cga.world.noise.Noise.as_tuple`; the
     noise stream ``ns`` draws in the reference's order, ``nd`` counts its draws.
     ``band`` counts wall-following samples (:mod:`cga.world.walls`) if ``iparams[4]``.
 
@@ -341,8 +338,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     speed_noise, sigma, jitter = nz[1], nz[2], nz[3]
     snap_ok[:] = False
     x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects)
-    beams_th = math.nan
-    c1 = s1 = c3 = s3 = 0.0
+    lit = _NO_READING
     ml = mr = 0
     pa = pc = False
     fa = fc = True
@@ -460,8 +456,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
                                 ev, rects, buf, params, walls)
-                            r1, r3, beams_th, c1, s1, c3, s3, ns, nd = _light(
-                                x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field, sigma, ns, nd)
+                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
                             if attempt == 0 and r1 < r3:
                                 taken = True
                                 spin = 1
@@ -507,8 +502,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
                                 ev, rects, buf, params, walls)
-                            r1, r3, beams_th, c1, s1, c3, s3, ns, nd = _light(
-                                x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field, sigma, ns, nd)
+                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
                             taken = r1 < r3 if op == _OP_IF_BR else r1 > r3
                     clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # goto
                     next_gene = table[code, 3] if taken else table[code, 4]
@@ -585,8 +579,7 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
     cost, timer, startup, walls = iparams[1], iparams[2], iparams[3], iparams[4] != 0
     speed_noise, sigma, jitter = nz[1], nz[2], nz[3]
     x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects)
-    beams_th = math.nan
-    c1 = s1 = c3 = s3 = 0.0
+    lit = _NO_READING
     ml = mr = 0
     pa = pc = False
     fa = fc = True
@@ -610,8 +603,7 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
                 rects, buf, params, walls)
-            r1, r3, beams_th, c1, s1, c3, s3, ns, nd = _light(
-                x, y, th, beams_th, c1, s1, c3, s3, beam, width, height, field, sigma, ns, nd)
+            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
             if sensing == 1:
                 now = 2 * bumped + (1 if r1 < r3 else 0)
             else:

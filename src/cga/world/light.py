@@ -25,7 +25,11 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading", "sensor_readings"]
+__all__ = ["near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading", "sensor_readings", "NO_READING",
+           "readings_at"]
+
+#: What :func:`readings_at` takes before the first reading: no pose equals its NaNs.
+NO_READING = (math.nan, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0, 0, 0)
 
 
 def near_wall(d: float, size: float, field) -> float:  # type: ignore[no-untyped-def]
@@ -106,3 +110,24 @@ def sensor_readings(x: float, y: float, c1: float, s1: float, c3: float, s3: flo
         beam_reading(x, y, c1, s1, width, height, field),
         beam_reading(x, y, c3, s3, width, height, field),
     )
+
+
+def readings_at(x: float, y: float, th: float, last, beam_angle: float, width: float,  # type: ignore[no-untyped-def]
+                height: float, field) -> tuple[int, int, tuple[float, float, float, float, float, float, float, int, int]]:
+    """``(S1, S3, memo)``: the light sensors at the pose ``(x, y, th)``, percent.
+
+    ``last`` is the ``memo`` the previous reading returned (:data:`NO_READING` at
+    first): the pose it read at, its beams' directions (:func:`beam_directions`) and
+    its readings.  Readings are a function of the pose, so while the robot has not
+    moved they are the ones read last, and while its heading holds so are the beams'
+    directions: neither is computed again.  (A robot pinned against a wall reads at
+    one pose again and again.)
+    """
+    if th == last[2]:
+        if x == last[0] and y == last[1]:
+            return last[7], last[8], last
+        c1, s1, c3, s3 = last[3], last[4], last[5], last[6]
+    else:
+        c1, s1, c3, s3 = beam_directions(th, beam_angle)
+    r1, r3 = sensor_readings(x, y, c1, s1, c3, s3, width, height, field)
+    return r1, r3, (x, y, th, c1, s1, c3, s3, r1, r3)

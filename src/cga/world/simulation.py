@@ -30,7 +30,7 @@ import math
 
 from cga.evaluation import Evaluation, Event, EventKind, fitness
 from cga.world.arena import Arena
-from cga.world.light import beam_directions, sensor_readings
+from cga.world.light import NO_READING, readings_at
 from cga.world.motion import (
     approach,
     bumper_pressed,
@@ -69,6 +69,7 @@ class Simulation:
         self._buf = [0.0] * candidate_capacity(len(arena.rects))
         self._speed, self._track, self._beam, self._reach = robot.as_tuple()
         self._field = robot.light.as_tuple()
+        self._last_reading = NO_READING
         self.x, self.y = arena.start[0], arena.start[1]
         self.th = math.radians(arena.start[2])
         self.noise = noise if noise is not None and not noise.silent else None
@@ -164,9 +165,8 @@ class Simulation:
     def light(self) -> tuple[int, int]:
         """Read ``(S1, S3)`` now, percent."""
         self.flush()
-        c1, s1, c3, s3 = beam_directions(self.th, self._beam)
-        r1, r3 = sensor_readings(self.x, self.y, c1, s1, c3, s3, self.arena.width,
-                                 self.arena.height, self._field)
+        r1, r3, self._last_reading = readings_at(self.x, self.y, self.th, self._last_reading, self._beam,
+                                                 self.arena.width, self.arena.height, self._field)
         if self.noise is not None and self.noise.light_noise:
             draw, sigma = self.noise_stream.uniform, self.noise.light_noise
             r1 = noisy_reading(r1, draw(), sigma)
