@@ -20,14 +20,51 @@ import os
 # ``cga`` command and its workers; a value the user set is kept.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from cga.evaluation import Evaluation, fitness  # noqa: E402
-from cga.executor import run_program  # noqa: E402
-from cga.experiment import ExperimentConfig, reproduce  # noqa: E402
-from cga.ga import CyclicGA, GAConfig  # noqa: E402
-from cga.program import Gene, Program  # noqa: E402
-from cga.programfile import load_program  # noqa: E402
-from cga.world.arena import Arena, load_layout  # noqa: E402
-from cga.world.robot import RobotModel  # noqa: E402
+import importlib
+from typing import TYPE_CHECKING, Any
+
+#: Where each public name lives.  They are imported on first use (PEP 562), so that
+#: ``import cga`` and ``cga --help`` load no NumPy-heavy module, matplotlib, numba
+#: or scipy until a command needs them.
+_NAMES = {
+    "Arena": "cga.world.arena",
+    "CyclicGA": "cga.ga",
+    "Evaluation": "cga.evaluation",
+    "ExperimentConfig": "cga.experiment",
+    "GAConfig": "cga.ga",
+    "Gene": "cga.program",
+    "Program": "cga.program",
+    "RobotModel": "cga.world.robot",
+    "fitness": "cga.evaluation",
+    "load_layout": "cga.world.arena",
+    "load_program": "cga.programfile",
+    "reproduce": "cga.experiment",
+    "run_program": "cga.executor",
+}
+
+if TYPE_CHECKING:
+    from cga.evaluation import Evaluation, fitness
+    from cga.executor import run_program
+    from cga.experiment import ExperimentConfig, reproduce
+    from cga.ga import CyclicGA, GAConfig
+    from cga.program import Gene, Program
+    from cga.programfile import load_program
+    from cga.world.arena import Arena, load_layout
+    from cga.world.robot import RobotModel
+
+
+def __getattr__(name: str) -> Any:
+    module = _NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module 'cga' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_NAMES))
+
 
 __all__ = [
     "Arena",

@@ -100,7 +100,9 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
 
 def _command(sub: argparse._SubParsersAction, name: str, summary: str, one: str) -> argparse.ArgumentParser:  # type: ignore[type-arg]
     """A subcommand whose --help gives its one-line summary, options and exit statuses."""
-    return sub.add_parser(name, help=summary.rstrip("."), description=summary, epilog=_exits(one))
+    # (argparse %-formats each help string: a literal % in a summary is written %%)
+    return sub.add_parser(name, help=summary.rstrip(".").replace("%", "%%"), description=summary,
+                          epilog=_exits(one))
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -40,7 +40,7 @@ import numpy as np
 
 from cga.files import atomic_write_bytes, atomic_write_text
 from cga.methods.registry import PAPER_METHOD
-from cga.report import csv_table, figure_bytes, markdown_table, plt
+from cga.report import csv_table, figure_bytes, markdown_table, pyplot
 from cga.run import layout_slug
 from cga.stats import SuccessRate, holm, mann_whitney, median_first_success, median_iqr, vargha_delaney_a12
 from cga.study import Cell, StudyConfig, cell_seed
@@ -160,6 +160,7 @@ def _curve(rs: Sequence[CellResult]) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 def _plots(config: StudyConfig, out: Path, groups: dict[tuple[str, str], list[CellResult]],
            table: Sequence[Row]) -> None:
+    plt = pyplot()
     for task in config.tasks:
         fig, ax = plt.subplots(figsize=(6.5, 4))
         for method in config.methods:

@@ -17,18 +17,30 @@ import math
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
-import matplotlib
+from types import ModuleType
+from typing import TYPE_CHECKING
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
-from cga.evaluation import MAX_FITNESS, Evaluation, EventKind  # noqa: E402
-from cga.files import atomic_write_bytes, atomic_write_text  # noqa: E402
-from cga.world.arena import Arena  # noqa: E402
-from cga.world.motion import heading_trig, pose_at, wheel_motion  # noqa: E402
-from cga.world.robot import RobotModel  # noqa: E402
+from cga.evaluation import MAX_FITNESS, Evaluation, EventKind
+from cga.files import atomic_write_bytes, atomic_write_text
+from cga.world.arena import Arena
+from cga.world.motion import heading_trig, pose_at, wheel_motion
+from cga.world.robot import RobotModel
+
+if TYPE_CHECKING:
+    import matplotlib.pyplot as plt
+
+
+def pyplot() -> ModuleType:
+    """``matplotlib.pyplot`` on the Agg backend, imported on first use: matplotlib takes
+    0.5-1 s to import, and most commands draw nothing."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot
+
+    return matplotlib.pyplot
 
 __all__ = ["trajectory_csv", "path_points", "draw_arena", "plot_trajectory", "render_trajectory", "plot_fitness",
            "figure_format", "figure_bytes", "count", "save_figure", "markdown_table", "csv_line", "csv_table",
@@ -78,6 +90,8 @@ def path_points(evaluation: Evaluation, arena: Arena, robot: RobotModel) -> np.n
 def draw_arena(ax: plt.Axes, arena: Arena, robot: RobotModel) -> None:
     """The arena on ``ax``: walls, obstacles, the light with the robot's success radius
     (dashed) and the start, in units (300 = 8 ft), with equal axes."""
+    from matplotlib.patches import Circle, Rectangle
+
     ax.add_patch(Rectangle((0, 0), arena.width, arena.height, fill=False, lw=2, color="k"))
     for x0, y0, x1, y1 in arena.rects:
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.45"))
@@ -88,7 +102,7 @@ def draw_arena(ax: plt.Axes, arena: Arena, robot: RobotModel) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x (units; 300 = 8 ft)")
     ax.set_ylabel("y (units)")
-    ax.add_patch(plt.Circle(arena.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
+    ax.add_patch(Circle(arena.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
 
 
 def figure_format(path: str | Path) -> str:
@@ -111,7 +125,7 @@ def figure_bytes(fig: plt.Figure, fmt: str = "png") -> bytes:
     """A figure as bytes in format ``fmt`` (PNG by default); the figure is closed."""
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    pyplot().close(fig)
     return buf.getvalue()
 
 
@@ -129,7 +143,7 @@ def plot_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, pat
 def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, title: str = "",
                       fmt: str = "png") -> bytes:
     """Figures 4-5 as bytes (PNG by default): the path over the arena; contacts marked, the radius drawn."""
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    fig, ax = pyplot().subplots(figsize=(5.5, 5.5))
     draw_arena(ax, arena, robot)
     pts = path_points(evaluation, arena, robot)
     ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=1.2, label="path")
@@ -148,7 +162,7 @@ def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, t
 
 def plot_fitness(curves: Sequence[np.ndarray], path: str | Path, title: str) -> None:
     """Figure 3: best fitness per generation of each run, the average in bold."""
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    fig, ax = pyplot().subplots(figsize=(6.5, 4))
     for i, c in enumerate(curves):
         ax.plot(np.arange(len(c)), c, lw=0.8, alpha=0.8, label=f"run {i + 1}")
     if curves:
@@ -197,7 +211,7 @@ def plot_tracks(runs: Sequence[Evaluation], arenas: Sequence[Arena], robot: Robo
     """The tracks of many trials over one arena (``cga robustness --plot``): green where
     the trial succeeded, red where not.  The obstacles are drawn when every trial had the
     same ones (a noisy robot); unseen layouts differ, so then only the walls are."""
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    fig, ax = pyplot().subplots(figsize=(5.5, 5.5))
     same = len({a.rects for a in arenas}) == 1
     first = arenas[0]
     draw_arena(ax, first if same else Arena(first.name, (), start=first.start), robot)
@@ -225,7 +239,7 @@ def render_policy(table: np.ndarray, title: str = "") -> bytes:
 
     grid = np.asarray(table).reshape(LIGHT_LEVELS, LIGHT_LEVELS, 2)
     colours = ["#7f0000", "#d7301f", "#fc8d59", "#2166ac", "#f0f0f0", "#67a9cf", "#fdd49e", "#1a9850", "#006837"]
-    fig, axes = plt.subplots(1, 2, figsize=(9.5, 4.4), constrained_layout=True)
+    fig, axes = pyplot().subplots(1, 2, figsize=(9.5, 4.4), constrained_layout=True)
     for bumped, ax in enumerate(axes):
         im = ax.imshow(grid[:, :, bumped], origin="lower", cmap=ListedColormap(colours), vmin=-0.5, vmax=8.5,
                        interpolation="nearest")
