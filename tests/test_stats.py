@@ -18,9 +18,17 @@ from scipy import stats as scipy_stats
 from cga.ga import CyclicGA, GAConfig, Scores
 from cga.stats import (
     SuccessRate,
+    a12_magnitude,
+    ert,
+    ert_interval,
     first_success,
+    fisher_exact,
+    fisher_power,
     holm,
     mann_whitney,
+    mcnemar,
+    success_ecdf,
+    wilcoxon_signed_rank,
     median_first_success,
     median_iqr,
     vargha_delaney_a12,
@@ -251,3 +259,109 @@ def test_median_first_success_ranks_never_above_every_number() -> None:
     assert median_first_success([64 * 12] * 7 + [None] * 8) is None
     with pytest.raises(ValueError):
         median_first_success([])
+
+
+# ---------------------------------------------------------------- A12 in words
+@pytest.mark.parametrize("a12, word", [(0.5, "negligible"), (0.559, "negligible"), (0.441, "negligible"),
+                                       (0.56, "small"), (0.44, "small"), (0.639, "small"), (0.64, "medium"),
+                                       (0.36, "medium"), (0.709, "medium"), (0.71, "large"), (0.29, "large"),
+                                       (1.0, "large"), (0.0, "large")])
+def test_a12_words_are_vargha_and_delaneys_thresholds_mirrored(a12: float, word: str) -> None:
+    assert a12_magnitude(a12) == word
+
+
+# ---------------------------------------------------------------- Fisher
+def _hypergeometric_p(a: int, b: int, c: int, d: int) -> float:
+    """Fisher's two-sided p by hand: every table with the margins of [[a, b], [c, d]]
+    at most as probable as it (a relative tolerance for equal probabilities)."""
+    row, col, n = a + b, a + c, a + b + c + d
+
+    def prob(x: int) -> float:
+        return math.comb(col, x) * math.comb(n - col, row - x) / math.comb(n, row)
+
+    seen = prob(a)
+    return sum(prob(x) for x in range(max(0, row + col - n), min(row, col) + 1) if prob(x) <= seen * (1 + 1e-7))
+
+
+def test_fisher_hand_worked_and_by_enumeration() -> None:
+    # 14/20 against 6/20, the issue's flags: odds ratio (14 * 14) / (6 * 6) = 5.444
+    ratio, p = fisher_exact(14, 20, 6, 20)
+    assert ratio == pytest.approx(196 / 36)
+    assert p == pytest.approx(_hypergeometric_p(14, 6, 6, 14), rel=1e-9)
+    assert p == pytest.approx(0.02564, abs=1e-5)
+    for case in [(3, 5, 0, 5), (0, 15, 0, 15), (15, 15, 10, 15), (1, 2, 2, 3), (7, 15, 8, 15)]:
+        assert fisher_exact(*case)[1] == pytest.approx(
+            _hypergeometric_p(case[0], case[1] - case[0], case[2], case[3] - case[2]), rel=1e-9)
+
+
+def test_fisher_odds_ratio_at_the_edges() -> None:
+    assert fisher_exact(5, 5, 2, 5)[0] == math.inf          # no failure of a: denominator 0
+    assert fisher_exact(0, 5, 2, 5)[0] == 0.0
+    ratio, p = fisher_exact(15, 15, 15, 15)
+    assert math.isnan(ratio) and p == 1.0
+    with pytest.raises(ValueError):
+        fisher_exact(6, 5, 1, 5)
+    with pytest.raises(ValueError):
+        fisher_exact(1, 0, 1, 5)
+
+
+def test_fisher_power_exact_against_a_seeded_simulation() -> None:
+    # 70 % against 30 %: the issue's "about 30 runs for power 0.84"
+    assert fisher_power(0.7, 0.3, 30) == pytest.approx(0.84, abs=0.005)
+    power = fisher_power(0.7, 0.3, 15)
+    rng = np.random.default_rng(np.random.SeedSequence(24))
+    a, b = rng.binomial(15, 0.7, 4000), rng.binomial(15, 0.3, 4000)
+    simulated = np.mean([scipy_stats.fisher_exact([[x, 15 - x], [y, 15 - y]]).pvalue <= 0.05 for x, y in zip(a, b)])
+    assert power == pytest.approx(simulated, abs=0.025)
+    assert fisher_power(0.5, 0.5, 15) <= 0.05                       # at the null: at most the level
+    assert fisher_power(0.7, 0.3, 15) < fisher_power(0.7, 0.3, 30) < fisher_power(0.9, 0.1, 30)
+
+
+# ---------------------------------------------------------------- paired tests
+def test_mcnemar_counts_discordant_pairs_and_is_an_exact_binomial() -> None:
+    a = [True, True, True, True, True, True, False, True, False, True]
+    b = [False, False, False, False, False, True, True, True, False, False]
+    b10, b01, p = mcnemar(a, b)
+    assert (b10, b01) == (6, 1)
+    # two-sided exact: 2 * P(X <= 1), X ~ Bin(7, 1/2) = 2 * 8 / 128
+    assert p == pytest.approx(16 / 128)
+    assert mcnemar([True, False], [True, False]) == (0, 0, 1.0)
+    with pytest.raises(ValueError):
+        mcnemar([True], [True, False])
+
+
+def test_wilcoxon_signed_rank_hand_worked_and_pairs_by_position() -> None:
+    # differences 1, 2, 2.5, 3, -0.5: ranks of |d| 2, 3, 4, 5, 1; W- = 1, exact two-sided
+    # p = 2 * P(W <= 1) = 2 * 2 / 32 (the sums 0 and 1 of ranks 1..5)
+    a = [1.0, 2.0, 3.5, 4.0, 0.5]
+    b = [0.0, 0.0, 1.0, 1.0, 1.0]
+    assert wilcoxon_signed_rank(a, b) == pytest.approx(4 / 32)
+    # the same values of b paired otherwise: every difference positive, 2 * 1 / 32 (paired, not pooled)
+    assert wilcoxon_signed_rank(a, [0.0, 1.0, 1.0, 1.0, 0.0]) == pytest.approx(2 / 32)
+    assert wilcoxon_signed_rank([0.2, 0.4], [0.2, 0.4]) == 1.0
+
+
+# ---------------------------------------------------------------- ERT and the ECDF
+def test_ert_hand_worked() -> None:
+    assert ert([100, 300, None, None], 1000) == pytest.approx(200 + 1000)
+    assert ert([50, 70], 1000) == pytest.approx(60)
+    assert ert([None, None], 1000) == math.inf
+    assert ert([10, None, None, None], 100) == pytest.approx(10 + 3 * 100)
+    with pytest.raises(ValueError):
+        ert([1001], 1000)
+
+
+def test_ert_bootstrap_is_seeded_and_brackets_the_estimate() -> None:
+    firsts = [120, 400, None, 900, 60, None, 300, 2000]
+    one = ert_interval(firsts, 5000, np.random.default_rng(7), resamples=500)
+    assert one == ert_interval(firsts, 5000, np.random.default_rng(7), resamples=500)
+    assert one[0] <= ert(firsts, 5000) <= one[1]
+    # by hand: the same resamples, their ERTs, the order statistics at 2.5 % and 97.5 %
+    picks = np.random.default_rng(7).integers(0, len(firsts), size=(500, len(firsts)))
+    values = sorted(ert([firsts[i] for i in row], 5000) for row in picks)
+    assert one == (values[math.ceil(0.025 * 500) - 1], values[math.ceil(0.975 * 500) - 1])
+    assert ert_interval([None, 10], 100, np.random.default_rng(1), resamples=400)[1] == math.inf
+
+
+def test_success_ecdf_counts_never_as_not_yet() -> None:
+    assert success_ecdf([5, None, 20, 5], [1, 5, 19, 20, 10**6]).tolist() == [0.0, 0.5, 0.5, 0.75, 0.75]

@@ -12,7 +12,15 @@ evolutionary-computation paper expects, over 15 or more seeds per method and tas
 * the two-sided **Mann-Whitney U** test against a reference method
   (:func:`mann_whitney`), its p-values corrected for multiple comparisons with
   **Holm's** step-down method (:func:`holm`), and the **Vargha-Delaney A12** effect
-  size (:func:`vargha_delaney_a12`).
+  size (:func:`vargha_delaney_a12`), named in words by Vargha and Delaney's
+  thresholds (:func:`a12_magnitude`);
+* for yes/no outcomes of runs, **Fisher's exact test** with the sample odds ratio
+  (:func:`fisher_exact`) and its exact **power** (:func:`fisher_power`); for runs
+  paired by a common seed, **McNemar's** exact test (:func:`mcnemar`) and the
+  **Wilcoxon signed-rank** test (:func:`wilcoxon_signed_rank`);
+* anytime performance: the **expected running time** (ERT, :func:`ert`) with a
+  seeded bootstrap interval (:func:`ert_interval`), and the fixed-target **ECDF**
+  of first-success counts (:func:`success_ecdf`).
 
 Arcuri and Briand, "A practical guide for using statistical tests to assess
 randomized algorithms in software engineering" (ICSE 2011), recommend exactly this
@@ -20,8 +28,9 @@ set for randomized algorithms: Mann-Whitney U rather than a t-test (no normality
 assumed), A12 as the effect size, and Holm's correction when one method is compared
 with several.
 
-Everything here is a pure function of its arguments (NumPy and ``scipy.stats``); no
-randomness is involved.
+Everything here is a pure function of its arguments (NumPy and ``scipy.stats``); the
+one random procedure, the bootstrap of :func:`ert_interval`, draws from the generator
+it is given.
 """
 
 from __future__ import annotations
@@ -34,10 +43,21 @@ import numpy as np
 from scipy import stats as _scipy_stats  # type: ignore[import-untyped]  # (no stubs shipped)
 
 __all__ = [
+    "A12_LARGE",
+    "A12_MEDIUM",
+    "A12_SMALL",
     "SuccessRate",
+    "a12_magnitude",
+    "ert",
+    "ert_interval",
     "first_success",
+    "fisher_exact",
+    "fisher_power",
     "holm",
     "mann_whitney",
+    "mcnemar",
+    "success_ecdf",
+    "wilcoxon_signed_rank",
     "median_first_success",
     "median_iqr",
     "vargha_delaney_a12",
@@ -347,3 +367,194 @@ def median_first_success(values: Iterable[int | None]) -> float | None:
     if middle[0] is None or middle[1] is None:
         return None
     return (middle[0] + middle[1]) / 2.0
+
+
+# ---------------------------------------------------------------- effect sizes in words
+#: Vargha and Delaney's (2000, p. 106) thresholds of A12 for a small, medium and large
+#: effect (and their mirror images ``1 - t`` below 0.5); below the small one, negligible.
+A12_SMALL = 0.56
+A12_MEDIUM = 0.64
+A12_LARGE = 0.71
+
+
+def a12_magnitude(a12: float) -> str:
+    """The word Vargha and Delaney give an A12: ``"negligible"`` (``max(A, 1 - A) <
+    0.56``), ``"small"`` (from 0.56), ``"medium"`` (from 0.64) or ``"large"`` (from 0.71)."""
+    if not 0.0 <= a12 <= 1.0:
+        raise ValueError(f"A12 must be in [0, 1], got {a12}")
+    far = max(a12, 1.0 - a12)
+    for word, threshold in (("large", A12_LARGE), ("medium", A12_MEDIUM), ("small", A12_SMALL)):
+        if far >= threshold - 1e-12:
+            return word
+    return "negligible"
+
+
+# ---------------------------------------------------------------- yes/no outcomes
+def _count(value: int, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"{name} must be a whole number >= 0, got {value!r}")
+    return int(value)
+
+
+def fisher_exact(successes_a: int, runs_a: int, successes_b: int, runs_b: int) -> tuple[float, float]:
+    """Fisher's exact test of "the success rates of ``a`` and ``b`` differ" (two-sided).
+
+    Fisher, "On the interpretation of chi-square from contingency tables", J. R.
+    Stat. Soc. 85 (1922) 87-94.  The 2 x 2 table ``[[s_a, f_a], [s_b, f_b]]`` of
+    successes and failures; the p-value sums the hypergeometric probabilities of
+    every table with the same margins that is at most as probable as the one seen
+    (:func:`scipy.stats.fisher_exact`).  Exact for any number of runs, where the
+    chi-square test's approximation fails for a study's 15 seeds.
+
+    Returns:
+        ``(odds_ratio, p)``: the sample odds ratio ``(s_a f_b) / (f_a s_b)`` (``inf``
+        where only the denominator is 0, ``0.0`` where only the numerator is, NaN where
+        both are, e.g. 15/15 against 15/15), and the p-value.
+    """
+    sa, na = _count(successes_a, "successes_a"), _count(runs_a, "runs_a")
+    sb, nb = _count(successes_b, "successes_b"), _count(runs_b, "runs_b")
+    if na < 1 or nb < 1 or sa > na or sb > nb:
+        raise ValueError(f"need 0 <= successes <= runs >= 1, got {sa}/{na} and {sb}/{nb}")
+    fa, fb = na - sa, nb - sb
+    p = float(_scipy_stats.fisher_exact([[sa, fa], [sb, fb]], alternative="two-sided").pvalue)
+    num, den = sa * fb, fa * sb
+    ratio = math.nan if num == den == 0 else math.inf if den == 0 else num / den
+    return ratio, min(1.0, p)
+
+
+def fisher_power(rate_a: float, rate_b: float, runs: int, alpha: float = 0.05) -> float:
+    """The exact power of :func:`fisher_exact` at level ``alpha`` with ``runs`` runs a
+    method, when the true success rates are ``rate_a`` and ``rate_b``.
+
+    The sum, over every outcome ``(k_a, k_b)`` in ``0..runs`` squared, of its binomial
+    probability ``Bin(k_a; runs, rate_a) Bin(k_b; runs, rate_b)`` where the test rejects
+    (``p <= alpha``).  No approximation and no randomness: 70 % against 30 % with 15
+    runs each gives 0.43, with 30 runs 0.84.
+    """
+    if not (0.0 <= rate_a <= 1.0 and 0.0 <= rate_b <= 1.0):
+        raise ValueError("rates must be probabilities in [0, 1]")
+    if not 1 <= runs <= 2000:
+        raise ValueError(f"runs must be between 1 and 2,000, got {runs}")
+    if not 0.0 < alpha < 1.0:
+        raise ValueError(f"alpha must be strictly between 0 and 1, got {alpha}")
+    k = np.arange(runs + 1)
+    pa = _scipy_stats.binom.pmf(k, runs, rate_a)
+    pb = _scipy_stats.binom.pmf(k, runs, rate_b)
+    power = 0.0
+    for i in range(runs + 1):
+        for j in range(runs + 1):
+            if pa[i] * pb[j] > 0.0 and fisher_exact(i, runs, j, runs)[1] <= alpha:
+                power += float(pa[i] * pb[j])
+    return min(1.0, power)
+
+
+def _paired(a: Iterable[float], b: Iterable[float]) -> tuple[np.ndarray, np.ndarray]:
+    x, y = _sample(a, "a"), _sample(b, "b")
+    if x.shape != y.shape:
+        raise ValueError(f"paired samples must be as long: {x.size} and {y.size}")
+    return x, y
+
+
+def mcnemar(a: Iterable[bool], b: Iterable[bool]) -> tuple[int, int, float]:
+    """McNemar's exact test of "``a`` and ``b`` succeed equally often" on paired yes/no
+    outcomes (run ``i`` of ``a`` with run ``i`` of ``b``: the same seed).
+
+    McNemar, "Note on the sampling error of the difference between correlated
+    proportions or percentages", Psychometrika 12 (1947) 153-157.  Only the discordant
+    pairs count: ``b10`` (``a`` succeeded, ``b`` not) and ``b01``; under the null
+    each discordant pair goes either way with probability 1/2, so the p-value is the
+    two-sided binomial test of ``b10`` out of ``b10 + b01`` at 1/2 (exact, for the few
+    pairs of a study).  No discordant pair: p = 1.
+
+    Returns:
+        ``(b10, b01, p)``.
+    """
+    x, y = _paired([bool(v) for v in a], [bool(v) for v in b])
+    b10 = int(np.sum((x == 1) & (y == 0)))
+    b01 = int(np.sum((x == 0) & (y == 1)))
+    if b10 + b01 == 0:
+        return 0, 0, 1.0
+    return b10, b01, float(_scipy_stats.binomtest(b10, b10 + b01, 0.5).pvalue)
+
+
+def wilcoxon_signed_rank(a: Iterable[float], b: Iterable[float]) -> float:
+    """The two-sided Wilcoxon signed-rank test's p-value for paired samples (run ``i``
+    of ``a`` with run ``i`` of ``b``).
+
+    Wilcoxon, "Individual comparisons by ranking methods", Biometrics Bulletin 1
+    (1945) 80-83.  :func:`scipy.stats.wilcoxon` with ``zero_method="wilcox"``: pairs
+    with no difference are dropped, the rest ranked by ``|a_i - b_i|`` (ties get their
+    mean rank); exact for small samples without ties, else the normal approximation.
+    Every pair equal (e.g. both methods succeed in every key of every run): p = 1.
+    """
+    x, y = _paired(a, b)
+    if np.all(x == y):
+        return 1.0
+    return float(_scipy_stats.wilcoxon(x, y, zero_method="wilcox", alternative="two-sided").pvalue)
+
+
+# ---------------------------------------------------------------- anytime performance
+def _firsts(first_successes: Iterable[int | None], budget: int) -> np.ndarray:
+    """First-success counts as floats, never as ``inf``; each in 1..budget."""
+    values = [math.inf if v is None else float(v) for v in first_successes]
+    if not values:
+        raise ValueError("first_successes is empty")
+    if any(not (1 <= v <= budget) for v in values if v != math.inf) or budget < 1:
+        raise ValueError(f"first-success counts must lie in 1..budget ({budget})")
+    return np.asarray(values)
+
+
+def _ert(firsts: np.ndarray, budget: int) -> float:
+    hit = np.isfinite(firsts)
+    p = hit.mean()
+    if p == 0.0:
+        return math.inf
+    return float(firsts[hit].mean() + (1.0 - p) / p * budget)
+
+
+def ert(first_successes: Iterable[int | None], budget: int) -> float:
+    """The expected running time: evaluations a restarted method needs for a first success.
+
+    Price and Storn's and Hansen et al.'s (COCO) estimator: with ``p`` the share of runs
+    that succeeded within the ``budget``, ``ERT = mean(first success of the successful
+    runs) + (1 - p) / p * budget`` (every unsuccessful run spent the whole budget);
+    ``inf`` when no run succeeded.  Example: ``[100, 300, None, None]``, budget 1000:
+    200 + 0.5 / 0.5 * 1000 = 1200.
+
+    Args:
+        first_successes: per run, the evaluation of its first success (1-based), ``None`` for never.
+        budget: the evaluations of every run.
+    """
+    return _ert(_firsts(first_successes, budget), budget)
+
+
+def ert_interval(first_successes: Iterable[int | None], budget: int, rng: np.random.Generator,
+                 resamples: int = 2000, confidence: float = 0.95) -> tuple[float, float]:
+    """A percentile bootstrap interval of :func:`ert` (Efron and Tibshirani, "An
+    Introduction to the Bootstrap", 1993, ch. 13).
+
+    ``resamples`` times, as many runs as given are drawn with replacement (from
+    ``rng``, so the interval is the same for the same generator state) and their ERT
+    computed; the interval's ends are the ``(1 - confidence) / 2`` and ``(1 + confidence) / 2``
+    quantiles of those values, each one of them (no interpolation, so an end can be
+    ``inf``: a resample without a success).
+    """
+    if not 1 <= resamples <= 1_000_000:
+        raise ValueError("resamples must be between 1 and 1,000,000")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be strictly between 0 and 1, got {confidence}")
+    firsts = _firsts(first_successes, budget)
+    picks = rng.integers(0, firsts.size, size=(resamples, firsts.size))
+    values = np.array([_ert(firsts[row], budget) for row in picks])
+    low, high = np.quantile(values, [(1.0 - confidence) / 2.0, (1.0 + confidence) / 2.0], method="inverted_cdf")
+    return float(low), float(high)
+
+
+def success_ecdf(first_successes: Iterable[int | None], evaluations: Sequence[int] | np.ndarray) -> np.ndarray:
+    """The fixed-target ECDF: at each count of ``evaluations``, the share of runs that
+    had succeeded by then (first success at most that count; ``None``: never)."""
+    values = np.array([math.inf if v is None else float(v) for v in first_successes])
+    if values.size == 0:
+        raise ValueError("first_successes is empty")
+    grid = np.asarray(evaluations, dtype=np.float64)
+    return (values[None, :] <= grid[:, None]).mean(axis=1)  # type: ignore[no-any-return]
