@@ -12,7 +12,7 @@ import pytest
 from cga.cli import main
 from cga.errors import InputError
 from cga.methods.registry import method_entry
-from cga.study import QUICK_BUDGET, QUICK_RUNS, StudyConfig, cell_seed, compare, load_study, study_cells, task_key
+from cga.study import QUICK_BUDGET, QUICK_JUDGE_KEYS, QUICK_RUNS, StudyConfig, cell_seed, compare, load_study, study_cells, task_key
 from tests.test_checkpoint import _cga, _hashes, _kill_and_resume
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "compare" / "future-work.toml"
@@ -109,12 +109,13 @@ def test_a_study_writes_a_run_folder_per_cell_and_the_report(tiny) -> None:
         for r in (1, 2):
             run = out / "paper-3" / method / f"run-{r:02d}"
             for name in ("log.csv", "best.scm", "best.json", "best.nqc", "trajectory.csv", "trajectory.png",
-                         "replay.html", "run.json"):
+                         "replay.html", "search.json", "run.json"):
                 assert (run / name).is_file(), (run, name)
             assert not list(run.glob("checkpoint*"))
             assert (run / "log.csv").read_text().splitlines()[0] == (
                 out / "paper-3" / "cyclic-ga" / "run-01" / "log.csv").read_text().splitlines()[0]
-    for name in ("comparison.md", "comparison.csv", "convergence_paper-3.png", "final_fitness.png", "success.png",
+    for name in ("comparison.md", "comparison.csv", "convergence_paper-3.png", "ecdf_paper-3.png", "final_fitness.png",
+                 "success.png",
                  "study.toml", "timing.csv"):
         assert (out / name).is_file(), name
     assert "children = 63" in (out / "study.toml").read_text()       # resolved settings are recorded
@@ -149,7 +150,9 @@ def test_quick_via_the_cli(tmp_path, capsys) -> None:
     assert f"runs = {QUICK_RUNS}\n" in text and f"budget = {QUICK_BUDGET}\n" in text
     assert sorted(p.name for p in (tmp_path / "q" / "wall-following" / "random-search").iterdir()) == [
         "run-01", "run-02"]
-    assert "random-search succeeds in" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "- random-search on wall-following: judged success median" in out
+    assert f"judge_keys = {QUICK_JUDGE_KEYS}\n" in text
 
 
 def test_kill_9_mid_study_then_resume_is_byte_identical(tmp_path) -> None:
@@ -173,3 +176,33 @@ def test_show_says_what_a_study_folder_holds(tiny, capsys) -> None:
     text = capsys.readouterr().out
     assert f"{out}: study, finished" in text and "6 cell folders begun, 6 finished" in text
     assert "paper-3/random-search/run-02: finished, fitness" in text
+
+
+def test_the_first_success_counts_evaluations_across_batches_and_survives_a_resume(tmp_path) -> None:
+    from cga.ga import Scores
+    from cga.study import SEARCH_FILE, _FirstSuccess
+    from cga.tasks import load_task
+
+    trials = load_task("paper-2").trials()
+
+    def fake(successes: set[int]):
+        seen = [0]
+
+        def evaluate(batch: np.ndarray, keys: np.ndarray) -> Scores:
+            n = len(keys)
+            ttl = np.array([1.0 if seen[0] + i in successes else np.nan for i in range(n)])
+            seen[0] += n
+            zero = np.zeros(n)
+            return Scores(zero, zero, ttl, zero, zero)
+        return evaluate
+
+    counter = _FirstSuccess(fake({18, 30}), trials, tmp_path / "a")
+    for _ in range(3):
+        counter(np.zeros((13, 7, 7), np.int16), np.zeros(13, np.uint64))
+    assert counter.first == 19                           # evaluation 19 (the 6th of the 2nd batch of 13), not 26
+    assert (tmp_path / "a" / SEARCH_FILE).read_text() == '{"first_success": 19}\n'
+    resumed = _FirstSuccess(fake(set()), trials, tmp_path / "a")   # a resume reads it back
+    assert resumed.first == 19
+    none = _FirstSuccess(fake(set()), trials, tmp_path / "b")
+    none(np.zeros((64, 7, 7), np.int16), np.zeros(64, np.uint64))
+    assert none.first is None and not (tmp_path / "b").exists()

@@ -286,8 +286,9 @@ def _run_progress(run: Path, generations: int | None) -> str:
     if record.is_file():
         try:
             data = json.loads(record.read_text(encoding="utf-8"))
-            if "success" in data:  # a study's cell (cga.study)
-                return f"finished, fitness {float(data['fitness']):.1f}, succeeded: {'yes' if data['success'] else 'no'}"
+            if data.get("format") == "cga-study-run":  # a study's cell (cga.study)
+                return (f"finished, fitness {float(data['fitness']):.1f}, judged success "
+                        f"{float(data['success_probability']):.0%}")
             return f"finished, fitness {float(data['fitness']):.1f}, reached the light: " \
                    f"{'yes' if data['reached'] else 'no'}"
         except (OSError, ValueError, KeyError, TypeError):

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +31,8 @@ from cga.trials import Trials, run_trials, trial_table
 from cga.world.arena import Arena, LIGHT
 from cga.world.robot import RobotModel
 
-__all__ = ["Assessment", "assess", "assessment_trials", "hidden_success", "ASSESS_KEY", "DEFAULT_TRIALS"]
+__all__ = ["Assessment", "assess", "assessment_key", "assessment_trials", "hidden_success", "ASSESS_KEY",
+           "DEFAULT_TRIALS"]
 
 #: Spawn key of the stream an assessment draws its evaluation key from.
 ASSESS_KEY = 20_000
@@ -99,6 +101,30 @@ def assessment_trials(task: Task, robot: RobotModel | None = None, trials: int =
     return dataclasses.replace(base, arenas=picked, combine="mean", quantile=None)
 
 
+def assessment_key(seed: int) -> int:
+    """The evaluation key of an assessment with ``seed``: the first of
+    ``SeedSequence(seed, spawn_key=(ASSESS_KEY,))``'s keys (:func:`cga.randomness.draw_keys`)."""
+    return int(draw_keys(np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(ASSESS_KEY,))), 1)[0])
+
+
+def _outcomes(program: Program | ReactiveController, spec: Trials, keys: Sequence[int],
+              evaluator: str = "fast") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``x``, ``y``, ``time_to_light`` and ``band_samples`` of every trial of ``spec``, one
+    row per key: ``(len(keys), trials)`` (the fast evaluator runs them in one call)."""
+    batch = np.array(keys, dtype=np.uint64)
+    if evaluator == "fast":
+        if isinstance(program, ReactiveController):
+            n = len(batch)
+            out = ReactiveEvaluator(spec, program.sensing).raw(np.repeat(program.actions[None], n, axis=0),
+                                                                np.repeat(program.lengths[None], n, axis=0), batch)
+        else:
+            out = FastEvaluator(spec, memo=False).raw(np.repeat(program.to_array()[None], len(batch), axis=0), batch)
+        x, y, ttl, band = (out[:, :, OUT_FIELDS.index(f)] for f in ("x", "y", "time_to_light", "band_samples"))
+        return x, y, ttl, band
+    table = trial_table([run_trials(program, spec, int(k)) for k in batch])
+    return table["x"], table["y"], table["time_to_light"], table["band_samples"]
+
+
 def assess(program: Program | ReactiveController, task: Task, robot: RobotModel | None = None,
            trials: int = DEFAULT_TRIALS, seed: int = 0, layout: Arena | None = None, evaluator: str = "fast",
            record: bool = False) -> tuple[Assessment, list | None]:  # type: ignore[type-arg]
@@ -109,17 +135,8 @@ def assess(program: Program | ReactiveController, task: Task, robot: RobotModel 
     (the reference's, for plotting the tracks).
     """
     spec = assessment_trials(task, robot, trials, layout)
-    key = int(draw_keys(np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(ASSESS_KEY,))), 1)[0])
-    keys = np.array([key], dtype=np.uint64)
-    if evaluator == "fast":
-        if isinstance(program, ReactiveController):
-            out = ReactiveEvaluator(spec, program.sensing).raw(program.actions[None], program.lengths[None], keys)[0]
-        else:
-            out = FastEvaluator(spec, memo=False).raw(program.to_array()[None], keys)[0]
-        x, y, ttl, band = (out[:, OUT_FIELDS.index(f)] for f in ("x", "y", "time_to_light", "band_samples"))
-    else:
-        table = trial_table([run_trials(program, spec, key)])
-        x, y, ttl, band = (table[f][0] for f in ("x", "y", "time_to_light", "band_samples"))
+    key = assessment_key(seed)
+    x, y, ttl, band = (v[0] for v in _outcomes(program, spec, [key], evaluator))
     ok = spec.trial_success(ttl, band)
     fit = spec.trial_fitness(x, y, band)
     lx, ly = LIGHT
@@ -133,10 +150,13 @@ def assess(program: Program | ReactiveController, task: Task, robot: RobotModel 
 
 
 def hidden_success(controller: Program | ReactiveController, task: Task, robot: RobotModel | None,
-                   seed: int) -> float | None:
-    """The share of ``task``'s first 200 hidden test trials (fewer if it has fewer) in which
-    ``controller`` succeeds, assessed with ``seed``; None for a task without a generator."""
+                   seeds: Sequence[int]) -> list[float] | None:
+    """Per seed, the share of ``task``'s first 200 hidden test trials (fewer if it has fewer)
+    in which ``controller`` succeeds, assessed with that seed (:func:`assess`'s rate, for
+    all seeds at once: the test layouts are made once); None for a task without a generator."""
     if task.generator is None:
         return None
-    trials = min(DEFAULT_TRIALS, len(task.test_arenas()))
-    return assess(controller, task, robot, trials, seed=seed)[0].success.rate
+    trials = min(DEFAULT_TRIALS, task.generator.test_count * len(task.starts))
+    spec = assessment_trials(task, robot, trials)
+    _, _, ttl, band = _outcomes(controller, spec, [assessment_key(s) for s in seeds])
+    return [float(row.mean()) for row in spec.trial_success(ttl, band)]

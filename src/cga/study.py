@@ -11,6 +11,7 @@ rejected)::
     tasks = ["paper-2", "unseen"]                                  # built-in task names or task files
     evaluator = "fast"
     checkpoint_every = 50        # a checkpoint every this many steps of a method (0: none)
+    judge_keys = 20              # fresh keys the final controller of each run is judged with
 
     [settings.one-plus-lambda]   # optional: a method's settings (unknown keys rejected)
     children = 63
@@ -23,8 +24,8 @@ The folder::
     OUT/
       cga-folder.json          kind "study", the settings' hash (cga.folder); written first
       study.toml               the study as run: its keys and every method's resolved settings
-      <task>/<method>/run-01/  one cell: log.csv, best.*, trajectory, replay.html, run.json (last);
-                               a checkpoint while it is unfinished
+      <task>/<method>/run-01/  one cell: log.csv, best.*, trajectory, replay.html, search.json,
+                               run.json (last); a checkpoint while it is unfinished
       comparison.csv, comparison.md, convergence_<task>.png, final_fitness.png, success.png
       timing.csv               wall time of each cell and of each invocation: the one file
                                that differs between machines and after a resume
@@ -32,6 +33,17 @@ The folder::
 ``comparison.md`` is written last; it marks the study finished (a finished study is
 never overwritten; ``--resume`` continues an unfinished one, and finished cells are
 not redone).
+
+Judgement (issue 24): every method hands over one final controller, the best of its
+last step (its record's ``best_program``: see :func:`evolve_cell`); after the search
+it is judged the same way for every method: evaluated with ``judge_keys`` fresh keys
+on the task's trials (and, on a task with hidden test layouts, on those with each
+key), the same keys for every method of a run index (:func:`judge_keys`).  Its
+success probability (the share of keys in which it succeeds) and its mean fitness
+over the keys are the run's result; ``run.json`` holds the keys and every outcome,
+so the judgement replays exactly.  "Ever succeeded during the search" and the
+evaluation of the first success stay as search measures, counted exactly: the
+1-based index of the first evaluation of the search that succeeded (``search.json``).
 
 Fairness: every method gets the study's budget.  Run ``r`` of task ``t`` uses
 ``SeedSequence(seed, spawn_key=(task_key(t), r))`` for every method, where
@@ -62,24 +74,35 @@ from cga.errors import InputError
 from cga.evaluator import EVALUATORS
 from cga.files import append_line, atomic_write_text
 from cga.folder import STUDY, claim
-from cga.ga import GenerationRecord
+from cga.controllers.kind import ControllerKind
+from cga.ga import Evaluate, GenerationRecord, Scores
 from cga.jobs import Job, gather
 from cga.methods import PAPER_BUDGET, run
 from cga.methods.registry import method_entry, method_settings
 from cga.programfile import FORMAT_VERSION
+from cga.randomness import draw_keys
 from cga.run import LogAppender, layout_slug, log_csv, resume, write_run_files
-from cga.stats import first_success
 from cga.tasks import Task, load_task
 from cga.tasks.task import BUILTIN_TASKS
 from cga.trials import WALL_SUCCESS, Trials
 from cga.view.replay import run_title
 
-__all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "load_study", "quick", "task_key", "cell_seed",
-           "study_text", "evolve_cell", "study_cells", "compare", "succeeded", "QUICK_RUNS", "QUICK_BUDGET"]
+__all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "Judgement", "load_study", "quick", "task_key",
+           "cell_seed", "judge_keys", "judge", "success_flags", "study_text", "evolve_cell", "study_cells", "compare",
+           "succeeded", "QUICK_RUNS", "QUICK_BUDGET", "QUICK_JUDGE_KEYS", "JUDGE_KEY", "SEARCH_FILE"]
 
-#: ``--quick``: runs per cell and the evaluation budget of a run (two GA generations of 64).
+#: ``--quick``: runs per cell, the evaluation budget of a run (two GA generations of 64)
+#: and the keys of the judgement.
 QUICK_RUNS = 2
 QUICK_BUDGET = 128
+QUICK_JUDGE_KEYS = 4
+
+#: The spawn-key entry of the judgement's keys (:func:`judge_keys`).
+JUDGE_KEY = 24
+
+#: A cell's file of the search's exact first success (written the moment it happens,
+#: so that a resumed cell knows it; the same bytes at the end).
+SEARCH_FILE = "search.json"
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +117,8 @@ class StudyConfig:
         tasks: built-in task names or task files (:mod:`cga.tasks`).
         evaluator: ``"fast"`` or ``"reference"``.
         checkpoint_every: a checkpoint every this many steps of a method (0: none).
+        judge_keys: fresh keys each run's final controller is judged with after the
+            search (default 20: a success probability to 5 %; ``docs/model.md``).
         settings: method name -> its settings (a dataclass of the registry); a
             method not named here has its defaults.
     """
@@ -105,6 +130,7 @@ class StudyConfig:
     tasks: tuple[str, ...] = ("paper-1", "paper-2", "paper-3")
     evaluator: str = "fast"
     checkpoint_every: int = 50
+    judge_keys: int = 20
     settings: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -127,6 +153,8 @@ class StudyConfig:
             raise ValueError(f"evaluator must be one of {', '.join(EVALUATORS)}")
         if not 0 <= self.checkpoint_every <= 10_000_000:
             raise ValueError("checkpoint_every must be between 0 and 10,000,000")
+        if not 1 <= self.judge_keys <= 10_000:
+            raise ValueError("judge_keys must be between 1 and 10,000")
         for name in self.settings:
             if name not in self.methods:
                 raise ValueError(f"settings: {name!r} is not one of the study's methods")
@@ -182,8 +210,10 @@ def check(config: StudyConfig, where: str) -> None:
 
 def quick(config: StudyConfig) -> StudyConfig:
     """``--quick``: the same study with :data:`QUICK_RUNS` runs of :data:`QUICK_BUDGET`
-    evaluations (for tests and a first look; its numbers say nothing)."""
-    return dataclasses.replace(config, runs=min(config.runs, QUICK_RUNS), budget=QUICK_BUDGET)
+    evaluations, judged with :data:`QUICK_JUDGE_KEYS` keys (for tests and a first look;
+    its numbers say nothing)."""
+    return dataclasses.replace(config, runs=min(config.runs, QUICK_RUNS), budget=QUICK_BUDGET,
+                               judge_keys=min(config.judge_keys, QUICK_JUDGE_KEYS))
 
 
 #: The top-level keys of a study (all but ``settings``), as a dataclass :func:`cga.config.to_toml` writes.
@@ -218,16 +248,119 @@ def cell_seed(seed: int, task: str, run: int) -> np.random.SeedSequence:
     return np.random.SeedSequence(seed, spawn_key=(task_key(task), run))
 
 
-def succeeded(record: GenerationRecord | Mapping[str, Any], trials: Trials) -> bool:
-    """Did a step's best succeed: reach the light in every training trial of its
-    evaluation (``best_reached``), or, for wall following, follow a wall for
+def judge_keys(seed: int, task: str, run: int, count: int) -> np.ndarray:
+    """The ``count`` keys (uint64) that judge the final controller of run ``run`` of
+    ``task``, for every method alike: drawn from ``SeedSequence(seed, spawn_key=(task_key(task),
+    run, JUDGE_KEY, 0))``.  Its four words never meet a method's streams, whose spawn keys
+    are ``(task_key, run, g)``: three words, or four with a last word of at least 1 for a
+    step ``g >= 2**32`` (:func:`cga.ga.generation_rng`)."""
+    sequence = np.random.SeedSequence(seed, spawn_key=(task_key(task), run, JUDGE_KEY, 0))
+    return draw_keys(np.random.default_rng(sequence), count)
+
+
+def success_flags(scores: Scores, trials: Trials) -> np.ndarray:
+    """Per evaluation of a batch, did it succeed: on a light task, reach the light (within
+    the success radius, ``docs/model.md`` item 19) in every trial of the evaluation (a time
+    to the light that is not NaN); on wall following, follow a wall for
     :data:`cga.trials.WALL_SUCCESS` of the timer (its fitness, ticks)."""
-    best = float(record.best if isinstance(record, GenerationRecord) else record["best"])
     if trials.walls:
-        return best >= WALL_SUCCESS * trials.robot.timer_ticks
+        return np.asarray(scores.fitness, dtype=np.float64) >= WALL_SUCCESS * trials.robot.timer_ticks
+    return ~np.isnan(np.asarray(scores.time_to_light, dtype=np.float64))
+
+
+def succeeded(record: GenerationRecord | Mapping[str, Any], trials: Trials) -> bool:
+    """Did a step's best succeed (:func:`success_flags` of its evaluation)."""
+    best = float(record.best if isinstance(record, GenerationRecord) else record["best"])
     if isinstance(record, GenerationRecord):
-        return not math.isnan(record.best_time_to_light)
-    return bool(int(record["best_reached"]))
+        ttl = record.best_time_to_light
+    else:
+        ttl = 0.0 if int(record["best_reached"]) else math.nan
+    nan = np.array([math.nan])
+    scores = Scores(np.array([best]), nan, np.array([ttl]), nan, nan)
+    return bool(success_flags(scores, trials)[0])
+
+
+@dataclass(frozen=True, slots=True)
+class Judgement:
+    """A final controller judged after the search (the run's result).
+
+    Attributes:
+        keys: the keys it was evaluated with (:func:`judge_keys`).
+        success: per key, did it succeed in the task's trials (:func:`success_flags`).
+        fitness: per key, its fitness (the task's, Equation (1) on a light task).
+        test_success: per key, the share of the task's hidden test trials in which it
+            succeeds (:meth:`cga.controllers.kind.ControllerKind.test_success` with the
+            key as its seed); None for a task without them.
+    """
+
+    keys: tuple[int, ...]
+    success: tuple[bool, ...]
+    fitness: tuple[float, ...]
+    test_success: tuple[float, ...] | None
+
+    @property
+    def success_probability(self) -> float:
+        """The share of keys in which it succeeded."""
+        return sum(self.success) / len(self.success)
+
+    @property
+    def mean_fitness(self) -> float:
+        """Its mean fitness over the keys."""
+        return math.fsum(self.fitness) / len(self.fitness)
+
+    @property
+    def mean_test_success(self) -> float | None:
+        """Its mean share of hidden test trials over the keys (None: no such trials)."""
+        return None if self.test_success is None else math.fsum(self.test_success) / len(self.test_success)
+
+    def record(self) -> dict[str, Any]:
+        """The JSON object of ``run.json``'s ``"judgement"``."""
+        return {"keys": list(self.keys), "success": list(self.success), "fitness": list(self.fitness),
+                "test_success": None if self.test_success is None else list(self.test_success)}
+
+
+def judge(kind: ControllerKind, controller: np.ndarray, task: Task, trials: Trials, keys: np.ndarray,
+          evaluator: str = "fast") -> Judgement:
+    """Judge one final ``controller`` of ``kind`` with ``keys``: one evaluation on the
+    task's ``trials`` per key, by the kind's own evaluator (so any registered method's
+    controller is judged alike), and per key the share of the hidden test trials."""
+    batch = np.repeat(np.asarray(controller)[None], len(keys), axis=0)
+    keys = np.asarray(keys, dtype=np.uint64)
+    scores = kind.evaluator(trials, evaluator=evaluator, memo=False)(batch, keys)
+    tests = kind.test_success(controller, task, trials.robot, [int(k) for k in keys])
+    return Judgement(tuple(int(k) for k in keys), tuple(bool(v) for v in success_flags(scores, trials)),
+                     tuple(float(f) for f in scores.fitness), None if tests is None else tuple(tests))
+
+
+class _FirstSuccess:
+    """The evaluator of a search, counting: the 1-based index of its first evaluation
+    that succeeded (:func:`success_flags`), or None.  It is written to ``folder`` /
+    :data:`SEARCH_FILE` the moment it is found (before any checkpoint of that step), so a
+    resumed run reads it back; a run is deterministic, so a value found after the
+    checkpoint it resumes from is found again, the same."""
+
+    def __init__(self, evaluate: Evaluate, trials: Trials, folder: Path) -> None:
+        self.evaluate = evaluate
+        self.trials = trials
+        self.path = folder / SEARCH_FILE
+        self.done = 0
+        self.first: int | None = None
+        if self.path.is_file():
+            self.first = json.loads(self.path.read_text())["first_success"]
+
+    def text(self) -> str:
+        return json.dumps({"first_success": self.first}) + "\n"
+
+    def __call__(self, batch: np.ndarray, keys: np.ndarray) -> Scores:
+        scores = self.evaluate(batch, keys)
+        if self.first is None:
+            hits = np.flatnonzero(success_flags(scores, self.trials))
+            if hits.size:
+                self.first = self.done + int(hits[0]) + 1
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                atomic_write_text(self.path, self.text())
+        self.done += len(keys)
+        return scores
 
 
 @dataclass(frozen=True, slots=True)
@@ -245,6 +378,7 @@ class Cell:
     checkpoint_every: int
     folder: str
     memo: bool = True
+    judge_keys: int = 20
 
     @property
     def where(self) -> str:
@@ -276,8 +410,12 @@ class _Evaluations:
 def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOutput:
     """Do one cell (resuming from its checkpoint if it has one); return its files.
 
-    The final best is scored again by its kind's reference implementation with the
-    key it was scored with; a difference beyond 1e-6 stops the run loudly.
+    The final controller is the best of the method's last step (its record's
+    ``best_program``): for the GAs the best of the last generation, for random search,
+    CMA-ES and NEAT the best so far, for the (1+lambda) ES its parent
+    (``docs/model.md``).  It is scored again by its kind's reference implementation
+    with the key it was scored with (a difference beyond 1e-6 stops the run loudly),
+    then judged (:func:`judge`) with the run's :func:`judge_keys`.
     """
     t0 = time.monotonic()
     entry = method_entry(cell.method)
@@ -285,7 +423,6 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
     method = entry.factory(cell.settings, seed, cell.budget)
     trials = cell.task.trials()
     kind = entry.controller_kind(cell.settings)
-    evaluate = kind.evaluator(trials, evaluator=cell.evaluator, memo=cell.memo)
     folder = Path(cell.folder)
     identity = to_toml(cell.task) + f"\n# cell: {cell.where}, seed {cell.seed}, budget {cell.budget}\n" + \
         to_toml(entry.with_budget(cell.settings, cell.budget))
@@ -293,25 +430,32 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
     progress = _Evaluations(tick)
     if resume(folder, method, identity, log):
         progress.on_generation(method, method.history[-1])
+    evaluate = _FirstSuccess(kind.evaluator(trials, evaluator=cell.evaluator, memo=cell.memo), trials, folder)
+    evaluate.done = method.history[-1].evaluations if method.history else 0
     history = run(method, evaluate, [progress, Checkpointer(folder, identity, cell.checkpoint_every), log])
     last = history[-1]
     score = kind.reference_fitness(last.best_program, trials, last.best_key)
     if abs(score - last.best) > 1e-6:
         raise RuntimeError(f"{cell.folder}: the {cell.evaluator} evaluator scored the final best {last.best!r} "
                            f"but the reference gives {score!r}")
+    verdict = judge(kind, last.best_program, cell.task, trials,
+                    judge_keys(cell.seed, cell.task_name, cell.run, cell.judge_keys), cell.evaluator)
     meta = {"seed": cell.seed, "spawn_key": list(seed.spawn_key), "layout": cell.task_name,
             "generation": last.generation, "fitness": last.best, "key": last.best_key}
-    files = {"log.csv": log_csv(history).encode()}
+    files = {"log.csv": log_csv(history).encode(), SEARCH_FILE: evaluate.text().encode()}
     files |= kind.files(last.best_program, meta, trials=trials, key=last.best_key,
                               title=f"{cell.method}: " + run_title(trials.arenas[0], cell.run, last.generation),
                               label=f"{cell.method} run {cell.run}")
-    firsts = first_success([succeeded(r, trials) for r in history], [r.evaluations for r in history])
     record = {
         "format": "cga-study-run", "version": FORMAT_VERSION, "task": cell.task_name, "method": cell.method,
         "kind": kind.name, "run": cell.run, "seed": cell.seed, "spawn_key": list(seed.spawn_key),
-        "budget": cell.budget, "evaluations": last.evaluations, "steps": len(history), "fitness": last.best,
-        "reference_fitness": score, "success": succeeded(last, trials), "first_success": firsts,
-        "test_success": kind.test_success(last.best_program, cell.task, trials.robot, cell.seed),
+        "budget": cell.budget, "evaluations": last.evaluations, "steps": len(history),
+        "final": {"step": last.generation, "rule": "the best of the method's last step"},
+        "fitness": last.best, "reference_fitness": score, "final_success": succeeded(last, trials),
+        "success_probability": verdict.success_probability, "mean_fitness": verdict.mean_fitness,
+        "test_success": verdict.mean_test_success,
+        "search_success": evaluate.first is not None, "first_success": evaluate.first,
+        "judgement": verdict.record(),
     }
     files["run.json"] = (json.dumps(record, indent=1) + "\n").encode()
     return CellOutput(files, time.monotonic() - t0)
@@ -325,7 +469,7 @@ def study_cells(config: StudyConfig, out: Path, memo: bool = True) -> list[Cell]
         for method in config.methods:
             for r in range(1, config.runs + 1):
                 cell = Cell(name, tasks[name], method, config.method_settings(method), r, config.seed,
-                            config.budget, config.evaluator, config.checkpoint_every, "", memo)
+                            config.budget, config.evaluator, config.checkpoint_every, "", memo, config.judge_keys)
                 cells.append(dataclasses.replace(cell, folder=str(out / cell.where)))
     return cells
 

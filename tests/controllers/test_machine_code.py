@@ -52,6 +52,7 @@ def test_test_success_is_the_assessment_on_hidden_layouts_and_none_without_them(
     rng = np.random.default_rng(2)
     program = random_population(rng, 1)[0]
     unseen = load_task("unseen")
-    rate = MACHINE_CODE.test_success(program, unseen, RobotModel(), 9)
-    assert rate == assess(Program.from_array(program), unseen, RobotModel(), 200, seed=9)[0].success.rate
-    assert MACHINE_CODE.test_success(program, load_task("paper-2"), RobotModel(), 9) is None
+    rates = MACHINE_CODE.test_success(program, unseen, RobotModel(), [9, 10, 9])
+    assert rates == [assess(Program.from_array(program), unseen, RobotModel(), 200, seed=s)[0].success.rate
+                     for s in (9, 10, 9)]
+    assert MACHINE_CODE.test_success(program, load_task("paper-2"), RobotModel(), [9]) is None

@@ -69,9 +69,10 @@ def test_a_policy_kind_draws_its_table_and_keeps_it_in_best_json(tmp_path: Path)
 def test_test_success_is_the_assessment_on_the_hidden_layouts() -> None:
     genome = SEGMENT_PER_STATE.random(np.random.default_rng(4), 1)[0]
     task = load_task("unseen")
-    rate = KIND.test_success(genome, task, RobotModel(), 9)
-    assert rate == assess(SEGMENT_PER_STATE.controller(genome), task, RobotModel(), 200, seed=9)[0].success.rate
-    assert KIND.test_success(genome, load_task("paper-2"), RobotModel(), 9) is None
+    rates = KIND.test_success(genome, task, RobotModel(), [9, 11])
+    assert rates == [assess(SEGMENT_PER_STATE.controller(genome), task, RobotModel(), 200, seed=s)[0].success.rate
+                     for s in (9, 11)]
+    assert KIND.test_success(genome, load_task("paper-2"), RobotModel(), [9]) is None
 
 
 @pytest.mark.parametrize(("text", "words"), [

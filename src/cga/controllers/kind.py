@@ -12,7 +12,7 @@ does not change.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -56,7 +56,8 @@ class ControllerKind(Protocol):
         with ``key``."""
         ...
 
-    def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel, key: int) -> float | None:
-        """The share of ``task``'s hidden test trials in which ``controller`` succeeds
-        (assessed with seed ``key``); None for a task without hidden test trials."""
+    def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel,
+                     keys: Sequence[int]) -> list[float] | None:
+        """Per key, the share of ``task``'s hidden test trials in which ``controller``
+        succeeds (assessed with the key as seed); None for a task without hidden test trials."""
         ...

@@ -10,7 +10,7 @@ reproduce``'s runs write too, so both give the same bytes.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -74,12 +74,13 @@ class MachineCode:
         program = Program.from_array(np.asarray(controller))
         return best_files(program, meta, trials, *recorded_best(program, trials, key), title, label)
 
-    def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel, key: int) -> float | None:
-        """:func:`cga.robustness.assess` on the task's first 200 hidden test layouts
-        (fewer if it has fewer); None for a task without a generator."""
+    def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel,
+                     keys: Sequence[int]) -> list[float] | None:
+        """Per key, :func:`cga.robustness.assess`'s rate on the task's first 200 hidden test
+        layouts (fewer if it has fewer) with the key as seed; None for a task without a generator."""
         from cga.robustness import hidden_success
 
-        return hidden_success(Program.from_array(np.asarray(controller)), task, robot, key)
+        return hidden_success(Program.from_array(np.asarray(controller)), task, robot, keys)
 
 
 #: The machine code's kind.

@@ -23,6 +23,8 @@ A run folder holds the final best as:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -130,12 +132,13 @@ class ReactiveKind:
             files["policy.png"] = render_policy(_table(decoded), title)
         return files
 
-    def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel, key: int) -> float | None:
-        """:func:`cga.robustness.assess` on the task's first 200 hidden test layouts
-        (fewer if it has fewer); None for a task without a generator."""
+    def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel,
+                     keys: Sequence[int]) -> list[float] | None:
+        """Per key, :func:`cga.robustness.assess`'s rate on the task's first 200 hidden test
+        layouts (fewer if it has fewer) with the key as seed; None for a task without a generator."""
         from cga.robustness import hidden_success
 
-        return hidden_success(self.controller(controller), task, robot, key)
+        return hidden_success(self.controller(controller), task, robot, keys)
 
 
 def _table(controller: ReactiveController) -> np.ndarray:
