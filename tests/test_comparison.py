@@ -179,3 +179,52 @@ def test_the_markdown_report_says_it_in_words_with_the_settings_seeds_and_versio
     assert "## Seeds" in text and "spawn_key=" in text and "numba" in text and "scipy" in text
     assert "[settings.one-plus-lambda]" in text and "budget = 192" in text and "judge_keys = 3" in text
     assert "timing.csv" in text and "wall_s" not in text      # the wall time is kept apart
+
+
+def test_the_tests_and_both_holm_families_on_runs_whose_p_values_differ() -> None:
+    from cga.comparison import CellResult, rows
+    from cga.study import StudyConfig
+
+    config = StudyConfig(runs=8, budget=640, tasks=TASKS)
+    rng = np.random.default_rng(24)
+    results = []
+    for task in TASKS:
+        for shift, method in enumerate(METHODS):
+            for r in range(1, 9):
+                judged = float(min(20, rng.integers(0, 12) + 4 * shift)) / 20
+                first = None if rng.random() < 0.2 + 0.25 * shift else int(rng.integers(1, 641))
+                test = float(rng.integers(0, 201)) / 200 if task == "unseen" else None
+                results.append(CellResult(task, method, r, 179_000.0 + rng.random(), judged, 0.0, test, first, 640,
+                                          np.array([640]), np.array([0.0])))
+    table = {(row.task, row.method): row for row in rows(config, results)}
+    by = {(c.task, c.method): sorted((x for x in results if (x.task, x.method) == (c.task, c.method)),
+                                     key=lambda x: x.run) for c in results}
+    unpaired, paired, keys = [], [], []
+    for task in TASKS:
+        ours = by[task, "cyclic-ga"]
+        for method in METHODS[1:]:
+            mine = by[task, method]
+            for endpoint in ("judged_success", "search_success", "test_success"):
+                if endpoint == "test_success" and task != "unseen":
+                    continue
+                if endpoint == "search_success":
+                    x = [m.first_success is not None for m in mine]
+                    y = [o.first_success is not None for o in ours]
+                    unpaired.append(stats.fisher_exact([[sum(x), 8 - sum(x)], [sum(y), 8 - sum(y)]]).pvalue)
+                    b10 = sum(i and not j for i, j in zip(x, y))
+                    b01 = sum(j and not i for i, j in zip(x, y))
+                    paired.append(1.0 if b10 + b01 == 0 else stats.binomtest(b10, b10 + b01, 0.5).pvalue)
+                else:
+                    a = [getattr(m, endpoint) for m in mine]
+                    b = [getattr(o, endpoint) for o in ours]
+                    unpaired.append(stats.mannwhitneyu(a, b, alternative="two-sided").pvalue)
+                    paired.append(stats.wilcoxon(a, b).pvalue)
+                    assert table[task, method].versus[endpoint].effect == pytest.approx(_a12(a, b))
+                keys.append((task, method, endpoint))
+    assert len(set(np.round(unpaired, 6))) > 4 and unpaired != paired    # p-values that tell the families apart
+    for key, p, adj, q, q_adj in zip(keys, unpaired, _holm(unpaired), paired, _holm(paired)):
+        c = table[key[0], key[1]].versus[key[2]]
+        assert (c.p, c.holm_p, c.paired_p, c.paired_holm_p) == pytest.approx((p, adj, q, q_adj)), key
+    firsts = [x.first_success for x in by["unseen", "random-search"]]
+    hits = [f for f in firsts if f is not None]
+    assert table["unseen", "random-search"].ert == pytest.approx(np.mean(hits) + (8 - len(hits)) / len(hits) * 640)
