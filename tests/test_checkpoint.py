@@ -247,13 +247,18 @@ def test_a_task_run_killed_and_resumed_is_byte_identical(tmp_path) -> None:
 def _methods(seed: int) -> dict[str, object]:
     from cga.methods import CyclicGAMethod, OnePlusLambda, OnePlusLambdaConfig, RandomSearch, RandomSearchConfig
 
+    from cga.methods.map_elites import MapElites, MapElitesConfig
+    from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig
+
     s = np.random.SeedSequence(seed)
     return {"cga": CyclicGAMethod(GAConfig(population=16, generations=6), s),
             "random": RandomSearch(RandomSearchConfig(batch=16, budget=112), s),
-            "es": OnePlusLambda(OnePlusLambdaConfig(children=15, initial=16, budget=112), s)}
+            "es": OnePlusLambda(OnePlusLambdaConfig(children=15, initial=16, budget=112), s),
+            "novelty": NoveltySearch(NoveltySearchConfig(population=16, window=2, budget=112), s),
+            "map-elites": MapElites(MapElitesConfig(batch=16, budget=112), s)}
 
 
-@pytest.mark.parametrize("name", ["cga", "random", "es"])
+@pytest.mark.parametrize("name", ["cga", "random", "es", "novelty", "map-elites"])
 def test_a_methods_checkpoint_resumes_to_the_uninterrupted_run(tmp_path, name) -> None:
     from cga.checkpoint import Checkpointer, history_arrays
     from cga.methods import run

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import subprocess
 from pathlib import Path
 
@@ -165,6 +166,33 @@ def test_kill_9_mid_study_then_resume_is_byte_identical(tmp_path) -> None:
     ref.pop("timing.csv")
     got.pop("timing.csv")
     assert got == ref
+
+
+def test_novelty_search_and_map_elites_cells_hand_over_a_final_controller_and_their_archives(tmp_path) -> None:
+    from cga.methods.map_elites import read_archive
+
+    study = _study(tmp_path, 'seed = 3\nruns = 1\nbudget = 128\ntasks = ["paper-1"]\n'
+                             'methods = ["novelty-search", "map-elites"]\n[settings.map-elites]\ncells = 12\n')
+    compare(load_study(study), tmp_path / "out")
+    novelty = json.loads((tmp_path / "out" / "paper-1" / "novelty-search" / "run-01" / "run.json").read_text())
+    assert novelty["evaluations"] == 128 and novelty["reference_fitness"] == novelty["fitness"]
+    assert novelty["archive"]["archive"] >= 1 and novelty["archive"]["threshold"] > 0
+    folder = tmp_path / "out" / "paper-1" / "map-elites" / "run-01"
+    record = json.loads((folder / "run.json").read_text())
+    assert record["evaluations"] == 128 and record["reference_fitness"] == record["fitness"]
+    grid = read_archive(folder)
+    assert grid.shape == (12, 12) and record["archive"]["cells"] == 144
+    assert record["archive"]["coverage"] == pytest.approx(np.isfinite(grid).sum() / 144)
+    assert record["archive"]["qd_score"] == pytest.approx(np.nansum(grid))
+    assert np.nanmax(grid) == pytest.approx(record["fitness"])     # the final controller is the best elite
+    assert (folder / "archive.png").read_bytes().startswith(b"\x89PNG")
+    assert (tmp_path / "out" / "paper-1" / "novelty-search" / "run-01" / "novelty.png").exists()
+    report = (tmp_path / "out" / "comparison.md").read_text()
+    assert "## MAP-Elites archives" in report and "(archives_paper-1.png)" in report
+    assert (tmp_path / "out" / "archives_paper-1.png").read_bytes().startswith(b"\x89PNG")
+    (folder / "archive.csv").write_text("cell_x,cell_y,fitness,x,y,program\n3,x,1.0\n")
+    with pytest.raises(InputError, match="archive.csv.*line 2"):
+        read_archive(folder)
 
 
 def test_show_says_what_a_study_folder_holds(tiny, capsys) -> None:

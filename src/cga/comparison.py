@@ -264,5 +264,15 @@ def write_report(config: StudyConfig, out: Path, cells: Sequence[Cell]) -> Path:
     _plots(config, out, _groups(results), table)
     atomic_write_text(out / "comparison.csv", csv_table(list(CSV_HEADER), [r.csv() for r in table]))
     path = out / "comparison.md"
-    atomic_write_text(path, _markdown(config, out, table))
+    atomic_write_text(path, _markdown(config, out, table) + _archives(out, cells))
     return path
+
+
+def _archives(out: Path, cells: Sequence[Cell]) -> str:
+    """The report's section on MAP-Elites' archives (:func:`cga.methods.map_elites.report_archives`), if any."""
+    runs = [(c.task_name, c.task.trials(), Path(c.folder)) for c in cells if c.method == "map-elites"]
+    if not runs:
+        return ""
+    from cga.methods.map_elites import report_archives
+
+    return "\n".join(report_archives(out, runs))

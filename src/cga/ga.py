@@ -47,6 +47,7 @@ __all__ = [
     "roulette",
     "crossover",
     "mutate",
+    "breed",
     "generation_rng",
     "notify",
 ]
@@ -249,6 +250,26 @@ class MachineCode:
 MACHINE_CODE = MachineCode()
 
 
+def breed(rng: np.random.Generator, population: np.ndarray, selection: np.ndarray, n: int,
+          config: GAConfig, chromosome: Chromosome = MACHINE_CODE) -> np.ndarray:
+    """The next generation of ``n`` chromosomes from an evaluated one (§IV.B).
+
+    The ``config.elites`` best by ``selection`` (the first of equals) are copied;
+    the other ``n - elites`` are children: two parents each by roulette on
+    ``selection`` (>= 0; the paper selects on Equation (1) fitness, novelty search
+    on novelty, :mod:`cga.methods.novelty_search`), one-point crossover at a gene
+    boundary, then mutation at ``config``'s rates.  The draws, in this order, come
+    from ``rng``.
+    """
+    elites = min(config.elites, n)
+    elite = np.argsort(-np.asarray(selection), kind="stable")[:elites]
+    n_children = n - elites
+    parents = roulette(rng, selection, 2 * n_children).reshape(2, n_children)
+    children = crossover(rng, population[parents[0]], population[parents[1]])
+    children = chromosome.mutate(rng, children, config.bit_flip_rate, config.replace_rate)
+    return np.concatenate([population[elite], children]).astype(np.int16)
+
+
 class CyclicGA:
     """The GA of one run.
 
@@ -298,13 +319,8 @@ class CyclicGA:
             self.population = self.chromosome.random(rng, cfg.population)
         else:
             assert self.scores is not None
-            f = self.scores.fitness
-            elite = np.argsort(-f, kind="stable")[: cfg.elites]
-            n_children = cfg.population - cfg.elites
-            parents = roulette(rng, f, 2 * n_children).reshape(2, n_children)
-            children = crossover(rng, self.population[parents[0]], self.population[parents[1]])
-            children = self.chromosome.mutate(rng, children, cfg.bit_flip_rate, cfg.replace_rate)
-            self.population = np.concatenate([self.population[elite], children]).astype(np.int16)
+            self.population = breed(rng, self.population, self.scores.fitness, cfg.population, cfg,
+                                    self.chromosome)
         self.keys = draw_keys(rng, len(self.population))
         return self.population, self.keys
 

@@ -65,6 +65,7 @@ from cga.folder import STUDY, claim
 from cga.ga import GenerationRecord
 from cga.jobs import Job, gather
 from cga.methods import PAPER_BUDGET, run
+from cga.methods.method import Reporting
 from cga.methods.registry import method_entry, method_settings
 from cga.programfile import FORMAT_VERSION
 from cga.run import LogAppender, layout_slug, log_csv, resume, write_run_files
@@ -168,7 +169,7 @@ def check(config: StudyConfig, where: str) -> None:
         missing = method_entry(name).missing()
         if missing:
             raise InputError(where, "key 'methods'", f"{name} needs the package {', '.join(missing)}, which is not "
-                                                     "installed (pip install -e '.[neuro]')")
+                                                     f"installed (pip install -e '.[{method_entry(name).extra}]')")
         try:
             method_entry(name).with_budget(config.method_settings(name), config.budget)
         except ValueError as exc:
@@ -313,6 +314,9 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
         "reference_fitness": score, "success": succeeded(last, trials), "first_success": firsts,
         "test_success": kind.test_success(last.best_program, cell.task, trials.robot, cell.seed),
     }
+    if isinstance(method, Reporting):   # a search's own results (MAP-Elites: its archive, coverage, QD score)
+        record["archive"] = method.summary()
+        files |= method.files(trials, title=f"{cell.method}: {cell.where}")
     files["run.json"] = (json.dumps(record, indent=1) + "\n").encode()
     return CellOutput(files, time.monotonic() - t0)
 

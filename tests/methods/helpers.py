@@ -10,6 +10,8 @@ import numpy as np
 from cga.checkpoint import history_arrays
 from cga.ga import GAConfig, GenerationRecord, Scores
 from cga.methods import CyclicGAMethod, Method, OnePlusLambda, OnePlusLambdaConfig, RandomSearch, RandomSearchConfig
+from cga.methods.map_elites import MapElites, MapElitesConfig
+from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig
 
 MakeMethod = Callable[[np.random.SeedSequence], Method]
 
@@ -20,6 +22,8 @@ SMALL: dict[str, MakeMethod] = {
     "es": lambda seed: OnePlusLambda(OnePlusLambdaConfig(children=15, initial=16, budget=128), seed),
     "es-no-reevaluation": lambda seed: OnePlusLambda(
         OnePlusLambdaConfig(children=16, initial=16, budget=128, reevaluate_parent=False), seed),
+    "novelty": lambda seed: NoveltySearch(NoveltySearchConfig(population=16, window=2, budget=128), seed),
+    "map-elites": lambda seed: MapElites(MapElitesConfig(batch=16, budget=128), seed),
 }
 
 

@@ -9,6 +9,8 @@ import pytest
 from cga.ga import CyclicGA, GAConfig, generation_rng, random_population
 from cga.methods import (PAPER_BUDGET, CyclicGAMethod, OnePlusLambda, OnePlusLambdaConfig, RandomSearch,
                          RandomSearchConfig, run)
+from cga.methods.map_elites import MapElites, MapElitesConfig
+from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig
 from cga.randomness import draw_keys
 from tests.methods.helpers import SMALL, assert_same_state, fingerprint, through_npz, toy_evaluate
 
@@ -28,7 +30,9 @@ def _drive(method, evaluate) -> list[int]:
     lambda seed: CyclicGAMethod(GAConfig(), seed),
     lambda seed: RandomSearch(RandomSearchConfig(), seed),
     lambda seed: OnePlusLambda(OnePlusLambdaConfig(), seed),
-], ids=["cga", "random", "es"])
+    lambda seed: NoveltySearch(NoveltySearchConfig(), seed),
+    lambda seed: MapElites(MapElitesConfig(), seed),
+], ids=["cga", "random", "es", "novelty", "map-elites"])
 def test_default_settings_spend_the_papers_budget_exactly(make) -> None:
     method = make(np.random.SeedSequence(0))
     sizes = _drive(method, toy_evaluate)

@@ -4,7 +4,9 @@
   the shared budget (:data:`PAPER_BUDGET`, 64 x 351 = 22,464 evaluations);
 * :mod:`cga.methods.cyclic_ga`: the paper's multi-loop CGA (§IV.B), unchanged;
 * :mod:`cga.methods.random_search`: random programs drawn as generation 0 is;
-* :mod:`cga.methods.evolution_strategy`: a (1+lambda) ES, mutation only.
+* :mod:`cga.methods.evolution_strategy`: a (1+lambda) ES, mutation only;
+* :mod:`cga.methods.novelty_search`: the GA selecting on novelty (issue 24);
+* :mod:`cga.methods.map_elites`: MAP-Elites with pyribs (issue 24, the `[qd]` extra).
 """
 
 from cga.methods.cyclic_ga import CyclicGAMethod

@@ -35,7 +35,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Generic, Protocol, TypeVar, runtime_checkable
+from typing import TYPE_CHECKING, Generic, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -44,7 +44,10 @@ from cga.ga import Evaluate, GAConfig, GenerationRecord, Scores, generation_rng,
 from cga.program import GENE_LENGTH, N_GENES
 from cga.randomness import draw_keys
 
-__all__ = ["PAPER_BUDGET", "State", "Method", "Budgeted", "Incumbent", "IncumbentSearch", "best_so_far",
+if TYPE_CHECKING:
+    from cga.trials import Trials
+
+__all__ = ["PAPER_BUDGET", "State", "Method", "Reporting", "Budgeted", "Incumbent", "IncumbentSearch", "best_so_far",
            "check_budget", "budget_of", "run"]
 
 def budget_of(config: GAConfig) -> int:
@@ -82,6 +85,21 @@ class Method(Resumable, Protocol):
 
     def request_stop(self) -> None:
         """Make :attr:`done` true after the current step (for observers)."""
+        ...
+
+
+@runtime_checkable
+class Reporting(Protocol):
+    """A method with results of its own beside its final controller (MAP-Elites' and
+    novelty search's archives): a study puts :meth:`summary` in a run's ``run.json``
+    (key ``archive``) and :meth:`files` in its folder."""
+
+    def summary(self) -> dict[str, float | int]:
+        """Numbers that describe the search's own results, by name."""
+        ...
+
+    def files(self, trials: Trials, title: str = "") -> dict[str, bytes]:
+        """Files for the run's folder, by name (``title``: of its figures)."""
         ...
 
 

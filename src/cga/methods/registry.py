@@ -11,8 +11,8 @@ a module this one imports: worker processes see what importing it registers).
 
 Built in: ``cyclic-ga`` (the paper's GA, §IV.B, :class:`cga.ga.GAConfig`; the budget
 sets its generations, ``budget / population - 1``, so the budget must be a multiple of
-its population), ``random-search`` and ``one-plus-lambda`` (their ``budget`` is the
-study's).
+its population), ``random-search``, ``one-plus-lambda``, ``novelty-search`` and
+``map-elites`` (their ``budget`` is the study's).
 """
 
 from __future__ import annotations
@@ -38,9 +38,11 @@ from cga.methods.cma_es import CMAESConfig, CMAESMethod
 from cga.methods.cma_es import decode as decode_weights
 from cga.methods.cyclic_ga import CyclicGAMethod
 from cga.methods.evolution_strategy import OnePlusLambda, OnePlusLambdaConfig
+from cga.methods.map_elites import MapElites, MapElitesConfig
 from cga.methods.method import Method
 from cga.methods.neat_method import NEATConfig, NEATMethod
 from cga.methods.neat_method import decode as decode_tables
+from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig
 from cga.methods.random_search import RandomSearch, RandomSearchConfig
 
 __all__ = ["MethodEntry", "METHODS", "register_method", "method_entry", "method_settings", "PAPER_METHOD"]
@@ -62,7 +64,8 @@ class MethodEntry:
         kind: the controller kind it searches, or a function of its settings that
             gives it (a network's size and control period decide how its batches decode).
         budget_keys: settings keys the study's budget sets; a study may not set them.
-        requires: the optional packages it imports (an extra of ``pyproject.toml``).
+        requires: the optional packages it imports.
+        extra: the extra of ``pyproject.toml`` that installs them.
     """
 
     name: str
@@ -72,6 +75,7 @@ class MethodEntry:
     kind: ControllerKind | Callable[[Any], ControllerKind]
     budget_keys: tuple[str, ...]
     requires: tuple[str, ...] = ()
+    extra: str = "neuro"
 
     def factory(self, settings: Any, seed: np.random.SeedSequence, budget: int) -> Method:
         """The method of one run: ``settings`` with the study's ``budget``, seeded by ``seed``."""
@@ -158,3 +162,9 @@ def _table_kind(settings: NEATConfig) -> ReactiveKind:
 # Neuroevolution (§I): a reactive network's weights by CMA-ES, its topology and weights by NEAT.
 register_method(MethodEntry("cma-es", CMAESConfig, _own_budget, CMAESMethod, _network_kind, ("budget",), ("cma",)))
 register_method(MethodEntry("neat", NEATConfig, _own_budget, NEATMethod, _table_kind, ("budget",), ("neat",)))
+# Methods of the field for deceptive tasks (issue 24): the paper's GA selecting on novelty
+# (Lehman and Stanley), and MAP-Elites over the final position with pyribs.
+register_method(MethodEntry("novelty-search", NoveltySearchConfig, _own_budget, NoveltySearch, MACHINE_CODE,
+                            ("budget",)))
+register_method(MethodEntry("map-elites", MapElitesConfig, _own_budget, MapElites, MACHINE_CODE, ("budget",),
+                            ("ribs",), "qd"))
