@@ -78,6 +78,7 @@ from cga.controllers.kind import ControllerKind
 from cga.ga import Evaluate, GenerationRecord, Scores
 from cga.jobs import Job, gather
 from cga.methods import PAPER_BUDGET, run
+from cga.methods.method import Reporting
 from cga.methods.registry import method_entry, method_settings
 from cga.programfile import FORMAT_VERSION
 from cga.randomness import draw_keys
@@ -196,7 +197,7 @@ def check(config: StudyConfig, where: str) -> None:
         missing = method_entry(name).missing()
         if missing:
             raise InputError(where, "key 'methods'", f"{name} needs the package {', '.join(missing)}, which is not "
-                                                     "installed (pip install -e '.[neuro]')")
+                                                     f"installed (pip install -e '.[{method_entry(name).extra}]')")
         try:
             method_entry(name).with_budget(config.method_settings(name), config.budget)
         except ValueError as exc:
@@ -457,6 +458,9 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
         "search_success": evaluate.first is not None, "first_success": evaluate.first,
         "judgement": verdict.record(),
     }
+    if isinstance(method, Reporting):   # a search's own results (MAP-Elites: its archive, coverage, QD score)
+        record["archive"] = method.summary()
+        files |= method.files(trials, title=f"{cell.method}: {cell.where}")
     files["run.json"] = (json.dumps(record, indent=1) + "\n").encode()
     return CellOutput(files, time.monotonic() - t0)
 
