@@ -300,68 +300,114 @@ _SEQ_SWEEP = ("[base]\nruns = 1\nbaseline_programs = 0\ncheckpoint_every = 2\nla
               "generations = 60\npopulation = 12\n[grid]\nseed = [1, 2]\n")
 
 
+#: The task file of the sequence's task commands, in two versions; between steps the
+#: test may put the other one in place (issue 20: a task edited between a kill and a resume).
+_SEQ_TASKS = ('name = "seq-task"\nlayout = "seq-maze.toml"\ntimer_ticks = 9000\n',
+              'name = "seq-task"\nlayout = "seq-maze.toml"\ntimer_ticks = 7000\n')
+_SEQ_MAZE = 'name = "seq-maze"\n[[obstacles]]\ncenter = [100.0, 100.0]\n'
+_SEQ_STUDY = ('seed = 3\nruns = 2\nbudget = 96\nmethods = ["cyclic-ga", "random-search"]\ntasks = ["seq-task.toml"]\n'
+              'checkpoint_every = 1\n[settings.cyclic-ga]\npopulation = 12\n[settings.random-search]\nbatch = 12\n')
+#: Commands whose folder depends on the task file's content (version 0 or 1).
+_TASK_COMMANDS = ("evolve-task", "compare")
+
+
 def _sequence_commands(tmp: Path) -> dict[str, tuple[str, list[str]]]:
     (tmp / "seq.toml").write_text(_SEQ_SETTINGS)
     (tmp / "seq-sweep.toml").write_text(_SEQ_SWEEP)
+    (tmp / "seq-maze.toml").write_text(_SEQ_MAZE)
+    (tmp / "seq-task.toml").write_text(_SEQ_TASKS[0])
+    (tmp / "seq-study.toml").write_text(_SEQ_STUDY)
     common = ["--settings", str(tmp / "seq.toml"), "--quiet", "--workers", "1"]
     return {
         "evolve": ("evolve", ["evolve", "--config", "2", *common]),
         "evolve-seed9": ("evolve", ["evolve", "--config", "2", "--seed", "9", *common]),
         "reproduce": ("reproduce", ["reproduce", "--runs", "2", "--layouts", "1,2", *common]),
         "sweep": ("sweep", ["sweep", str(tmp / "seq-sweep.toml"), "--quiet", "--workers", "1"]),
+        "evolve-task": ("evolve", ["evolve", "--task", str(tmp / "seq-task.toml"), *common]),
+        "compare": ("compare", ["compare", str(tmp / "seq-study.toml"), "--quiet", "--workers", "1"]),
     }
 
 
 def _argv(command: list[str], kind: str, mode: str, folder: Path) -> list[str]:
     if mode == "resume":
-        return ["sweep", command[1], "--out", str(folder), "--resume", "--quiet", "--workers", "1"] \
-            if kind == "sweep" else [kind, "--resume", str(folder), "--quiet", "--workers", "1"]
+        return [kind, command[1], "--out", str(folder), "--resume", "--quiet", "--workers", "1"] \
+            if kind in ("sweep", "compare") else [kind, "--resume", str(folder), "--quiet", "--workers", "1"]
     return [*command, "--out", str(folder), *(["--force"] if mode == "force" else [])]
 
 
-_FINISHED = {"evolve": "index.html", "reproduce": "index.html", "sweep": "index.html"}
+_FINISHED = {"evolve": "index.html", "reproduce": "index.html", "sweep": "index.html", "compare": "index.html"}
+
+
+def _kept(folder: Path) -> dict[str, str]:
+    """A folder's bytes, but a study's ``timing.csv`` (wall times: the one file that
+    differs after a resume, by design)."""
+    return {k: v for k, v in _hashes(folder).items() if k != "timing.csv"}
+
+
+def _identity(folder: Path) -> tuple[str, tuple[str, ...]]:
+    """What a folder was started with, from its marker: the settings' hash and the recorded tasks."""
+    marker = json.loads((folder / "cga-folder.json").read_text())
+    return marker["settings_sha256"], tuple(t["text"] for _, t in sorted(marker.get("tasks", {}).items()))
 
 
 def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_the_same_bytes(tmp_path) -> None:
-    """Issue 9's property: random sequences of evolve, reproduce, sweep, --resume,
-    --force and kill -9 against three folders.  A refused command exits 2 and
-    changes no byte of any folder; no finished folder ever changes except by
+    """Issue 9's property, with compare and a task file edited between steps (issue
+    20): random sequences of evolve (a layout, a task), reproduce, sweep, compare,
+    --resume, --force and kill -9 against three folders.  A refused command exits 2
+    and changes no byte of any folder; no finished folder ever changes except by
     --force; every finished folder equals the uninterrupted run of the command that
-    owns it; at the end every unfinished folder resumes to those bytes.
-    ``CGA_SEQUENCE_STEPS`` sets the number of commands (default 24),
-    ``CGA_SEQUENCE_SEED`` the sequence (default 9009)."""
+    owns it with the task as it was when the folder was started; at the end every
+    unfinished folder resumes to those bytes.  ``CGA_SEQUENCE_STEPS`` sets the
+    number of commands (default 24), ``CGA_SEQUENCE_SEED`` the sequence (default 9009)."""
     import numpy as np
 
     commands = _sequence_commands(tmp_path)
-    refs, by_settings = {}, {}
+    task_file = tmp_path / "seq-task.toml"
+    refs, by_identity = {}, {}
     for name, (kind, argv) in commands.items():
-        ref = tmp_path / "ref" / name
-        subprocess.run(_cga(*argv, "--out", str(ref)), check=True, capture_output=True)
-        refs[name] = _hashes(ref)
-        by_settings[json.loads((ref / "cga-folder.json").read_text())["settings_sha256"]] = name
+        for version in (0, 1) if name in _TASK_COMMANDS else (0,):
+            task_file.write_text(_SEQ_TASKS[version])
+            ref = tmp_path / "ref" / f"{name}-{version}"
+            subprocess.run(_cga(*argv, "--out", str(ref)), check=True, capture_output=True)
+            refs[name, version] = _kept(ref)
+            by_identity[_identity(ref)] = (name, version)
+    assert len(by_identity) == len(refs)
+    task_file.write_text(_SEQ_TASKS[0])
+    version = 0
     folders = [tmp_path / f"f{i}" for i in range(3)]
-    owner: dict[Path, str] = {}                 # folder -> the command whose folder it is
+    owner: dict[Path, tuple[str, int]] = {}     # folder -> the command (and task version) whose folder it is
     rng = np.random.default_rng(np.random.SeedSequence(int(os.environ.get("CGA_SEQUENCE_SEED", "9009"))))
     env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.02"}
     counts = {"steps": 0, "refused": 0, "killed": 0, "killed inside a write": 0, "finished": 0,
-              "resumed at the end": 0}
+              "task edits": 0, "resumed at the end": 0}
     for _ in range(int(os.environ.get("CGA_SEQUENCE_STEPS", "24"))):
+        if rng.random() < 0.25:  # the user edits the task file between two commands
+            version = 1 - version
+            task_file.write_text(_SEQ_TASKS[version])
+            counts["task edits"] += 1
         folder = folders[int(rng.integers(len(folders)))]
         # Half the time the folder's own command (more runs get far), else any.
-        name = owner[folder] if folder in owner and rng.random() < 0.5 else list(commands)[int(rng.integers(4))]
+        name = owner[folder][0] if folder in owner and rng.random() < 0.5 \
+            else list(commands)[int(rng.integers(len(commands)))]
         kind, command = commands[name]
         mode = ["fresh", "fresh", "resume", "force"][int(rng.integers(4))]
+        if kind == "compare" and mode == "force":
+            mode = "fresh"  # compare has no --force
         mine = owner.get(folder)
-        finished = mine is not None and (folder / _FINISHED[commands[mine][0]]).exists()
+        mine_kind = commands[mine[0]][0] if mine is not None else None
+        finished = mine is not None and (folder / _FINISHED[mine_kind]).exists()
         started = mine is not None and any((folder / f).exists() for f in ("settings.toml", "sweep.toml"))
+        same_task = mine is not None and (mine[0] not in _TASK_COMMANDS or mine[1] == version)
         if mine is None:
             allowed = mode != "resume"
         elif mode == "resume":
-            allowed = commands[mine][0] == kind and not finished and (started or kind == "sweep")
+            # compare reads the study file (and its task) again: only the version it began with goes on
+            allowed = mine_kind == kind and not finished and (started or kind in ("sweep", "compare")) \
+                and (kind != "compare" or same_task)
         elif mode == "force" and finished:
-            allowed = commands[mine][0] == kind
+            allowed = mine_kind == kind
         else:
-            allowed = mine == name and not finished
+            allowed = mine[0] == name and not finished and same_task
         before = {f: _hashes(f) if f.exists() else None for f in folders}
         argv = _argv(command, kind, mode, folder)
         counts["steps"] += 1
@@ -382,24 +428,63 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
         # Whose folder it is now: a fresh one, or one --force replaced, is the new
         # command's once its marker is written; one killed before that is free.
         if (folder / "cga-folder.json").exists():
-            owner[folder] = by_settings[json.loads((folder / "cga-folder.json").read_text())["settings_sha256"]]
-            assert owner[folder] in (mine, name)
+            owner[folder] = by_identity[_identity(folder)]
+            assert owner[folder] in (mine, (name, version if name in _TASK_COMMANDS else 0))
         else:
             assert not folder.exists() or not [p for p in folder.iterdir() if not p.name.endswith(".tmp")]
             owner.pop(folder, None)
         for f in folders:
             if f != folder:
                 assert (_hashes(f) if f.exists() else None) == before[f], argv
-        if folder in owner and (folder / _FINISHED[commands[owner[folder]][0]]).exists():
-            assert _hashes(folder) == refs[owner[folder]], argv
+        if folder in owner and (folder / _FINISHED[commands[owner[folder][0]][0]]).exists():
+            assert _kept(folder) == refs[owner[folder]], argv
             counts["finished"] += 1
-    for folder, name in owner.items():
+    for folder, (name, started_with) in owner.items():
         kind, command = commands[name]
         if not (folder / _FINISHED[kind]).exists():
+            # a resume of a task's evolve runs on the recorded task: give it the other version to
+            # show it; a study is resumed from its file, which must be the version it began with
+            task_file.write_text(_SEQ_TASKS[started_with if kind == "compare" else 1 - started_with])
             started = any((folder / f).exists() for f in ("settings.toml", "sweep.toml"))
-            argv = _argv(command, kind, "resume" if started or kind == "sweep" else "fresh", folder)
+            argv = _argv(command, kind, "resume" if started or kind in ("sweep", "compare") else "fresh", folder)
+            if argv[1] == "--task":  # a fresh start of a task's evolve takes the task as the folder began
+                task_file.write_text(_SEQ_TASKS[started_with])
             r = subprocess.run(_cga(*argv), capture_output=True, text=True)
             assert r.returncode == 0, (argv, r.stderr)
             counts["resumed at the end"] += 1
-        assert _hashes(folder) == refs[name], name
+        assert _kept(folder) == refs[name, started_with], name
     print("command sequences:", ", ".join(f"{k} {v}" for k, v in counts.items()))
+
+
+@pytest.mark.parametrize("command", ["evolve", "reproduce"])
+def test_a_task_is_resumed_from_its_recorded_content(tmp_path, command: str) -> None:
+    """Issue 20 item 1: a task file (and the layout file it names) edited after a
+    kill -9 is not mixed into the run: --resume, from another working folder, runs
+    on the task recorded when the folder was started and ends byte-identical to the
+    uninterrupted run; the same command given again with the edited task is refused
+    and writes nothing."""
+    work = tmp_path / "work"
+    (work / "lay").mkdir(parents=True)
+    (work / "lay" / "maze.toml").write_text(MAZE)
+    (work / "lay" / "t.toml").write_text('name = "t"\nlayout = "maze.toml"\ntimer_ticks = 9000\n')
+    (work / "every2.toml").write_text("checkpoint_every = 2\nbaseline_programs = 0\n")
+    which = ["--task", "lay/t.toml"] if command == "evolve" else ["--tasks", "lay/t.toml", "--runs", "1"]
+    first = [command, *which, "--settings", "every2.toml", "--generations", "300", "--population", "12",
+             "--quiet", "--workers", "1"]
+    subprocess.run(_cga(*first, "--out", "ref"), cwd=work, check=True, capture_output=True)
+    marker = json.loads((work / "ref" / "cga-folder.json").read_text())
+    assert "timer_ticks = 9000" in marker["tasks"]["lay/t.toml"]["text"]
+    out = work / "D"
+    _interrupted([*first, "--out", "D"], out, cwd=work)
+    (work / "lay" / "t.toml").write_text('name = "t"\nlayout = "maze.toml"\ntimer_ticks = 7000\n')
+    (work / "lay" / "maze.toml").write_text(MAZE.replace("100.0, 100.0", "150.0, 150.0"))
+    before = _hashes(out)
+    r = subprocess.run(_cga(*first, "--out", "D"), cwd=work, capture_output=True, text=True)
+    assert r.returncode == 2 and "lay/t.toml: differs from the task" in r.stderr, r.stderr
+    assert _hashes(out) == before
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    r = subprocess.run(_cga(command, "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert _hashes(out) == _hashes(work / "ref")

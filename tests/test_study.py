@@ -173,3 +173,28 @@ def test_show_says_what_a_study_folder_holds(tiny, capsys) -> None:
     text = capsys.readouterr().out
     assert f"{out}: study, finished" in text and "6 cell folders begun, 6 finished" in text
     assert "paper-3/random-search/run-02: finished, fitness" in text
+
+
+def test_task_files_are_found_from_the_study_file_and_layouts_from_the_task_file(tmp_path, monkeypatch) -> None:
+    """Issue 20 item 9: a study file names its task files relative to itself, a task
+    file its layout relative to itself, whatever the working directory; the task's
+    layout is recorded with it."""
+    where = tmp_path / "studies"
+    (where / "tasks").mkdir(parents=True)
+    (where / "tasks" / "maze.toml").write_text('name = "maze"\n[[obstacles]]\ncenter = [100.0, 100.0]\n')
+    (where / "tasks" / "t.toml").write_text('name = "t"\nlayout = "maze.toml"\n')
+    (where / "s.toml").write_text('runs = 1\nbudget = 64\nmethods = ["random-search"]\ntasks = ["tasks/t.toml"]\n')
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    config = load_study(where / "s.toml")
+    assert config.tasks == ("tasks/t.toml",)
+    (cell,) = study_cells(config, tmp_path / "out")
+    assert cell.task.arenas()[0].rects == load_layout_rects(where / "tasks" / "maze.toml")
+    assert cell.task.layout_text == (where / "tasks" / "maze.toml").read_text()
+
+
+def load_layout_rects(path: Path) -> tuple:  # type: ignore[type-arg]
+    from cga.world.arena import load_layout
+
+    return load_layout(path).rects

@@ -45,17 +45,27 @@ def _add_recorded_options(p: argparse.ArgumentParser) -> None:
     if p.prog.split()[-1] in ("simulate", "verify"):
         p.add_argument("--task", help="run in this task's trials (a built-in name or a task file) instead of "
                        "the layout: each trial's arena, key and noise")
+        p.add_argument("--trial", type=int, metavar="N",
+                       help="the trial (1-based) of a task's run or --task that --trajectory and --plot show, and "
+                       "that verify checks (default: every trial for verify, trial 1 for the files)")
 
 
 def _task_trials(args: argparse.Namespace, rec: Recorded):  # type: ignore[no-untyped-def]
-    """The trials ``--task`` names for a recorded program (its robot), or None."""
+    """The trials the program runs in, and the task's name (None: a layout's one
+    trial): ``--task``'s (with the recorded robot), else those of the record."""
     if getattr(args, "task", None) is None:
-        return None
-    if args.config is not None:
-        raise InputError("command line", "--task", "a task has its own layouts; drop --config")
-    from cga.tasks import load_task
+        trials, name = rec.evaluated_in, rec.task.name if rec.task is not None else None
+    else:
+        if args.config is not None:
+            raise InputError("command line", "--task", "a task has its own layouts; drop --config")
+        from cga.tasks import load_task
 
-    return load_task(args.task).trials(rec.robot)
+        trials, name = load_task(args.task).trials(rec.robot), args.task
+    trial = getattr(args, "trial", None)
+    if trial is not None and not 1 <= trial <= trials.count:
+        raise InputError("command line", "--trial", f"{trial} is not a trial of {name or rec.arena.name} "
+                                                    f"(1 to {trials.count})")
+    return trials, name
 
 
 @contextmanager
@@ -359,7 +369,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_evolve(args: argparse.Namespace) -> int:
-    from cga.experiment import MemoTally, RunTask, evolve_run, open_folder, run_folder_default, write_run
+    from cga.experiment import (MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, run_folder_default,
+                                write_run)
     from cga.view.frontpage import write_front_page
     from cga.files import atomic_write_text
     from cga.config import to_toml
@@ -382,7 +393,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     atomic_write_text(out / "settings.toml", to_toml(config))
     bar = Progress(config.ga.generations + 1, "evolve", enabled=not args.quiet)
     if config.tasks:
-        found = load_task(name)
+        found = claimed_tasks(taken)[name]  # the task as recorded when the folder was started
         task = RunTask(name, 0, 1, config, str(out), found.arenas()[0], not args.no_memo, found)
     else:
         task = RunTask(name, 0, 1, config, str(out), arenas[name], memo=not args.no_memo)
@@ -453,9 +464,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     rec = _recorded(args)
     program, arena, robot, key = rec.program, rec.arena, rec.robot, rec.key
-    trials = _task_trials(args, rec)
-    if trials is not None:
-        return _simulate_task(args, rec, trials)
+    trials, name = _task_trials(args, rec)
+    if name is not None or trials.count > 1 or trials.walls or rec.reactive:
+        return _simulate_task(args, rec, trials, name)
     if args.evaluator == "fast":
         from cga.fast import FastEvaluator
         from cga.trials import Trials
@@ -481,46 +492,50 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _simulate_task(args: argparse.Namespace, rec: Recorded, trials) -> int:  # type: ignore[no-untyped-def]
-    """``cga simulate --task``: the program in each of the task's trials, and the fitness
-    the GA would give it (the trials' fitnesses combined)."""
+def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | None) -> int:  # type: ignore[no-untyped-def]
+    """``cga simulate`` of a task's run, a study's cell or ``--task``: the task's fitness
+    (the trials' fitnesses combined, what the run recorded) first, then each trial."""
     import numpy as np
 
-    from cga.evaluator import make_evaluator
-    from cga.trials import run_trials, trial_table
+    from cga.recorded import replayed
+    from cga.trials import run_trials
 
-    runs = run_trials(rec.program, trials, rec.key, record=bool(args.trajectory or args.plot)) \
-        if args.evaluator == "reference" or args.trajectory or args.plot else None
-    fast = make_evaluator(args.evaluator, trials, memo=False)
-    score = fast(rec.program.to_array()[None], np.array([rec.key], dtype=np.uint64))
-    if runs is None:
+    shown = (args.trial or 1) - 1
+    record = bool(args.trajectory or args.plot)
+    if args.evaluator == "reference" or rec.reactive:
+        runs = run_trials(rec.program, trials, rec.key, record=record)
+    else:
         from cga.fast import FastEvaluator
 
-        runs = [FastEvaluator(trials, memo=False).run(rec.program, rec.key, trial=t) for t in range(trials.count)]
-    table = trial_table([runs])
-    fit = trials.trial_fitness(table["x"], table["y"], table["band_samples"])[0]
-    ok = trials.trial_success(table["time_to_light"], table["band_samples"])[0]
+        fast = FastEvaluator(trials, memo=False)
+        runs = [fast.run(rec.program, rec.key, trial=t, record=record and t == shown) for t in range(trials.count)]
+    done = replayed(rec.program, trials, rec.key, runs=runs)
+    label = name or rec.arena.name
     if args.trajectory:
         from cga.report import trajectory_csv
 
-        _emit(trajectory_csv(runs[0]), args.trajectory)
+        _emit(trajectory_csv(runs[shown]), args.trajectory)
     if args.plot:
         from cga.report import plot_trajectory
 
         with _writing(args.plot):
-            plot_trajectory(runs[0], trials.arenas[0], trials.robot, args.plot,
-                            f"{Path(args.program).name}, trial 1 of {args.task}")
+            plot_trajectory(runs[shown], trials.arenas[shown], trials.robot, args.plot,
+                            f"{Path(args.program).name}, trial {shown + 1} of {trials.count} of {label}")
+    ok = np.array(done.success)
     if args.json:
-        print(json.dumps({"task": args.task, "fitness": float(score.fitness[0]), "key": rec.key,
-                          "successes": int(ok.sum()), "trials": [
-                              {**r.summary(), "trial_fitness": float(f), "success": bool(s)}
-                              for r, f, s in zip(runs, fit, ok)]}))
+        print(json.dumps({"task": label, "fitness": done.fitness, "key": rec.key, "combine": trials.combine,
+                          "fitness_function": trials.fitness, "successes": int(ok.sum()), "trials": [
+                              {**r.summary(), "trial_fitness": f, "success": s}
+                              for r, f, s in zip(runs, done.trial_fitness, done.success)]}))
         return 0
-    for t, (r, f, s) in enumerate(zip(runs, fit, ok)):
+    many = f"{trials.combine} of {trials.count} trials, " if trials.count > 1 else ""
+    what = "ticks along the walls" if trials.walls else "Equation (1)"
+    print(f"{label}: fitness {done.fitness:.1f} ({many}{what}); {int(ok.sum())}/{trials.count} trials succeeded")
+    for t, (r, f, s) in enumerate(zip(runs, done.trial_fitness, done.success)):
         print(f"trial {t + 1} ({trials.arenas[t].name}): final position ({r.x:.2f}, {r.y:.2f}), "
               f"trial fitness {f:.1f}, {'succeeded' if s else 'failed'}")
-    print(f"{args.task}: fitness {score.fitness[0]:.1f} ({trials.combine} of {trials.count} trials); "
-          f"{int(ok.sum())}/{trials.count} trials succeeded")
+    if args.trajectory or args.plot:
+        print(f"trajectory of trial {shown + 1} of {trials.count} written")
     return 0
 
 
@@ -566,6 +581,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from cga.recorded import load_recorded
 
     rec = load_recorded(args.program, robot=args.robot)
+    _machine_code_only(rec, "export")
     setup = None
     if args.target == "pybricks":
         setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
@@ -583,31 +599,46 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from cga.rcx.verification import TOLERANCE, verify
     from cga.rcx.vm import VMError
 
+    from cga.randomness import trial_key
+
     rec = _recorded(args)
+    _machine_code_only(rec, "verify")
     image = load_rcx(args.rcx) if args.rcx else None
-    trials = _task_trials(args, rec)
-    arena, key, noise = rec.arena, rec.key, rec.noise
-    if trials is not None:  # the task's first trial: its arena, key and noise
-        arena, noise = trials.arenas[0], trials.noise
-    try:
-        with _robot_limits(args.robot):
-            v = verify(rec.program, arena, rec.robot, key, image, noise)
-    except CompilerMissing as exc:
-        print(f"cga: {exc}", file=sys.stderr)
-        return 2
-    except (CompileError, VMError) as exc:
-        print(f"cga: {exc}", file=sys.stderr)
-        return 1
-    print(f"{args.program} in {arena.name}, {_key_words(rec, args.seed)}: {v.motions} motions compared, "
-          f"{v.opcodes} RCX opcodes run")
-    print(f"max deviation: position {v.max_position:.3g} units, heading {v.max_heading_deg:.3g} deg "
-          f"(tolerance {TOLERANCE:g})")
-    print(f"simulator: ({v.reference.x:.4f}, {v.reference.y:.4f}) at {v.reference.elapsed_s:.2f} s; "
-          f"virtual RCX: ({v.rcx.x:.4f}, {v.rcx.y:.4f}) at {v.rcx.elapsed_s:.2f} s")
-    if v.divergence:
-        print(f"diverged: {v.divergence}")
-    print("agree" if v.ok else "DIFFER")
-    return 0 if v.ok else 1
+    trials, name = _task_trials(args, rec)
+    picked = range(trials.count) if args.trial is None else (args.trial - 1,)
+    agree = True
+    for t in picked:  # every trial of a task (or the one --trial names): its arena, key and noise
+        arena, key = trials.arenas[t], trial_key(rec.key, t)
+        try:
+            with _robot_limits(args.robot):
+                v = verify(rec.program, arena, trials.robot, key, image, trials.noise)
+        except CompilerMissing as exc:
+            print(f"cga: {exc}", file=sys.stderr)
+            return 2
+        except (CompileError, VMError) as exc:
+            print(f"cga: {exc}", file=sys.stderr)
+            return 1
+        which = f"trial {t + 1} of {trials.count} of {name}, " if name is not None else ""
+        print(f"{args.program} in {arena.name}, {which}{_key_words(rec, args.seed)}: {v.motions} motions compared, "
+              f"{v.opcodes} RCX opcodes run")
+        print(f"max deviation: position {v.max_position:.3g} units, heading {v.max_heading_deg:.3g} deg "
+              f"(tolerance {TOLERANCE:g})")
+        print(f"simulator: ({v.reference.x:.4f}, {v.reference.y:.4f}) at {v.reference.elapsed_s:.2f} s; "
+              f"virtual RCX: ({v.rcx.x:.4f}, {v.rcx.y:.4f}) at {v.rcx.elapsed_s:.2f} s")
+        if v.divergence:
+            print(f"diverged: {v.divergence}")
+        agree = agree and v.ok
+    print("agree" if agree else "DIFFER")
+    return 0 if agree else 1
+
+
+def _machine_code_only(rec: Recorded, command: str) -> None:
+    """``export`` and ``verify`` need the machine code: a study's reactive cell is refused in one line."""
+    if rec.reactive:
+        raise InputError(str(rec.source), "", f"holds a reactive controller (a study cell of a method that "
+                                              f"evolves sensor-state segments or a network); cga {command} "
+                                              "translates the machine-code chromosome only, and reactive "
+                                              "controllers have no code translation yet")
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
@@ -617,7 +648,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     folder = Path(args.program)
     overrides = [f"--{f}" for f in ("config", "seed", "robot") if getattr(args, f) is not None]
-    if (folder / "summary.csv").is_file() or (folder / "sweep.csv").is_file():
+    if any((folder / name).is_file() for name in ("summary.csv", "sweep.csv", "comparison.csv")):
         if overrides or args.output:
             raise InputError("command line", "", f"a results folder is shown as recorded; drop "
                                                  f"{', '.join(overrides + (['-o'] if args.output else []))}")
@@ -632,10 +663,16 @@ def _cmd_view(args: argparse.Namespace) -> int:
         if (rec.folder / "settings.toml").is_file():
             print(f"wrote {write_front_page(rec.folder)}")
         return 0
+    from dataclasses import replace
+
+    from cga.view.replay import task_words
+
     out = Path(args.output) if args.output else Path(rec.source.stem + ".html")
     name = rec.folder.name if rec.folder is not None else rec.source.name
     title = f"{name} in {rec.arena.name}, {_key_words(rec, args.seed)}"
-    replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key)
+    replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key, noise=rec.noise, walls=rec.walls)
+    if rec.task is not None:
+        replay = replace(replay, task=task_words(rec.task.name, rec.evaluated_in, rec.replay().fitness))
     atomic_write_text(out, replay_page(title, rec.arena, rec.robot, [replay]))
     print(f"wrote {out}")
     return 0

@@ -39,21 +39,21 @@ from cga.baseline import BASELINE_PARTS, BaselineResult, merge_baselines, random
 from cga.config import build, load_toml, to_toml
 from cga.evaluator import EVALUATORS
 from cga.files import atomic_write_text
-from cga.folder import REPRODUCE, Claim, FolderKind, claim
+from cga.folder import MARKER, REPRODUCE, Claim, FolderKind, claim
 from cga.ga import GAConfig
 from cga.jobs import Job, WorkerFailure, gather
 from cga.programfile import read_text_file
 from cga.run import (DEFAULT_TRIALS, ROBUSTNESS_TRIALS, MemoTally, RunOutput, RunResult, RunTask, evolve_run,
                      layout_slug, load_run, robustness_cells, run_identity, run_seed, write_run)
 from cga.summary import LAYOUT_COLUMNS, by_layout, layout_row, write_summary
-from cga.tasks import Task, load_task
-from cga.world.arena import Arena, builtin_layout, layout_from_text, load_layout
+from cga.tasks import Task, load_task, task_from_text
+from cga.world.arena import PAPER_LAYOUTS, Arena, builtin_layout, builtin_layout_text, layout_from_text, load_layout
 from cga.world.robot import RobotModel
 
 # The names of one run (cga.run), the baseline (cga.baseline), the jobs (cga.jobs) and the
 # tables (cga.summary) are re-exported: they were this module's before it was split.
 __all__ = [
-    "ExperimentConfig", "Plan", "load_settings", "plan", "open_folder", "plan_claimed", "execute", "reproduce",
+    "ExperimentConfig", "Plan", "load_settings", "plan", "open_folder", "claimed_tasks", "plan_claimed", "execute", "reproduce",
     "run_folder_default", "replace_config",
     "RunTask", "RunResult", "RunOutput", "MemoTally", "DEFAULT_TRIALS", "ROBUSTNESS_TRIALS", "layout_slug",
     "run_seed", "run_identity", "evolve_run", "write_run", "load_run", "robustness_cells",
@@ -131,18 +131,31 @@ def open_folder(config: ExperimentConfig, out: Path, kind: FolderKind = REPRODUC
     """Check that ``out`` may hold ``config``'s runs (:func:`cga.folder.claim`) and load
     every layout, writing nothing; the claim and the arenas, by layout name.
 
-    Layout files are read now, except on ``resume``: then the copies the folder
-    recorded are used, wherever the command runs from.
+    Layout and task files are read now, except on ``resume``: then the copies the
+    folder recorded are used, wherever the command runs from (:func:`claimed_tasks`).
     """
     files: dict[str, str | None] = {}
     for layout in config.layouts:
-        if builtin_layout(layout) is None:
+        builtin = builtin_layout(layout)
+        if builtin in PAPER_LAYOUTS:
+            continue
+        if builtin is not None:
+            files[layout] = None if resume else builtin_layout_text(builtin)
+        else:
             files[layout] = None if resume or not Path(layout).is_file() else read_text_file(layout)
+    tasks = {name: None if resume else to_toml(load_task(name)) for name in config.tasks}
     taken = claim(Path(out), kind, to_toml(config), files, resume=resume, force=force, look=look,
-                  finished_ok=finished_ok)
+                  finished_ok=finished_ok, tasks=tasks)
     arenas = {layout: load_layout(layout) if layout not in files else layout_from_text(taken.marker.layouts[layout], layout)
               for layout in config.layouts}
     return taken, arenas
+
+
+def claimed_tasks(taken: Claim) -> dict[str, Task]:
+    """The tasks a claimed folder runs on, by name: the copies its marker recorded when
+    it was started (:func:`cga.folder.claim`), never the files as they are now."""
+    return {name: task_from_text(text, f"{taken.folder / MARKER}: task {name!r}")
+            for name, text in taken.marker.tasks.items()}
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,7 +182,8 @@ def plan_claimed(config: ExperimentConfig, taken: Claim, arenas: dict[str, Arena
     out = taken.folder
     taken.take()
     atomic_write_text(out / "settings.toml", to_toml(config))
-    loaded = {name: load_task(name) for name in config.tasks}
+    recorded = claimed_tasks(taken)
+    loaded = {name: recorded[name] for name in config.tasks}
     entries: list[tuple[str, Arena, Task | None]] = [(layout, arenas[layout], None) for layout in config.layouts]
     entries += [(name, task.arenas()[0], task) for name, task in loaded.items()]
     tasks = tuple(

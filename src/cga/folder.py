@@ -5,7 +5,8 @@ the point folders of a sweep) starts with ``cga-folder.json``, written atomicall
 before anything else::
 
     {"format": "cga-folder", "version": 1, "kind": "evolve",
-     "settings_sha256": "...", "layouts": {"maze.toml": {"sha256": "...", "text": "..."}}}
+     "settings_sha256": "...", "layouts": {"maze.toml": {"sha256": "...", "text": "..."}},
+     "tasks": {"t.toml": {"sha256": "...", "text": "..."}}}
 
 * ``kind``: a name in :data:`KINDS`, the registry other commands extend with
   :func:`register_kind`; each kind names the file whose presence marks the folder
@@ -15,7 +16,13 @@ before anything else::
   ``settings.toml``, or of the sweep file).
 * ``layouts``: the content of every layout *file* the folder uses, by the name the
   settings give it; a resume uses this copy, not the file (which may have moved or
-  changed).  Built-in layouts ship with the package and are not copied.
+  changed).  Built-in layouts are copied too (an upgrade that changed one does not
+  change a resumed run), all but the paper's three (``1``, ``2``, ``3``): §IV.D fixes
+  them, a test pins their bytes, and the folder of ``cga reproduce`` keeps its bytes.
+* ``tasks`` (only when the settings name tasks): each task, by the name the settings
+  give it, as the TOML of the task loaded when the folder was started, its layout's
+  content inside (:func:`cga.tasks.task_from_text`); a resume runs on this copy, and
+  the same command given again with a task that now differs is refused.
 
 :func:`claim` decides, before anything is written, whether a command may use a
 folder: only a folder that does not exist yet (or is empty), or an unfinished
@@ -80,8 +87,8 @@ EVOLVE = register_kind(FolderKind("evolve", FRONT_PAGE, "cga evolve --resume {di
 SWEEP = register_kind(FolderKind("sweep", FRONT_PAGE, "cga sweep SWEEP.toml --out {dir} --resume"))
 SWEEP_POINT = register_kind(FolderKind("sweep-point", FRONT_PAGE,
                                        "cga sweep SWEEP.toml --out <the sweep's folder> --resume"))
-#: A study of ``cga compare`` (:mod:`cga.study`): finished once its report is written.
-STUDY = register_kind(FolderKind("study", "comparison.md", "cga compare STUDY.toml --out {dir} --resume"))
+#: A study of ``cga compare`` (:mod:`cga.study`): finished once its front page is written, after its report.
+STUDY = register_kind(FolderKind("study", FRONT_PAGE, "cga compare STUDY.toml --out {dir} --resume"))
 
 
 def sha256_text(text: str) -> str:
@@ -97,17 +104,24 @@ class Marker:
         kind: the folder's kind (a key of :data:`KINDS`).
         settings_sha256: of the settings text the folder was started with.
         layouts: layout file name (as the settings give it) -> its TOML text.
+        tasks: task name (as the settings give it) -> the task's recorded TOML text.
     """
 
     kind: str
     settings_sha256: str
     layouts: Mapping[str, str] = field(default_factory=dict)
+    tasks: Mapping[str, str] = field(default_factory=dict)
 
     def to_json(self) -> str:
-        """The marker file's text (the same bytes for the same marker)."""
-        layouts = {name: {"sha256": sha256_text(text), "text": text} for name, text in sorted(self.layouts.items())}
-        return json.dumps({"format": "cga-folder", "version": _VERSION, "kind": self.kind,
-                           "settings_sha256": self.settings_sha256, "layouts": layouts}, indent=1) + "\n"
+        """The marker file's text (the same bytes for the same marker; ``tasks`` only when there are some)."""
+        def copies(texts: Mapping[str, str]) -> dict[str, dict[str, str]]:
+            return {name: {"sha256": sha256_text(text), "text": text} for name, text in sorted(texts.items())}
+
+        data = {"format": "cga-folder", "version": _VERSION, "kind": self.kind,
+                "settings_sha256": self.settings_sha256, "layouts": copies(self.layouts)}
+        if self.tasks:
+            data["tasks"] = copies(self.tasks)
+        return json.dumps(data, indent=1) + "\n"
 
 
 def read_marker(folder: Path) -> Marker | None:
@@ -121,21 +135,26 @@ def read_marker(folder: Path) -> Marker | None:
         return None
     where = str(path)
     data = read_record(path, "cga-folder", _VERSION, "folder marker")
-    kind, digest, layouts = data.get("kind"), data.get("settings_sha256"), data.get("layouts", {})
+    kind, digest = data.get("kind"), data.get("settings_sha256")
     if kind not in KINDS:
         raise InputError(where, "key 'kind'", f"unknown folder kind {kind!r} (known: {', '.join(KINDS)})")
     if not isinstance(digest, str):
         raise InputError(where, "key 'settings_sha256'", "expected a string")
-    if not isinstance(layouts, dict):
-        raise InputError(where, "key 'layouts'", "expected a table")
-    texts: dict[str, str] = {}
-    for name, entry in layouts.items():
-        text = entry.get("text") if isinstance(entry, dict) else None
-        if not isinstance(text, str) or entry.get("sha256") != sha256_text(text):
-            raise InputError(where, f"key 'layouts.{name}'", "the recorded layout does not match its sha256 "
-                                                             "(tampered or damaged)")
-        texts[name] = text
-    return Marker(kind, digest, texts)
+
+    def copies(key: str, what: str) -> dict[str, str]:
+        entries = data.get(key, {})
+        if not isinstance(entries, dict):
+            raise InputError(where, f"key {key!r}", "expected a table")
+        texts: dict[str, str] = {}
+        for name, entry in entries.items():
+            text = entry.get("text") if isinstance(entry, dict) else None
+            if not isinstance(text, str) or entry.get("sha256") != sha256_text(text):
+                raise InputError(where, f"key '{key}.{name}'", f"the recorded {what} does not match its sha256 "
+                                                               "(tampered or damaged)")
+            texts[name] = text
+        return texts
+
+    return Marker(kind, digest, copies("layouts", "layout"), copies("tasks", "task"))
 
 
 def _empty(folder: Path) -> bool:
@@ -208,7 +227,8 @@ class Claim:
 
 
 def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, str | None] | None = None, *,
-          resume: bool = False, force: bool = False, look: bool = True, finished_ok: bool = False) -> Claim:
+          resume: bool = False, force: bool = False, look: bool = True, finished_ok: bool = False,
+          tasks: Mapping[str, str | None] | None = None) -> Claim:
     """May ``kind``'s command, with these settings and layouts, use ``folder``?
 
     Writes nothing: the caller calls :meth:`Claim.take` once every check of the
@@ -220,7 +240,7 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
         settings: the settings text it runs with (hashed into the marker).
         layouts: each layout file the settings name -> its text as read now, or
             None where the file cannot be read (a resume from another folder): then
-            the recorded copy is used.  Built-in layouts are left out.
+            the recorded copy is used.  The paper's layouts 1, 2, 3 are left out.
         resume: ``--resume`` was given: the folder must be an unfinished ``kind``,
             and layouts come from the recorded copies, whatever the files hold now.
         force: ``--force``: a finished folder of ``kind`` is replaced.
@@ -228,22 +248,28 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
         finished_ok: a finished folder of ``kind`` with the same settings is continued
             (the points of a resumed sweep: their summaries are written again, with
             the same bytes).
+        tasks: each task the settings name -> its recorded TOML as loaded now
+            (:func:`cga.tasks.load_task`), or None on a resume: as ``layouts``.
 
     Returns:
-        the claim; its ``marker.layouts`` holds the layout texts to run with.
+        the claim; its ``marker.layouts`` and ``marker.tasks`` hold the layouts and tasks to run with.
 
     Raises:
         InputError: naming the folder (or the layout), with what is wrong.
     """
     folder = Path(folder)
-    layouts = dict(layouts or {})
+    layouts, tasks = dict(layouts or {}), dict(tasks or {})
     where = str(folder)
 
     def started_now() -> Marker:
         missing = [name for name, text in layouts.items() if text is None]
         if missing:
             raise InputError(missing[0], "", "no such layout file (built-in layouts: 1, 2, 3)")
-        return Marker(kind.name, sha256_text(settings), {k: v for k, v in layouts.items() if v is not None})
+        missing = [name for name, text in tasks.items() if text is None]
+        if missing:
+            raise InputError(missing[0], "", "no such task file")
+        return Marker(kind.name, sha256_text(settings), {k: v for k, v in layouts.items() if v is not None},
+                      {k: v for k, v in tasks.items() if v is not None})
 
     if resume:
         marker = expect_kind(folder, kind)
@@ -268,14 +294,15 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
         raise InputError(where, "", f"holds unfinished results (kind {kind.name!r}) started with other settings; "
                                     "choose another --out (or continue it with its own settings: "
                                     f"{_describe(folder, kind)})")
-    for name, text in layouts.items():
-        recorded = marker.layouts.get(name)
-        if recorded is None:
-            raise InputError(str(folder / MARKER), f"key 'layouts.{name}'", "the layout is not recorded; "
-                                                                           "this folder cannot be resumed")
-        if not resume and text is not None and text != recorded:
-            raise InputError(name, "", f"differs from the layout {where} was started with "
-                                       f"(recorded in {MARKER}); restore it or choose another --out")
+    for key, given, kept in (("layout", layouts, marker.layouts), ("task", tasks, marker.tasks)):
+        for name, text in given.items():
+            recorded = kept.get(name)
+            if recorded is None:
+                raise InputError(str(folder / MARKER), f"key '{key}s.{name}'", f"the {key} is not recorded; "
+                                                                               "this folder cannot be resumed")
+            if not resume and text is not None and text != recorded:
+                raise InputError(name, "", f"differs from the {key} {where} was started with "
+                                           f"(recorded in {MARKER}); restore it or choose another --out")
     return Claim(folder, marker, fresh=False)
 
 
@@ -315,6 +342,39 @@ def _holdings(folder: Path) -> str:
     return f"{len(files)} files, {size / 1024:.0f} KiB: {', '.join(top)}"
 
 
+def _run_of(folder: Path) -> Path | None:
+    """The results folder (one with a marker) a run folder lies in, up to three levels
+    up (a reproduce's ``OUT/config1/run-1``, a sweep's point, a study's
+    ``OUT/task/method/run-01``); None if ``folder`` is no such run folder."""
+    if not any((folder / name).is_file() for name in ("run.json", "log.csv", "checkpoint.json")):
+        return None
+    for parent in list(folder.parents)[:3]:
+        if (parent / MARKER).is_file():
+            return parent
+    return None
+
+
+def _describe_run(folder: Path, results: Path) -> list[str]:
+    """``cga show`` of a run folder inside a results folder."""
+    marker = read_marker(results)
+    assert marker is not None
+    record = folder / "run.json"
+    lines = [f"{folder}: a run folder of the {marker.kind} folder {results}, "
+             f"{_run_progress(folder, None)}"]
+    if record.is_file():
+        try:
+            data = json.loads(record.read_text(encoding="utf-8"))
+            what = {k: data[k] for k in ("layout", "task", "method", "kind", "run", "seed", "generations", "steps",
+                                        "evaluations") if k in data}
+            lines.append("run: " + ", ".join(f"{k} {v}" for k, v in what.items()))
+        except (OSError, ValueError):
+            lines.append("run: run.json unreadable")
+    if (folder / "task.toml").is_file():
+        lines.append("task: task.toml (the task as it ran, its layout inside)")
+    lines.append(f"holds: {_holdings(folder)}")
+    return lines
+
+
 def describe(folder: Path) -> list[str]:
     """``cga show DIR``: what a results folder is, how far it got, and what it holds.
 
@@ -328,7 +388,11 @@ def describe(folder: Path) -> list[str]:
         raise InputError(str(folder), "", "is not a folder")
     marker = read_marker(folder)
     if marker is None:
-        raise InputError(str(folder), "", f"holds no {MARKER}: not a results folder of this cga")
+        inside = _run_of(folder)
+        if inside is None:
+            raise InputError(str(folder), "", f"holds no {MARKER}: not a results folder of this cga, nor a run "
+                                              "folder inside one")
+        return _describe_run(folder, inside)
     kind = KINDS[marker.kind]
     finished = (folder / kind.finished).exists()
     lines = [f"{folder}: {kind.name}, {'finished' if finished else 'unfinished'}"
@@ -347,7 +411,9 @@ def describe(folder: Path) -> list[str]:
         lines += [f"{p.relative_to(folder)}: {_run_progress(p, None)}" for p in cells]
     elif (folder / "settings.toml").is_file():
         config = load_settings(folder / "settings.toml")
-        lines.append(f"settings: settings.toml: seed {config.seed}, layouts {', '.join(config.layouts)}, "
+        where = ", ".join(([f"layouts {', '.join(config.layouts)}"] if config.layouts else [])
+                          + ([f"tasks {', '.join(config.tasks)}"] if config.tasks else []))
+        lines.append(f"settings: settings.toml: seed {config.seed}, {where}, "
                      f"{config.runs} runs, {config.ga.generations} generations, population {config.ga.population}")
         if kind is EVOLVE:
             lines.append(f"run: {_run_progress(folder, config.ga.generations)}")
@@ -360,5 +426,7 @@ def describe(folder: Path) -> list[str]:
         lines.append("settings: none yet (stopped before it began)")
     for name in marker.layouts:
         lines.append(f"layout {name}: recorded in {MARKER}")
+    for name in marker.tasks:
+        lines.append(f"task {name}: recorded in {MARKER}")
     lines.append(f"holds: {_holdings(folder)}")
     return lines

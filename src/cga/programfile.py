@@ -297,28 +297,43 @@ def load_program(path: str | Path) -> Program:
     return parse_text(text, name)
 
 
-_STAMP_RE = re.compile(r"\b(seed|layout|generation|fitness|key)\s+(-?[0-9][0-9.e+-]*)")
+#: Where a stamp's key begins: the start of its words or ``, `` before a key of :data:`META_KEYS`.
+_STAMP_KEY_RE = re.compile(r"(?:^|, )(" + "|".join(META_KEYS) + r") ")
+
+
+def parse_stamp(words: str) -> Meta:
+    """The ``meta`` a stamp's words (:func:`stamp_words`) give back: every key's
+    value runs to the next key, so a layout (``paper-2``, ``maze.toml``) is read
+    whole; numbers that do not read as numbers are left out, as is the spawn key."""
+    marks = list(_STAMP_KEY_RE.finditer(words))
+    meta: Meta = {}
+    for m, after in zip(marks, [*marks[1:], None]):
+        key, value = m.group(1), words[m.end(): after.start() if after else len(words)].strip()
+        if key == "layout":
+            if value:
+                meta[key] = value
+            continue
+        try:
+            if key in ("seed", "generation", "key"):
+                meta[key] = int(value)
+            elif key == "fitness":
+                meta[key] = float(value)
+        except ValueError:
+            continue
+    return meta
 
 
 def load_program_meta(path: str | Path) -> tuple[Program, Meta]:
     """A program file and what it says of itself: JSON's ``meta``, or the stamp line
-    (``; cga-program format 1, seed 1, ...``) of a Scheme or text file.  Only
-    numbers are taken from a stamp; an unstamped file gives ``{}``."""
+    (``; cga-program format 1, seed 1, ...``) of a Scheme or text file
+    (:func:`parse_stamp`).  An unstamped file gives ``{}``."""
     program = load_program(path)
     text = read_text_file(path)
     if Path(path).suffix.lower() == ".json":
         return program, json.loads(text).get("meta", {})  # checked by parse_json
     first = text.lstrip().split("\n", 1)[0]
-    meta = {}
-    if first.startswith((";", "//")) and "format" in first:
-        for key, value in _STAMP_RE.findall(first):
-            try:
-                meta[key] = int(value) if key in ("seed", "generation", "key") else float(value)
-            except ValueError:
-                continue
-            if key == "layout":
-                meta[key] = value
-    return program, meta
+    stamp = re.match(r"(?:;|//)\s*cga[- ]program,? format \d+, ", first)
+    return program, parse_stamp(first[stamp.end():].rstrip()) if stamp else {}
 
 
 def save_formats(program: Program, meta: Meta | None = None) -> dict[str, str]:

@@ -10,7 +10,9 @@ its files as bytes (:class:`RunOutput`); :func:`write_run` writes them atomicall
     best.nqc             it as NQC for the RCX (``cga verify`` checks the translation)
     trajectory.csv trajectory.png     its path (Figures 4-5)
     replay.html          its path in motion, with the program running (``cga view``)
-    run.json             the run's record, written last
+    run.json             the run's record, written last; a task's run keeps the task's
+                         fitness (its trials' combined) apart from each trial's figures
+                         (``"trials"``: position, least distance, time to the light, fitness)
 
 Seeds: run ``r`` of the layout in slot ``s`` uses ``SeedSequence(seed, spawn_key=(s, r))``.
 """
@@ -235,7 +237,7 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
             "generation": last.generation, "fitness": last.best, "key": last.best_key}
     files = {"log.csv": log_csv(history).encode(), "best_programs.scm": _best_programs(history).encode()}
     files |= best_files(program, meta, trials, evaluation, trace, run_title(arena, task.run, last.generation),
-                        f"run {task.run}")
+                        f"run {task.run}", task.task.name if task.task is not None else "")
     if task.task is not None:
         files[TASK_FILE] = to_toml(task.task).encode()
         files["task.json"] = (json.dumps(_task_record(task.task, program, cfg, score), indent=1) + "\n").encode()
@@ -251,10 +253,26 @@ def evolve_run(task: RunTask, tick: Callable[[int], None] | None = None, workers
     # folders gives the same bytes.
     record = {"format": "cga-run", "version": FORMAT_VERSION, **asdict(result)}
     del record["folder"]
+    if task.task is not None:  # the task's fitness, and each trial's own figures beside it (never mixed)
+        record = {k: v for k, v in record.items() if k not in _TRIAL_FIGURES}
+        record["trials"] = _trial_figures(program, trials, last.best_key)
     files["run.json"] = (json.dumps(record, indent=1) + "\n").encode()
     memo = getattr(evaluate, "memo", None)
     return RunOutput(result, files, memo.hits if memo is not None else 0, last.evaluations,
                      robustness_cells(program, arena, cfg))
+
+
+#: What one trial gave, kept per trial in a task's ``run.json`` (``"trials"``).
+_TRIAL_FIGURES = ("x", "y", "min_distance", "reached", "time_to_light_s", "elapsed_s")
+
+
+def _trial_figures(program: Program, trials: Trials, key: int) -> list[dict[str, Any]]:
+    """Each trial's figures (the reference executor's, with the trial's key) and its fitness and success."""
+    from cga.recorded import replayed
+
+    done = replayed(program, trials, key)
+    return [{"trial": t + 1, **{k: getattr(r, k) for k in _TRIAL_FIGURES}, "fitness": f, "success": ok}
+            for t, (r, f, ok) in enumerate(zip(done.runs, done.trial_fitness, done.success))]
 
 
 def _task_record(task: Task, program: Program, config: ExperimentConfig, training: float) -> dict[str, Any]:
@@ -314,6 +332,9 @@ def load_run(path: Path) -> RunResult:
     data = json.loads(path.read_text())
     data.pop("format", None)
     data.pop("version", None)
+    trials = data.pop("trials", None)
+    if trials:  # a task's run: the summary's position columns are its trial 1's
+        data |= {k: trials[0][k] for k in _TRIAL_FIGURES}
     data["spawn_key"] = tuple(data["spawn_key"])
     data["best_curve"] = tuple(data["best_curve"])
     return RunResult(**data, folder=str(path.parent))

@@ -26,12 +26,16 @@ The folder::
       <task>/<method>/run-01/  one cell: log.csv, best.*, trajectory, replay.html, run.json (last);
                                a checkpoint while it is unfinished
       comparison.csv, comparison.md, convergence_<task>.png, final_fitness.png, success.png
+      index.html               the front page: the report's tables and plots, a link to every
+                               cell's replay (cga.view.frontpage); written last
       timing.csv               wall time of each cell and of each invocation: the one file
                                that differs between machines and after a resume
 
-``comparison.md`` is written last; it marks the study finished (a finished study is
-never overwritten; ``--resume`` continues an unfinished one, and finished cells are
-not redone).
+``index.html`` is written last, after the report; it marks the study finished (a
+finished study is never overwritten; ``--resume`` continues an unfinished one, and
+finished cells are not redone).  Each cell's folder holds ``task.toml``, the task as
+it ran with its layout's content, so that ``cga simulate``, ``verify``, ``view``,
+``export`` and ``robustness`` replay the cell from its folder alone.
 
 Fairness: every method gets the study's budget.  Run ``r`` of task ``t`` uses
 ``SeedSequence(seed, spawn_key=(task_key(t), r))`` for every method, where
@@ -67,11 +71,13 @@ from cga.jobs import Job, gather
 from cga.methods import PAPER_BUDGET, run
 from cga.methods.registry import method_entry, method_settings
 from cga.programfile import FORMAT_VERSION
+from cga.recorded import TASK_FILE
 from cga.run import LogAppender, layout_slug, log_csv, resume, write_run_files
 from cga.stats import first_success
 from cga.tasks import Task, load_task
 from cga.tasks.task import BUILTIN_TASKS
 from cga.trials import WALL_SUCCESS, Trials
+from cga.view.frontpage import write_front_page
 from cga.view.replay import run_title
 
 __all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "load_study", "quick", "task_key", "cell_seed",
@@ -96,6 +102,8 @@ class StudyConfig:
         checkpoint_every: a checkpoint every this many steps of a method (0: none).
         settings: method name -> its settings (a dataclass of the registry); a
             method not named here has its defaults.
+        folder: the folder task files are found from: the study file's (not a key
+            of the file; "" is the working directory).
     """
 
     seed: int = 1
@@ -106,6 +114,14 @@ class StudyConfig:
     evaluator: str = "fast"
     checkpoint_every: int = 50
     settings: Mapping[str, Any] = field(default_factory=dict)
+    folder: str = field(default="", compare=False)
+
+    def task_path(self, task: str) -> str:
+        """Where task ``task`` is read from: a built-in name as it is, a task file
+        relative to :attr:`folder` (the study file's)."""
+        if task in BUILTIN_TASKS or Path(task).is_absolute():
+            return task
+        return str(Path(self.folder) / task)
 
     def __post_init__(self) -> None:
         if not 0 <= self.seed < 2**128:
@@ -145,6 +161,8 @@ def load_study(path: str | Path) -> StudyConfig:
     """
     where = str(path)
     data = load_toml(path)
+    if "folder" in data:
+        raise InputError(where, "key 'folder'", "unknown key (task files are found from the study file's folder)")
     tables = data.pop("settings", {})
     if not isinstance(tables, dict):
         raise InputError(where, "key 'settings'", "expected a table of method settings ([settings.NAME])")
@@ -157,7 +175,7 @@ def load_study(path: str | Path) -> StudyConfig:
         if not isinstance(table, dict):
             raise InputError(where, f"key 'settings.{name}'", "expected a table")
         settings[name] = method_settings(name, table, where, f"settings.{name}.")
-    config = dataclasses.replace(base, settings=settings)
+    config = dataclasses.replace(base, settings=settings, folder=str(Path(path).parent))
     check(config, where)
     return config
 
@@ -174,10 +192,10 @@ def check(config: StudyConfig, where: str) -> None:
         except ValueError as exc:
             raise InputError(where, "key 'budget'", f"{name}: {exc}") from None
     for task in config.tasks:
-        if task not in BUILTIN_TASKS and not Path(task).is_file():
-            raise InputError(where, "key 'tasks'", f"{task!r}: no such task file (built-in tasks: "
-                                                   f"{', '.join(BUILTIN_TASKS)})")
-        load_task(task)  # a bad task file: its own line, naming it
+        if task not in BUILTIN_TASKS and not Path(config.task_path(task)).is_file():
+            raise InputError(where, "key 'tasks'", f"{task!r}: no such task file beside the study file (built-in "
+                                                   f"tasks: {', '.join(BUILTIN_TASKS)})")
+        load_task(config.task_path(task))  # a bad task file: its own line, naming it
 
 
 def quick(config: StudyConfig) -> StudyConfig:
@@ -188,14 +206,15 @@ def quick(config: StudyConfig) -> StudyConfig:
 
 #: The top-level keys of a study (all but ``settings``), as a dataclass :func:`cga.config.to_toml` writes.
 _TopLevel = dataclasses.make_dataclass(
-    "_TopLevel", [(f.name, f.type) for f in dataclasses.fields(StudyConfig) if f.name != "settings"], frozen=True)
+    "_TopLevel", [(f.name, f.type) for f in dataclasses.fields(StudyConfig) if f.name not in ("settings", "folder")],
+    frozen=True)
 
 
 def study_text(config: StudyConfig) -> str:
     """The study as run (``study.toml``, hashed into the folder's marker): its keys,
     every method's resolved settings (the budget applied) and every task's content,
     so a changed task file or method default is never mixed into a study begun before."""
-    top = {f.name: getattr(config, f.name) for f in dataclasses.fields(config) if f.name != "settings"}
+    top = {f.name: getattr(config, f.name) for f in dataclasses.fields(config) if f.name not in ("settings", "folder")}
     lines = ["# The study as run, a record (cga compare takes the study file itself: a method's resolved",
              "# settings below hold keys, like the GA's generations, that the study's budget sets)",
              to_toml(_TopLevel(**top)).rstrip("\n")]
@@ -203,7 +222,7 @@ def study_text(config: StudyConfig) -> str:
         resolved = method_entry(name).with_budget(config.method_settings(name), config.budget)
         lines += ["", f"# {name}: its settings with the study's budget", to_toml(resolved, f"settings.{name}").rstrip("\n")]
     for task in config.tasks:
-        lines += ["", f"# task {task!r} as run", "# " + to_toml(load_task(task)).rstrip("\n").replace("\n", "\n# ")]
+        lines += ["", f"# task {task!r} as run", "# " + to_toml(load_task(config.task_path(task))).rstrip("\n").replace("\n", "\n# ")]
     return "\n".join(lines) + "\n"
 
 
@@ -304,7 +323,8 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
     files = {"log.csv": log_csv(history).encode()}
     files |= kind.files(last.best_program, meta, trials=trials, key=last.best_key,
                               title=f"{cell.method}: " + run_title(trials.arenas[0], cell.run, last.generation),
-                              label=f"{cell.method} run {cell.run}")
+                              label=f"{cell.method} run {cell.run}", task=cell.task.name)
+    files[TASK_FILE] = to_toml(cell.task).encode()  # the task as it ran, its layout inside: the cell replays alone
     firsts = first_success([succeeded(r, trials) for r in history], [r.evaluations for r in history])
     record = {
         "format": "cga-study-run", "version": FORMAT_VERSION, "task": cell.task_name, "method": cell.method,
@@ -319,7 +339,7 @@ def evolve_cell(cell: Cell, tick: Callable[[int], None] | None = None) -> CellOu
 
 def study_cells(config: StudyConfig, out: Path, memo: bool = True) -> list[Cell]:
     """Every cell of the study, task by task, method by method, run by run."""
-    tasks = {name: load_task(name) for name in config.tasks}
+    tasks = {name: load_task(config.task_path(name)) for name in config.tasks}
     cells = []
     for name in config.tasks:
         for method in config.methods:
@@ -363,5 +383,6 @@ def compare(config: StudyConfig, out: Path, workers: int = 1,
 
     gather([Job(evolve_cell, (c,), config.budget) for c in todo], executor, tick, on_done, workers=workers)
     report = write_report(config, out, cells)
+    write_front_page(out)  # the report's tables and plots, a link to every cell's replay
     append_line(timing, f"invocation,,,,{time.monotonic() - t0:.3f}\n")
     return report

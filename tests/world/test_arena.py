@@ -58,3 +58,18 @@ def test_bad_layout_names_the_key(tmp_path, text: str, words: str) -> None:
     with pytest.raises(InputError) as err:
         load_layout(p)
     assert "bad.toml" in str(err.value) and words in str(err.value)
+
+
+def test_the_papers_three_layouts_are_pinned() -> None:
+    """Results folders do not copy the paper's layouts 1, 2, 3 (issue 20 item 1:
+    ``cga reproduce``'s folder keeps its bytes): so they must never change. Every
+    other built-in layout is copied into the folders that use it."""
+    import hashlib
+    from importlib import resources
+
+    pinned = {"config1": "38737217537d3594fd074a9ec516d465f8070dc7f6cb4efaa8944c43f19fac7d",
+              "config2": "54165fe5ba26305a364d1269a06839005028348fb580bdb184172660bfc4dac5",
+              "config3": "f3837bc7bf34cca62de79b32b944cbd9b8f6d433a09b456caaeb5cc4cb0cb24c"}
+    for name, digest in pinned.items():
+        data = (resources.files("cga.world") / "layouts" / f"{name}.toml").read_bytes()
+        assert hashlib.sha256(data).hexdigest() == digest, name

@@ -49,10 +49,11 @@ class ControllerKind(Protocol):
         ...
 
     def files(self, controller: np.ndarray, meta: Mapping[str, Any], *, trials: Trials, key: int,
-              title: str, label: str) -> dict[str, bytes]:
+              title: str, label: str, task: str = "") -> dict[str, bytes]:
         """The ``best.*`` files of a run folder for the final best ``controller``
         (``meta``: the stamp its program files carry; ``title`` and ``label``: of
-        its plots and replay), its trajectory recorded in trial 0 of ``trials``
+        its plots and replay; ``task``: the task's name, which its replay names
+        with the task's fitness), its trajectory recorded in trial 0 of ``trials``
         with ``key``."""
         ...
 

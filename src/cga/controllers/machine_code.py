@@ -26,7 +26,7 @@ from cga.tasks import Task
 from cga.trace import Trace
 from cga.trials import Trials, run_trials
 from cga.view.frontpage import RUN_REPLAY
-from cga.view.replay import Replay, replay_page
+from cga.view.replay import Replay, replay_page, task_words
 from cga.world.robot import RobotModel
 
 __all__ = ["MachineCode", "MACHINE_CODE", "best_files", "recorded_best"]
@@ -40,16 +40,18 @@ def recorded_best(program: Program, trials: Trials, key: int) -> tuple[Evaluatio
 
 
 def best_files(program: Program, meta: Mapping[str, Any], trials: Trials, evaluation: Evaluation, trace: Trace,
-               title: str, label: str) -> dict[str, bytes]:
+               title: str, label: str, task: str = "") -> dict[str, bytes]:
     """``best.scm``, ``best.json``, ``best.txt``, ``best.nqc``, ``trajectory.csv``,
     ``trajectory.png`` and the replay page of a run's final best ``program``
-    (``evaluation``, ``trace``: :func:`recorded_best`'s)."""
+    (``evaluation``, ``trace``: :func:`recorded_best`'s; ``task``: the task's name,
+    which the page names with its fitness, ``meta``'s)."""
     arena, robot = trials.arenas[0], trials.robot
     files = {f"best{suffix}": text.encode() for suffix, text in save_formats(program, dict(meta)).items()}
     files["best.nqc"] = to_nqc(program, dict(meta), robot).encode()
     files["trajectory.csv"] = trajectory_csv(evaluation).encode()
     files["trajectory.png"] = render_trajectory(evaluation, arena, robot, title)
-    files[RUN_REPLAY] = replay_page(title, arena, robot, [Replay(label, program, evaluation, trace)]).encode()
+    words = task_words(task, trials, float(meta["fitness"])) if task else ""
+    files[RUN_REPLAY] = replay_page(title, arena, robot, [Replay(label, program, evaluation, trace, task=words)]).encode()
     return files
 
 
@@ -69,10 +71,10 @@ class MachineCode:
         return float(scores.fitness[0])
 
     def files(self, controller: np.ndarray, meta: Mapping[str, Any], *, trials: Trials, key: int,
-              title: str, label: str) -> dict[str, bytes]:
+              title: str, label: str, task: str = "") -> dict[str, bytes]:
         """:func:`best_files` of the program."""
         program = Program.from_array(np.asarray(controller))
-        return best_files(program, meta, trials, *recorded_best(program, trials, key), title, label)
+        return best_files(program, meta, trials, *recorded_best(program, trials, key), title, label, task)
 
     def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel, key: int) -> float | None:
         """:func:`cga.robustness.assess` on the task's first 200 hidden test layouts

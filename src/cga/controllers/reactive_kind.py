@@ -104,11 +104,11 @@ class ReactiveKind:
         return float(scores.fitness[0])
 
     def files(self, controller: np.ndarray, meta: Mapping[str, Any], *, trials: Trials, key: int,
-              title: str, label: str) -> dict[str, bytes]:
+              title: str, label: str, task: str = "") -> dict[str, bytes]:
         """``best.json``, ``best.txt``, ``policy.png`` (a policy table), the trajectory and the replay page."""
         from cga.report import render_policy, render_trajectory, trajectory_csv
         from cga.view.frontpage import RUN_REPLAY
-        from cga.view.replay import Replay, replay_page
+        from cga.view.replay import Replay, replay_page, task_words
 
         array = np.asarray(controller)
         decoded = self.controller(array)
@@ -122,10 +122,11 @@ class ReactiveKind:
         trace = Trace()
         evaluation = run_trials(decoded, trials, key, trace=trace, only=0)[0]
         arena, robot = trials.arenas[0], trials.robot
+        words = task_words(task, trials, float(meta["fitness"])) if task else ""
         files = {"best.json": (json.dumps(record) + "\n").encode(), "best.txt": listing(decoded).encode(),
                  "trajectory.csv": trajectory_csv(evaluation).encode(),
                  "trajectory.png": render_trajectory(evaluation, arena, robot, title),
-                 RUN_REPLAY: replay_page(title, arena, robot, [Replay(label, decoded, evaluation, trace)]).encode()}
+                 RUN_REPLAY: replay_page(title, arena, robot, [Replay(label, decoded, evaluation, trace, task=words)]).encode()}
         if decoded.sensing is Sensing.READING:
             files["policy.png"] = render_policy(_table(decoded), title)
         return files

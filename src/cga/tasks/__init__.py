@@ -6,6 +6,6 @@ configurations (§IV.D) with the paper's robot.
 """
 
 from cga.world.noise import Noise
-from cga.tasks.task import BUILTIN_TASKS, COMBINE, FITNESS_FUNCTIONS, Task, load_task
+from cga.tasks.task import BUILTIN_TASKS, COMBINE, FITNESS_FUNCTIONS, Task, load_task, task_from_text
 
-__all__ = ["Noise", "Task", "load_task", "BUILTIN_TASKS", "COMBINE", "FITNESS_FUNCTIONS"]
+__all__ = ["Noise", "Task", "load_task", "task_from_text", "BUILTIN_TASKS", "COMBINE", "FITNESS_FUNCTIONS"]

@@ -22,10 +22,15 @@ file and the key), with built-in names (``docs/model.md`` item 36)::
     combine = "mean"              # "mean", "min" or "quantile"
     quantile = 0.1                # only with combine = "quantile"
     fitness = "paper"             # Equation (1), or "wall-following" (cga.world.walls)
+    layout_text = "..."           # the layout's TOML itself (what load_task records; see below)
     [noise]                       # cga.world.noise.Noise, every magnitude 0 by default
     start_position = 0.0          # start-pose jitter lives here, with the other noise
 
 A layout file named by a task file is found relative to the task file's folder.
+:func:`load_task` records the layout's content as it reads it (``layout_text``, a
+built-in's too), so a task is self-contained data: its TOML (:func:`cga.config.to_toml`),
+written into a results folder, gives the same arenas from any working directory,
+whatever the layout file holds later (:func:`task_from_text`).
 The trials of one evaluation are every training layout with every start pose,
 each run ``repeats`` times; :meth:`Task.trials` gives them to an evaluator as
 :class:`cga.trials.Trials`, which also makes one fitness of them.
@@ -34,15 +39,16 @@ each run ``repeats`` times; :meth:`Task.trials` gives them to an evaluator as
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from cga.config import build, load_toml
+from cga.config import build, load_toml, parse_toml
 from cga.errors import InputError
 from cga.trials import COMBINE, FITNESS_FUNCTIONS, Trials
 from cga.world.noise import Noise
-from cga.world.arena import ARENA_SIZE, START, Arena, builtin_layout, load_layout
+from cga.world.arena import (ARENA_SIZE, START, Arena, builtin_layout, builtin_layout_text, layout_from_text,
+                             load_layout)
 from cga.world.generator import LayoutGenerator
 from cga.world.robot import RobotModel
 
@@ -52,6 +58,7 @@ __all__ = [
     "FITNESS_FUNCTIONS",
     "COMBINE",
     "load_task",
+    "task_from_text",
 ]
 
 #: Names of the tasks that ship with the package (``cga/tasks/builtin/NAME.toml``).
@@ -78,6 +85,8 @@ class Task:
         combine: ``"mean"``, ``"min"`` or ``"quantile"`` of the trials' fitnesses.
         quantile: the quantile ``q`` in [0, 1], with ``combine = "quantile"`` only.
         fitness: the fitness function's name (:data:`FITNESS_FUNCTIONS`).
+        layout_text: the layout's TOML text, read when the task was loaded; its
+            arenas come from it (``layout`` then only names it).  None: read ``layout``.
     """
 
     name: str
@@ -92,10 +101,13 @@ class Task:
     combine: str = "mean"
     quantile: float | None = None
     fitness: str = "paper"
+    layout_text: str | None = field(default=None, metadata={"omit_default": True})
 
     def __post_init__(self) -> None:
         if (self.layout is None) == (self.generator is None):
             raise ValueError("layout or generator: give exactly one of the two")
+        if self.layout_text is not None and self.layout is None:
+            raise ValueError("layout_text is the text of the layout: give layout too (its name)")
         if not 1 <= len(self.starts) <= 1000:
             raise ValueError("starts must hold 1 to 1000 start poses")
         for x, y, _ in self.starts:
@@ -151,6 +163,8 @@ class Task:
         """
         if self.generator is None:
             assert self.layout is not None
+            if self.layout_text is not None:
+                return self._arenas((layout_from_text(self.layout_text, self.layout),))
             return self._arenas((load_layout(self.layout),))
         return self._arenas(tuple(Arena.from_layout(layout) for layout in
                                   self.generator.training(self.starts, self.robot().success_radius)))
@@ -164,7 +178,8 @@ class Task:
 
 
 def load_task(name_or_path: str | Path) -> Task:
-    """A task from a built-in name (``"paper-2"``) or a TOML file.
+    """A task from a built-in name (``"paper-2"``) or a TOML file, its layout's
+    content recorded (``layout_text``; a layout file is found relative to the task file).
 
     Raises:
         InputError: for a missing or bad file, naming the file and the key.
@@ -182,12 +197,35 @@ def load_task(name_or_path: str | Path) -> Task:
         data = load_toml(path)
         source, folder = text, path.parent
     layout = data.get("layout")
-    if isinstance(layout, str) and builtin_layout(layout) is None:
-        found = Path(layout) if folder is None or Path(layout).is_absolute() else folder / layout
-        if not found.is_file():
-            raise InputError(source, "key 'layout'", f"no such layout file {layout!r} "
-                             "(built-in layouts: 1, 2, 3, trap)")
-        data = {**data, "layout": str(found)}
+    if isinstance(layout, str) and data.get("layout_text") is None:
+        builtin = builtin_layout(layout)
+        if builtin is not None:
+            data = {**data, "layout_text": builtin_layout_text(builtin)}
+        else:
+            found = Path(layout) if folder is None or Path(layout).is_absolute() else folder / layout
+            if not found.is_file():
+                raise InputError(source, "key 'layout'", f"no such layout file {layout!r} "
+                                 "(built-in layouts: 1, 2, 3, trap)")
+            from cga.programfile import read_text_file
+
+            data = {**data, "layout_text": read_text_file(found)}
+    return _checked(data, source)
+
+
+def task_from_text(text: str, source: str) -> Task:
+    """A task from the TOML ``text`` a results folder recorded (``to_toml`` of a
+    loaded task, its layout's content inside); ``source`` names it in errors."""
+    data = parse_toml(text, source)
+    layout = data.get("layout")
+    if isinstance(layout, str) and data.get("layout_text") is None and builtin_layout(layout) is None \
+            and not Path(layout).is_file():  # a folder from before tasks recorded their layout, its file gone
+        raise InputError(source, "key 'layout'", f"the recorded task lacks its layout's content (layout_text), "
+                                                 f"and its layout file {layout!r} is not here")
+    return _checked(data, source)
+
+
+def _checked(data: dict, source: str) -> Task:  # type: ignore[type-arg]
+    """The task ``data`` describes, its arenas built once (a bad one: InputError naming ``source``)."""
     task = build(Task, data, source)
     try:
         task.arenas()

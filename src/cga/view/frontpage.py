@@ -9,8 +9,11 @@ before.  It shows what the folder holds, read from its own files:
   replay (``config2/run-1/replay.html``) and to one page per configuration that
   replays all its runs together (``config2/replay.html``);
 * a sweep (``sweep.csv``): its table, with a link to each point's front page;
-* a single run (``run.json``, as ``cga evolve`` writes): its record, its
-  trajectory plot and its replay.
+* a study (``comparison.csv``, as ``cga compare`` writes): the report's table and
+  plots, the report itself, and a link to every cell's replay
+  (``paper-2/cyclic-ga/run-01/replay.html``);
+* a single run (``run.json``, as ``cga evolve`` writes): its record (a task's run:
+  each trial's figures too), its trajectory plot and its replay.
 
 Every link is relative and names a file that exists in the folder.
 """
@@ -27,9 +30,10 @@ from pathlib import Path
 
 from cga.errors import InputError
 from cga.files import atomic_write_text
-from cga.view.replay import record_replay, replay_page, run_title, tracks_text
+from cga.view.replay import record_replay, replay_page, run_title, task_words, tracks_text
 
 __all__ = ["front_page", "write_front_page", "write_run_replay", "write_layout_replay", "view_folder", "run_folders",
+           "study_cells",
            "RUN_REPLAY", "FRONT_PAGE"]
 
 RUN_REPLAY = "replay.html"
@@ -98,11 +102,45 @@ def _sweep(folder: Path) -> list[str]:
     return ["<h2>Points</h2>", _table(header, linked)]
 
 
+def study_cells(folder: Path) -> list[Path]:
+    """The finished cells of a study folder (``<task>/<method>/run-NN``), in order."""
+    return sorted(p.parent for p in folder.glob("*/*/run-*/run.json"))
+
+
+def _study(folder: Path) -> list[str]:
+    header, rows = _csv(folder / "comparison.csv")
+    parts = ["<h2>Comparison</h2>", _table(header, [[_e(c) for c in row] for row in rows])]
+    plots = sorted(p.name for p in folder.glob("*.png"))
+    if plots:
+        parts.append("<h2>Plots</h2>" + "".join(f'<img src="{_e(p)}" alt="{_e(p)}">' for p in plots))
+    parts.append("<h2>Replays</h2><ul>")
+    groups: dict[str, list[Path]] = {}
+    for cell in study_cells(folder):
+        groups.setdefault(f"{cell.parent.parent.name}/{cell.parent.name}", []).append(cell)
+    for group, cells in groups.items():
+        links = ", ".join(_link(folder, f"{group}/{c.name}/{RUN_REPLAY}", c.name) for c in cells)
+        parts.append(f"<li>{_e(group)}: {links}</li>")
+    parts.append("</ul>")
+    if (folder / "comparison.md").is_file():
+        parts.append(f"<details><summary>comparison.md</summary><pre>{_e((folder / 'comparison.md').read_text())}"
+                     "</pre></details>")
+    return parts
+
+
+#: The keys of ``run.json`` a run's front page shows, those it has, in this order (a
+#: reproduce or evolve run's; a study cell's; a task's run has its trials besides).
+_RUN_KEYS = ("layout", "task", "method", "kind", "run", "seed", "generations", "steps", "evaluations", "fitness",
+             "x", "y", "min_distance", "reached", "success", "time_to_light_s", "gen0_best", "test_success")
+
+
 def _single_run(folder: Path) -> list[str]:
     record = json.loads((folder / "run.json").read_text())
-    keys = ("layout", "run", "seed", "generations", "fitness", "x", "y", "min_distance", "reached",
-            "time_to_light_s", "gen0_best")
-    parts = [_table(list(keys), [[_e(record.get(k, "")) for k in keys]])]
+    keys = [k for k in _RUN_KEYS if k in record]
+    parts = [_table(keys, [[_e(record[k]) for k in keys]])]
+    trials = record.get("trials")
+    if trials:
+        names = list(trials[0])
+        parts.append("<h2>Trials</h2>" + _table(names, [[_e(t.get(k, "")) for k in names] for t in trials]))
     parts.append(f"<p>{_link(folder, RUN_REPLAY, 'watch the replay')} &middot; "
                  f"{_link(folder, 'best.txt', 'the program')} &middot; {_link(folder, 'log.csv', 'the log')}</p>")
     if (folder / "trajectory.png").is_file():
@@ -118,11 +156,14 @@ def front_page(folder: Path) -> str:
         title, parts = "cga experiment", _experiment(folder)
     elif (folder / "sweep.csv").is_file():
         title, parts = "cga sweep", _sweep(folder)
+    elif (folder / "comparison.csv").is_file():
+        title, parts = "cga study", _study(folder)
     elif (folder / "run.json").is_file():
         title, parts = "cga run", _single_run(folder)
     else:
-        raise InputError(str(folder), "", "holds no summary.csv, sweep.csv or run.json: not a finished cga results folder")
-    for name in ("settings.toml", "sweep.toml"):
+        raise InputError(str(folder), "", "holds no summary.csv, sweep.csv, comparison.csv or run.json: not a "
+                                          "finished cga results folder")
+    for name in ("settings.toml", "sweep.toml", "study.toml", "task.toml"):
         if (folder / name).is_file():
             parts.append(f"<details><summary>{name}</summary><pre>{_e((folder / name).read_text())}</pre></details>")
     return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{_e(title)}</title>'
@@ -145,9 +186,12 @@ def write_run_replay(run: Path) -> Path:
 
     rec = load_recorded(run)
     record = json.loads((run / "run.json").read_text())
-    title = run_title(rec.arena, record["run"], record["generations"])
-    replay = record_replay(f"run {record['run']}", rec.program, rec.arena, rec.robot, rec.key,
-                           noise=rec.noise, walls=rec.walls)
+    title = run_title(rec.arena, record["run"], int(rec.meta.get("generation", record.get("generations", 0))))
+    if "method" in record:  # a study's cell, titled as the cell wrote it
+        title = f"{record['method']}: {title}"
+    words = task_words(rec.task.name, rec.evaluated_in, float(record["fitness"])) if rec.task is not None else ""
+    replay = replace(record_replay(f"run {record['run']}", rec.program, rec.arena, rec.robot, rec.key,
+                                   noise=rec.noise, walls=rec.walls), task=words)
     recorded = run / "trajectory.csv"
     if not rec.key_recorded and not (recorded.is_file() and recorded.read_text() == trajectory_csv(replay.evaluation)):
         replay = replace(replay, note="this run's random key was not recorded (a folder from before it was), and "
@@ -184,6 +228,10 @@ def view_folder(folder: Path) -> Path:
     elif (folder / "summary.csv").is_file():
         for layout, runs in run_folders(folder).items():
             write_layout_replay(folder / layout, runs)
+    elif (folder / "comparison.csv").is_file():
+        for cell in study_cells(folder):
+            if not (cell / RUN_REPLAY).is_file():
+                write_run_replay(cell)
     elif (folder / "run.json").is_file() and not (folder / RUN_REPLAY).is_file():
         write_run_replay(folder)
     return write_front_page(folder)

@@ -81,7 +81,7 @@
       segEnd[i] = pts.length / 2 - 1;
     }
     return {
-      index: k, name: T.name, note: T.note, listing: T.listing, lineOf: T.line_of, end: T.end, result: T.result,
+      index: k, name: T.name, note: T.note, task: T.task, listing: T.listing, lineOf: T.line_of, end: T.end, result: T.result,
       where: T.where || null,
       t, pose, state, t0, sx, sy, sth, v, w, moved, pts, segEnd,
       stepT: new Int32Array(bytes(T.step_t)), stepAt: new Uint8Array(bytes(T.step_at)),
@@ -211,8 +211,11 @@
     document.getElementById("note").textContent = tr.note || "";
     const r = tr.result;
     document.getElementById("ro-final").textContent =
-      `fitness ${r.fitness.toFixed(2)} at (${r.x.toFixed(2)}, ${r.y.toFixed(2)}); ` +
-      (r.reached ? `reached the light at ${r.time_to_light_s.toFixed(2)} s` : "never reached the light") +
+      (tr.task ? `${tr.task}, ending at (${r.x.toFixed(2)}, ${r.y.toFixed(2)}); ` :
+        `fitness ${r.fitness.toFixed(2)} at (${r.x.toFixed(2)}, ${r.y.toFixed(2)}); `) +
+      // a wall-following task's fitness is not about the light: its line says what it counts
+      (tr.task && tr.task.includes("along the walls") ? "" :
+        (r.reached ? `reached the light at ${r.time_to_light_s.toFixed(2)} s` : "never reached the light")) +
       (r.halted ? `; halted at ${r.elapsed_s.toFixed(2)} s` : "; ran to the timer");
   }
 

@@ -34,11 +34,12 @@ from cga.evaluation import MAX_FITNESS, Evaluation, EventKind
 from cga.executor import run_program
 from cga.program import GENE_LENGTH, N_GENES, Program
 from cga.trace import LOOP_BACK, Trace
+from cga.trials import Trials
 from cga.world.arena import Arena
 from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 
-__all__ = ["Replay", "record_replay", "track_data", "replay_page", "tracks_of_page", "tracks_text", "run_title",
+__all__ = ["Replay", "task_words", "record_replay", "track_data", "replay_page", "tracks_of_page", "tracks_text", "run_title",
            "DATA_ID"]
 
 #: The id of the page's ``<script type="application/json">`` that holds the data.
@@ -50,13 +51,28 @@ _SLOT = re.compile(r"\{\{(TITLE|SCRIPT|DATA)\}\}")
 
 @dataclass(frozen=True, slots=True)
 class Replay:
-    """One evaluation with its trace: what a track of the page shows."""
+    """One evaluation with its trace: what a track of the page shows.
+
+    ``task``: for a task's run, the line that names the task and gives its fitness
+    (:func:`task_words`), shown in place of Equation (1) of this one trial.
+    """
 
     name: str
     program: Program | ReactiveController
     evaluation: Evaluation
     trace: Trace
     note: str = ""
+    task: str = ""
+
+
+def task_words(name: str, trials: Trials, fitness: float, shown: int = 0) -> str:
+    """``task unseen: fitness 126881.5 (mean of 5 trials, Equation (1)); trial 1 of 5 shown``:
+    the task's fitness as its run recorded it (the trials' combined), and which trial a track is."""
+    how = f"{trials.quantile:g} quantile" if trials.combine == "quantile" else \
+        {"mean": "mean", "min": "least"}[trials.combine]
+    what = "ticks along the walls" if trials.walls else "Equation (1)"
+    many = f"{how} of {trials.count} trials, " if trials.count > 1 else ""
+    return f"task {name}: fitness {fitness:.1f} ({many}{what}); trial {shown + 1} of {trials.count} shown"
 
 
 def run_title(arena: Arena, run: int, generation: int) -> str:
@@ -111,6 +127,7 @@ def track_data(replay: Replay) -> dict[str, Any]:
     return {
         "name": replay.name,
         "note": replay.note,
+        **({"task": replay.task} if replay.task else {}),
         **({} if isinstance(replay.program, Program) else {"where": _reactive_where(replay.program)}),
         "listing": listing,
         "line_of": table,

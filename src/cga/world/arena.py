@@ -37,6 +37,8 @@ from cga.errors import InputError
 __all__ = [
     "ARENA_SIZE",
     "START",
+    "PAPER_LAYOUTS",
+    "builtin_layout_text",
     "LIGHT",
     "OBSTACLE_SIZE",
     "Obstacle",
@@ -133,6 +135,15 @@ def builtin_layout(name: str | int | Path) -> str | None:
     text = str(name)
     text = {"1": "config1", "2": "config2", "3": "config3"}.get(text, text)
     return text if text in BUILTIN_LAYOUTS else None
+
+
+#: The paper's three layouts (§IV.D, Figure 2): fixed, so results folders do not copy them.
+PAPER_LAYOUTS = ("config1", "config2", "config3")
+
+
+def builtin_layout_text(name: str) -> str:
+    """The TOML text of built-in layout ``name`` (a name :func:`builtin_layout` gives)."""
+    return (resources.files("cga.world") / "layouts" / f"{name}.toml").read_text(encoding="utf-8")
 
 
 def load_layout(name_or_path: str | int | Path) -> Arena:
