@@ -9,6 +9,8 @@ off: what the kernel costs.  And, in the same run, the ratio of one evaluation o
 trials to the K trials evaluated one by one (each by a one-trial evaluator of its
 arena, with its trial's keys: the same work, bit for bit): the issue asks that K
 trials cost at most K times one, and the kernel runs them all in one call.
+The last column is each task's evolved-program cost over paper-2's, measured in
+turns with it (issue 19: what a study on each task costs against the paper's).
 Medians of ``--repeats``; the machine is shared and noisy.
 """
 
@@ -51,8 +53,10 @@ def main() -> None:
     evolved = np.stack([p.to_array() for p in parse_scheme_many(EVOLVED.read_text())])
     pops = {"random": random_population(rng, args.programs), "evolved": evolved}
     print("| task | trials | random: µs per evaluation | evolved: µs per evaluation | "
-          "K trials in one call / the K one by one, evolved |")
-    print("|---|---|---|---|---|")
+          "K trials in one call / the K one by one, evolved | evolved, / paper-2's |")
+    print("|---|---|---|---|---|---|")
+    paper = FastEvaluator(load_task("paper-2").trials(), memo=False)
+    paper.raw(evolved[:1], draw_keys(rng, 1))
     for name in BUILTIN_TASKS:
         trials = load_task(name).trials()
         whole = FastEvaluator(trials, memo=False)
@@ -73,7 +77,11 @@ def main() -> None:
             separate = sum(_median(lambda: ev.raw(evolved, k), 1) for ev, k in zip(alone, per_trial))
             ratios.append(k_trials / separate)
         ratio = statistics.median(ratios)
-        print(f"| {name} | {trials.count} | {cells[0]:.0f} | {cells[1]:.0f} | {ratio:.2f} |", flush=True)
+        against = []  # this task's evaluation over paper-2's, in turns (the same programs and keys)
+        for _ in range(args.repeats):
+            against.append(_median(lambda: whole.raw(evolved, keys), 1) / _median(lambda: paper.raw(evolved, keys), 1))
+        print(f"| {name} | {trials.count} | {cells[0]:.0f} | {cells[1]:.0f} | {ratio:.2f} | "
+              f"{statistics.median(against):.2f} |", flush=True)
 
 
 if __name__ == "__main__":

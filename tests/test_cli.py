@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -449,3 +450,24 @@ def test_a_noisy_task_runs_recorded_trajectory_replays_exactly_from_the_folder(t
         r = _run("simulate", str(out), "--evaluator", evaluator, "--trajectory", str(tmp_path / f"{evaluator}.csv"))
         assert r.returncode == 0, r.stderr
         assert (tmp_path / f"{evaluator}.csv").read_text() == (out / "trajectory.csv").read_text()
+
+
+def test_a_plain_light_test_run_replays_exports_and_verifies_from_its_folder_and_its_stamp(tmp_path) -> None:
+    # issue 19: the task's light test and timer go with the run folder (task.toml) and the
+    # program's stamp (light_test plain), so simulate, export and verify do what the run did
+    out = tmp_path / "run"
+    assert _run("evolve", "--task", "paper-1-45s-plain", "--generations", "2", "--population", "8", "--quiet",
+                "--out", str(out)).returncode == 0
+    assert json.loads((out / "best.json").read_text())["meta"]["light_test"] == "plain"
+    assert "light_test plain" in (out / "best.scm").read_text().splitlines()[0]
+    alone = tmp_path / "alone.scm"
+    alone.write_text((out / "best.scm").read_text())
+    for target in (out, out / "best.json"):
+        r = _run("simulate", str(target), "--trajectory", str(tmp_path / "t.csv"))
+        assert r.returncode == 0, r.stderr
+        assert (tmp_path / "t.csv").read_text() == (out / "trajectory.csv").read_text(), target
+    export = _run("export", str(alone))
+    assert export.returncode == 0 and "plain comparison" in export.stdout and "SPIN_RIGHT" not in export.stdout
+    if shutil.which("nqc"):
+        r = _run("verify", str(out))
+        assert r.returncode == 0, r.stdout + r.stderr

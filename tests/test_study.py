@@ -173,3 +173,14 @@ def test_show_says_what_a_study_folder_holds(tiny, capsys) -> None:
     text = capsys.readouterr().out
     assert f"{out}: study, finished" in text and "6 cell folders begun, 6 finished" in text
     assert "paper-3/random-search/run-02: finished, fitness" in text
+
+
+def test_the_sensing_study_names_issue_19s_tasks_and_methods_at_the_papers_budget() -> None:
+    from cga.tasks import load_task
+
+    config = load_study(EXAMPLE.parent / "sensing.toml")
+    assert config.budget == 22_464 and config.runs == 30
+    assert {"cyclic-ga", "random-search", "single-loop-cga"} <= set(config.methods)
+    tasks = [load_task(name) for name in config.tasks]
+    assert any(t.light_test == "plain" and len(t.starts) == 4 and t.combine == "min" for t in tasks)
+    assert any(t.timer_ticks is not None and t.timer_ticks < 25_000 for t in tasks)

@@ -242,7 +242,9 @@ def _check_flags(args: argparse.Namespace) -> None:
 
 _CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator", "robot", "runs", "layouts",
                    "baseline", "tasks", "task", "config")
-_TASKS_HELP = "comma-separated tasks: built-in names (paper-1, paper-2, paper-3, trap, unseen, noisy, wall-following) or task TOML files"
+_TASKS_HELP = ("comma-separated tasks: built-in names (paper-1, paper-2, paper-3, trap, unseen, noisy, wall-following, "
+               "and issue 19's paper-N-starts, unseen-starts, paper-1-45s, paper-2-55s, paper-3-45s, each also -plain) "
+               "or task TOML files")
 
 
 def _tasks(text: str | None) -> tuple[tuple[str, ...], tuple[str, ...]] | None:

@@ -40,6 +40,7 @@ it.  What it does, in the paper's words and ours:
   BUMPED && S1<S3     the bumper's ``chk``, then if pressed the    2 or 3
                       light ``chk``; then a ``goto``
   S1<S3               below                                        5 to 8
+  S1<S3, plain        ``if (SENSOR_1 < SENSOR_3) goto t;``, goto  2
   end of a forever    ``goto gene_g;`` back to the gene's start   1
   pass
   counted pass        the body is written out 1, 2 or 3 times     0
@@ -59,6 +60,11 @@ it.  What it does, in the paper's words and ours:
   Each ``if`` is one ``chk`` that reads both sensors at once; the second reads
   them again, one opcode later.  ``turn`` is the beam angle at the spin rate in
   whole ticks (``RobotModel.turn_ticks``).
+* The plain light test (``RobotModel.light_test = "plain"``, a task's
+  ``light_test``; issue 19, ``docs/model.md`` item 63): ``S1<S3`` only compares,
+  ``if (SENSOR_1 < SENSOR_3) goto gene_t; goto gene_f;``, 2 opcodes (one ``chk``
+  that reads both sensors, one ``jmp``), as the bumper's test; the motors keep
+  their state.
 * A program halts when control passes the last gene or reaches target 7; its
   translation then switches both motors off.  ``halted`` means that happened
   before the timer.
@@ -108,9 +114,13 @@ def _spin(sim: Simulation, clockwise: bool) -> None:
 
 
 def _light(sim: Simulation) -> bool:
-    """The light instruction (5 to 8 opcodes, the ``goto`` included): ``S1 < S3``."""
+    """The light instruction (5 to 8 opcodes, the ``goto`` included): ``S1 < S3``;
+    with ``light_test = "plain"`` only the comparison and the ``goto`` (2 opcodes)."""
     sim.opcode()  # chk: if (SENSOR_1 < SENSOR_3)
     s1, s3 = sim.light()
+    if sim.robot.plain_light:
+        sim.opcode()  # goto gene_t or gene_f
+        return s1 < s3
     if s1 < s3:
         _spin(sim, clockwise=True)
         sim.opcode()  # goto gene_t

@@ -29,6 +29,7 @@ from cga.assembly import parse_text, to_text
 from cga.errors import InputError, last_line
 from cga.isa import CODE_BITS, format_bits
 from cga.program import GENE_LENGTH, N_GENES, REPEAT_BITS, Gene, Program
+from cga.world.robot import LIGHT_TESTS
 
 __all__ = [
     "FORMAT_VERSION",
@@ -76,6 +77,7 @@ META_KEYS: dict[str, tuple[Callable[[Any], bool], str]] = {
     "generation": (_is_count, "a whole number >= 0"),
     "fitness": (_is_number, "a finite number"),
     "key": (lambda v: _is_count(v) and v < 2**64, "a whole number from 0 to 2**64 - 1 (the evaluation's random key)"),
+    "light_test": (lambda v: v in LIGHT_TESTS, f"one of {', '.join(LIGHT_TESTS)} (what the light instruction does)"),
 }
 
 
@@ -298,12 +300,14 @@ def load_program(path: str | Path) -> Program:
 
 
 _STAMP_RE = re.compile(r"\b(seed|layout|generation|fitness|key)\s+(-?[0-9][0-9.e+-]*)")
+_LIGHT_TEST_RE = re.compile(r"\blight_test\s+(" + "|".join(LIGHT_TESTS) + r")\b")
 
 
 def load_program_meta(path: str | Path) -> tuple[Program, Meta]:
     """A program file and what it says of itself: JSON's ``meta``, or the stamp line
     (``; cga-program format 1, seed 1, ...``) of a Scheme or text file.  Only
-    numbers are taken from a stamp; an unstamped file gives ``{}``."""
+    numbers (and the light test, ``light_test plain``) are taken from a stamp; an
+    unstamped file gives ``{}``."""
     program = load_program(path)
     text = read_text_file(path)
     if Path(path).suffix.lower() == ".json":
@@ -318,6 +322,9 @@ def load_program_meta(path: str | Path) -> tuple[Program, Meta]:
                 continue
             if key == "layout":
                 meta[key] = value
+        light_test = _LIGHT_TEST_RE.search(first)
+        if light_test:
+            meta["light_test"] = light_test.group(1)
     return program, meta
 
 

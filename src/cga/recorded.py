@@ -10,14 +10,19 @@ line says otherwise:
   (the run folder's own, or one or two levels up), else the paper's robot;
 * the **random key** of ``Wait(Random(50))`` (§IV.B): the ``key`` of the stamp,
   the one the GA scored the program with, else the key of seed 0.
+* the **light test** (issue 19): the ``light_test`` of the stamp (``plain``), else
+  the robot model's (the paper's turn-and-drive); it holds with ``--robot`` too,
+  since it says what the program's instructions meant when it was scored.
 
 With all three, the reference executor gives the run's recorded figures
 (``run.json``, ``trajectory.csv``) exactly.  A task's run (it holds ``task.toml``)
-records its first trial: that trial's arena, and the noisy robot it ran with.
+records its first trial: that trial's arena, and the noisy robot it ran with, with
+the task's timer, success radius and light test.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -136,13 +141,17 @@ def load_recorded(path: str | Path, config: str | None = None, robot: str | Path
     program, meta = load_program_meta(source)
     folder = source.parent if (source.parent / "run.json").is_file() else None
     layout = config if config is not None else str(meta.get("layout", "1"))
-    noise, walls = None, False
+    noise, walls, task = None, False, None
     if config is None and folder is not None and (folder / TASK_FILE).is_file():
         task = recorded_task(folder)  # a task's run: its first trial's arena and robot
         arena, noise, walls = task.arenas()[0], task.noise, task.fitness == "wall-following"
     else:
         arena = load_layout(layout)
     model = load_robot(robot) if robot else (_settings_robot(folder) if folder else None) or RobotModel()
+    if task is not None:
+        model = task.robot(model)  # the task's timer, success radius and light test
+    if "light_test" in meta:  # what the light instruction did when the program was scored
+        model = dataclasses.replace(model, light_test=meta["light_test"])
     recorded = meta.get("key")
     if seed is not None or recorded is None:
         return Recorded(program, meta, source, folder, layout, arena, model, seed_key(seed or 0), False, noise, walls)

@@ -117,6 +117,16 @@ def test_straight_line_instructions_compile_to_the_executors_opcode_counts(text:
     assert names[-1] == "out"  # Off(OUT_A+OUT_C) at end:
 
 
+@pytest.mark.parametrize("light", ["S1 < S3", "BUMPED"])
+def test_the_plain_light_test_compiles_to_a_chk_and_a_jump_as_the_bumper(light: str) -> None:
+    # issue 19: ``if (SENSOR_1 < SENSOR_3) goto t; goto f;``, the executor's 2 opcodes
+    require_tool("nqc")
+    plain = RobotModel(light_test="plain")
+    source = to_nqc(asm(f"gene 0: repeat (1) {{\n if ({light}) goto gene_1; else goto gene_2;\n}}"), robot=plain)
+    assert "SPIN" not in source and "Wait" not in source
+    assert listed_opcodes(source)[8:] == ["chk", "jmp", "jmp", "out"]  # chk, then one of the two jumps
+
+
 def test_a_forever_pass_costs_one_jump_back() -> None:
     require_tool("nqc")
     names = listed_opcodes(to_nqc(asm("gene 0: forever {\n Wait(10);\n}")))

@@ -337,3 +337,43 @@ def test_the_reactive_kernel_reads_the_sensors_it_is_told_to() -> None:
     steered = ReactiveEvaluator(arena, Sensing.READING).run(policy, record=True)
     assert steered == run_reactive(policy, arena, record=True)
     assert steered.branches > 0 and steered.min_distance < open_loop.min_distance
+
+
+# ------------------------------------------------------------------ issue 19: the plain light test
+PLAIN = RobotModel(timer_ticks=2500.0, light_test="plain")
+
+
+def test_the_plain_light_test_in_the_paper_and_random_layouts() -> None:
+    """``light_test = "plain"``: S1<S3 only compares (2 opcodes), in the kernel as in the
+    reference, on 1,000 random, evolved and adversarial programs."""
+    rng = np.random.default_rng(19)
+    n = 0
+    for layout in ("1", "2", "3"):
+        programs = ([Program.from_array(p) for p in random_population(rng, 200)] + EVOLVED[int(layout) - 1 :: 6]
+                    + _adversarial()[:: 1 if layout == "1" else 8])
+        n += _check(programs, load_layout(layout), PLAIN, draw_keys(rng, len(programs)))
+    for i in range(20):
+        programs = [Program.from_array(p) for p in random_population(rng, 5)]
+        n += _check(programs, _random_layout(rng, i), PLAIN, draw_keys(rng, len(programs)))
+    assert n >= 1000
+
+
+def test_the_plain_light_test_on_a_noisy_robot_from_several_starts() -> None:
+    rng = np.random.default_rng(191)
+    task = dataclasses.replace(load_task("paper-2-starts-plain"), timer_ticks=1500, noise=NOISY)
+    trials = task.trials()
+    assert trials.robot.light_test == "plain" and trials.count == 4
+    programs = [Program.from_array(p) for p in random_population(rng, 150)] + EVOLVED[:: 10]
+    assert _check_trials(programs, trials, draw_keys(rng, len(programs))) >= 600
+
+
+def test_the_plain_light_test_changes_what_light_programs_do() -> None:
+    """The setting reaches the kernel: a program that loops on S1<S3 no longer moves (the
+    paper's instruction turns and drives; the plain one leaves the motors off)."""
+    seek = asm("gene 0: forever {\n if (S1 < S3) goto gene_0; else goto gene_0;\n}")
+    pop = seek.to_array()[None]
+    keys = np.zeros(1, dtype=np.uint64)
+    paper = FastEvaluator(load_layout(1), PAPER).raw(pop, keys)[0, 0]
+    plain = FastEvaluator(load_layout(1), dataclasses.replace(PAPER, light_test="plain")).raw(pop, keys)[0, 0]
+    assert (paper[0], paper[1]) != (285.0, 285.0)
+    assert (plain[0], plain[1], plain[2]) == (285.0, 285.0, math.radians(225.0))

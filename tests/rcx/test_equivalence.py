@@ -88,3 +88,21 @@ def test_on_a_noisy_robot_the_virtual_rcx_meets_the_same_noise() -> None:
         assert v.ok and v.divergence is None, f"program {i}: {v.divergence}, {v.max_position}"
         assert v.reference == run_program(program, load_layout("2"), robot, 7000 + i, record=True, noise=noise)
     assert len(programs) == 30
+
+
+def test_the_plain_light_test_matches_the_reference_executor() -> None:
+    """Issue 19: with ``light_test = "plain"`` the export writes the bare comparison, and the
+    compiled bytecode does what the executor does (deviation 0), on 60 programs."""
+    require_tool("nqc")
+    plain = RobotModel(timer_ticks=5000.0, light_test="plain")
+    rng = np.random.default_rng(1019)
+    programs = [Program.from_array(a) for a in random_population(rng, 45)] + ADVERSARIAL + EVOLVED[::30]
+    motions = 0
+    for config in (1, 2, 3):
+        arena = load_layout(str(config))
+        for i, program in enumerate(programs[config - 1::3]):
+            v = verify(program, arena, plain, key=(config << 32) + i)
+            assert v.ok, f"configuration {config}, program {i}: {v.divergence}, {v.max_position}"
+            assert v.reference == run_program(program, arena, plain, (config << 32) + i, record=True)
+            motions += v.motions
+    assert motions > len(programs) * 5

@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cga.config import build, to_toml
 from cga.errors import InputError
+from cga.evaluation import fitness
 from cga.tasks import BUILTIN_TASKS, Noise, Task, load_task
 from cga.world.arena import START, Arena, load_layout
+from cga.world.reachability import farthest_needed
 from cga.world.robot import RobotModel
 
 EXAMPLES = Path(__file__).parents[2] / "examples" / "tasks"
@@ -71,7 +75,7 @@ def test_a_layout_file_is_found_beside_the_task_file(tmp_path: Path, monkeypatch
     assert task.arenas()[0].rects == ((81.25, 81.25, 118.75, 118.75),)
 
 
-@pytest.mark.parametrize("name", ["unseen", "paper-2", "noisy", "wall-following"])
+@pytest.mark.parametrize("name", ["unseen", "paper-2", "noisy", "wall-following", "paper-2-starts-plain", "paper-1-45s"])
 def test_a_task_written_as_toml_reads_back_equal(name: str) -> None:
     task = load_task(name)
     assert build(Task, tomllib.loads(to_toml(task))) == task
@@ -94,6 +98,7 @@ def test_a_task_that_names_no_file_or_built_in() -> None:
     ('name = "x"\nlayout = "1"\ncombine = "quantile"\nquantile = 1.5\n', "quantile", "[0, 1]"),
     ('name = "x"\nlayout = "1"\nquantile = 0.5\n', "quantile", "only for combine"),
     ('name = "x"\nlayout = "1"\nfitness = "distance"\n', "fitness", "must be one of paper, wall-following"),
+    ('name = "x"\nlayout = "1"\nlight_test = "turn"\n', "light_test", "must be one of paper, plain"),
     ('name = "x"\nlayout = "2"\nstarts = [[150.0, 150.0, 0.0]]\n', "starts", "covers the start"),
     ('name = "x"\nlayout = "1"\nstarts = [[350.0, 150.0, 0.0]]\n', "starts", "inside"),
     ('name = "x"\nlayout = "1"\nstarts = []\n', "starts", "1 to 1000"),
@@ -133,3 +138,38 @@ def test_the_task_file_in_docs_model_md_is_the_example_file(tmp_path: Path) -> N
     block = text.split("**36. The task file.**", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
     (tmp_path / "config2-three-starts.toml").write_text(block)
     assert load_task(tmp_path / "config2-three-starts.toml") == load_task(EXAMPLES / "config2-three-starts.toml")
+
+
+# ------------------------------------------------------------------ issue 19: tasks that need sensing
+STARTS = ((285.0, 285.0, 225.0), (285.0, 285.0, 45.0), (285.0, 150.0, 90.0), (150.0, 285.0, 0.0))
+
+
+@pytest.mark.parametrize("base", ["paper-1", "paper-2", "paper-3", "unseen"])
+def test_the_several_start_tasks_take_the_worst_of_four_reachable_starts(base: str) -> None:
+    task, plain = load_task(f"{base}-starts"), load_task(f"{base}-starts-plain")
+    assert task.starts == STARTS and task.combine == "min" and task.timer_ticks is None
+    assert task.robot().light_test == "paper" and plain.robot().light_test == "plain"
+    assert dataclasses.replace(plain, name=task.name, description=task.description, light_test="paper") == task
+    radius = task.robot().success_radius
+    for arena in task.arenas():
+        assert farthest_needed(arena.rects, arena.start[:2], (0.0, 0.0), radius) is not None, arena.name
+    # the minimum counts: one trial at the light and three far from it score the far ones' worst
+    values = np.array([[fitness(0.0, 0.0), fitness(200.0, 200.0), fitness(100.0, 280.0), fitness(280.0, 280.0)]])
+    assert task.trials().combine_fitness(values)[0] == fitness(280.0, 280.0)
+
+
+@pytest.mark.parametrize(("name", "seconds"), [("paper-1-45s", 45), ("paper-2-55s", 55), ("paper-3-45s", 45)])
+def test_the_short_timer_tasks_are_the_paper_layouts_with_a_shorter_timer(name: str, seconds: int) -> None:
+    task, plain = load_task(name), load_task(f"{name}-plain")
+    paper = load_task(name.rsplit("-", 1)[0])
+    assert task.robot().timer_ticks == plain.robot().timer_ticks == seconds * 100
+    assert task.arenas() == paper.arenas() and plain.robot().light_test == "plain"
+    # more than the straight run (403 units at full speed: 31 s), less than twice it
+    straight = math.hypot(285.0, 285.0) / task.robot().wheel_speed
+    assert straight < task.robot().timer_ticks < 2.0 * straight
+
+
+def test_the_light_test_goes_into_the_trials_robot_and_back_out_of_task_toml() -> None:
+    task = load_task("paper-2-starts-plain")
+    assert task.trials().robot.light_test == "plain"
+    assert "light_test" not in to_toml(load_task("paper-2-starts"))  # the default keeps older task.toml bytes

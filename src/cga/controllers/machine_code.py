@@ -45,6 +45,8 @@ def best_files(program: Program, meta: Mapping[str, Any], trials: Trials, evalua
     ``trajectory.png`` and the replay page of a run's final best ``program``
     (``evaluation``, ``trace``: :func:`recorded_best`'s)."""
     arena, robot = trials.arenas[0], trials.robot
+    if robot.plain_light:  # the stamp records what the light instruction did
+        meta = {**meta, "light_test": robot.light_test}
     files = {f"best{suffix}": text.encode() for suffix, text in save_formats(program, dict(meta)).items()}
     files["best.nqc"] = to_nqc(program, dict(meta), robot).encode()
     files["trajectory.csv"] = trajectory_csv(evaluation).encode()

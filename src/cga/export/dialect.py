@@ -73,8 +73,9 @@ def _line(statement: str, comment: str = "") -> str:
     return text
 
 
-def _statements(ins: Instruction, d: Dialect) -> list[str]:
-    """What one instruction becomes (no comment); empty for Null and unassigned codes."""
+def _statements(ins: Instruction, d: Dialect, plain_light: bool = False) -> list[str]:
+    """What one instruction becomes (no comment); empty for Null and unassigned codes.
+    ``plain_light``: the light instruction is the plain comparison (``RobotModel.light_test``)."""
     t, f = label(ins.true_target), label(ins.false_target)
     if ins.op is Op.WAIT:
         return [d.wait(ins.arg)]
@@ -90,6 +91,8 @@ def _statements(ins: Instruction, d: Dialect) -> list[str]:
         return [f"if ({d.bumped} && SENSOR_1 < SENSOR_3) goto {t};", f"goto {f};"]
     if ins.op is Op.IF_BUMPED_LIGHT_LEFT:
         return [f"if ({d.bumped} && SENSOR_1 > SENSOR_3) goto {t};", f"goto {f};"]
+    if ins.op is Op.IF_LIGHT and plain_light:
+        return [f"if (SENSOR_1 < SENSOR_3) goto {t};", f"goto {f};"]
     if ins.op is Op.IF_LIGHT:
         return [
             f"if (SENSOR_1 < SENSOR_3) {{SPIN_RIGHT; goto {t};}}",
@@ -108,7 +111,8 @@ def write(program: Program, d: Dialect, meta: dict[str, object] | None = None,
         program: the chromosome.
         d: the language.
         meta: what is known of it (seed, layout, generation, fitness).
-        robot: the robot model whose turn (``turn_ticks``) the light instruction uses.
+        robot: the robot model whose turn (``turn_ticks``) the light instruction uses,
+            or whose ``light_test`` makes it the plain comparison.
         version: the export format version, named in the header.
     """
     robot = robot or RobotModel()
@@ -118,7 +122,9 @@ def write(program: Program, d: Dialect, meta: dict[str, object] | None = None,
     if known:
         out.append(f"// {known}")
     out += [f"// {n}" if n else "//" for n in d.notes]
-    if any(ins.op is Op.IF_LIGHT for g in genes for ins in g.body):
+    if robot.plain_light:
+        out += ["", "// The light instruction (S1<S3) is the plain comparison: no turn, no drive."]
+    elif any(ins.op is Op.IF_LIGHT for g in genes for ins in g.body):
         turn = turn_ticks(robot, d.max_wait, d.name)
         out += [
             "",
@@ -140,7 +146,7 @@ def write(program: Program, d: Dialect, meta: dict[str, object] | None = None,
             if g.passes_written > 1:
                 out.append(_line("", f"pass {p + 1} of {g.passes_written}"))
             for ins in g.body:
-                lines = _statements(ins, d) or [""]
+                lines = _statements(ins, d, robot.plain_light) or [""]
                 out.append(_line(lines[0], code_comment(ins)))
                 out += [_line(s) for s in lines[1:]]
         if g.loops_back:

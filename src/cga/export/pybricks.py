@@ -167,7 +167,8 @@ def to_pybricks(program: Program, meta: dict[str, object] | None = None, robot: 
     Args:
         program: the chromosome.
         meta: what is known of it (seed, layout, generation, fitness).
-        robot: the robot model whose turn the light instruction uses.
+        robot: the robot model whose turn the light instruction uses (or whose
+            ``light_test`` makes it the plain comparison).
         setup: the wiring (default: :func:`setup_for` ``("primehub")``).
         version: the export format version, named in the header.
     """
@@ -219,16 +220,18 @@ def to_pybricks(program: Program, meta: dict[str, object] | None = None, robot: 
         "",
         "",
         "def light_instruction() -> bool:",
-        '    """S1<S3 (Section IV.A): turn toward the brighter beam, then drive forward."""',
-        "    a, b = s1(), s3()",
-        "    if a != b:",
-        "        clockwise = a < b",
-        "        left.dc(100 if clockwise else -100)",
-        "        right.dc(-100 if clockwise else 100)",
-        "        wait(TURN_MS)",
-        "    left.dc(100)",
-        "    right.dc(100)",
-        "    return a < b",
+        *(['    """S1<S3, the plain test: compare the beams, no turn, no drive."""',
+           "    return s1() < s3()"] if robot.plain_light else [
+          '    """S1<S3 (Section IV.A): turn toward the brighter beam, then drive forward."""',
+          "    a, b = s1(), s3()",
+          "    if a != b:",
+          "        clockwise = a < b",
+          "        left.dc(100 if clockwise else -100)",
+          "        right.dc(-100 if clockwise else 100)",
+          "        wait(TURN_MS)",
+          "    left.dc(100)",
+          "    right.dc(100)",
+          "    return a < b"]),
     ]
     for g in genes:
         out += _gene(g)

@@ -296,7 +296,8 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     (:func:`cga.world.light.beam_directions`), kept for the heading ``beams_th``
     they were computed at.  ``nz`` is :meth:`cga.world.noise.Noise.as_tuple`; the
     noise stream ``ns`` draws in the reference's order, ``nd`` counts its draws.
-    ``band`` counts wall-following samples (:mod:`cga.world.walls`) if ``iparams[4]``.
+    ``band`` counts wall-following samples (:mod:`cga.world.walls`) if ``iparams[4]``; the
+    light instruction is the plain test (``RobotModel.light_test``) if ``iparams[5]``.
 
     ``reads`` receives the program's slots (``7 * gene + position``, position 0
     the loop count) in the order they were first read before the timer ran out,
@@ -336,6 +337,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     width, height, speed, track, beam, reach, radius = (
         params[0], params[1], params[2], params[3], params[4], params[5], params[6])
     turn_q, cost, timer, startup, walls = iparams[0], iparams[1], iparams[2], iparams[3], iparams[4] != 0
+    plain = iparams[5] != 0  # the plain light test (RobotModel.light_test)
     speed_noise, sigma, jitter = nz[1], nz[2], nz[3]
     snap_ok[:] = False
     x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects)
@@ -451,9 +453,10 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                 else:
                     taken = False
                     if op == _OP_IF_LIGHT:
-                        # chk SENSOR_1 < SENSOR_3, then if false chk SENSOR_1 > SENSOR_3
+                        # chk SENSOR_1 < SENSOR_3, then if false chk SENSOR_1 > SENSOR_3; the plain
+                        # test stops after the first chk and turns no wheel (then the goto below)
                         spin = 0  # +1 clockwise, -1 counter-clockwise, 0 straight on
-                        for attempt in range(2):
+                        for attempt in range(1 if plain else 2):
                             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
@@ -468,7 +471,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                                 spin = -1
                         # the turn (Fwd/Rev A, Rev/Fwd C, On AC, Wait, Fwd C/A) or OnFwd(OUT_A+OUT_C):
                         # one opcode a step, the outputs' state after each step
-                        steps = 5 if spin != 0 else 2
+                        steps = 0 if plain else 5 if spin != 0 else 2
                         for step in range(steps):
                             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)
                             if spin == 0:
@@ -676,7 +679,8 @@ def _run_reactive_trials(actions, lengths, sensing, rects, rect_ofs, starts, par
 #: the light field that is not listed here is a feature the fast path lacks: it
 #: refuses to run rather than silently ignore it.
 MODELLED_ROBOT_FIELDS = frozenset({"spin_deg_per_tick", "wheel_track", "beam_angle_deg", "opcode_ticks",
-                                   "bumper_reach", "timer_ticks", "success_radius", "light"})
+                                   "bumper_reach", "timer_ticks", "success_radius", "light",
+                                   "light_test"})
 MODELLED_LIGHT_FIELDS = frozenset({"light_corner", "knee", "knee_value", "near_corner", "far_corner",
                                    "attenuation"})
 MODELLED_NOISE_FIELDS = frozenset({"motor_mismatch", "speed_noise", "light_noise", "opcode_jitter",
@@ -743,7 +747,7 @@ class _KernelTrials:
         self._params = np.array([self.arena.width, self.arena.height, speed, track, beam, reach,
                                  r.success_radius])
         self._iparams = np.array([r.turn_ticks * QUANTA_PER_TICK, r.opcode_quanta, r.timer_quanta,
-                                  STARTUP_OPCODES, int(trials.walls)], dtype=np.int64)
+                                  STARTUP_OPCODES, int(trials.walls), int(r.plain_light)], dtype=np.int64)
         self._field = np.array(r.light.as_tuple())
         self._noise = np.array(trials.noise.as_tuple())
         self._pool: Any = None

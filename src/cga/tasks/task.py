@@ -22,6 +22,7 @@ file and the key), with built-in names (``docs/model.md`` item 36)::
     combine = "mean"              # "mean", "min" or "quantile"
     quantile = 0.1                # only with combine = "quantile"
     fitness = "paper"             # Equation (1), or "wall-following" (cga.world.walls)
+    light_test = "paper"          # the light instruction: the paper's turn-and-drive, or "plain"
     [noise]                       # cga.world.noise.Noise, every magnitude 0 by default
     start_position = 0.0          # start-pose jitter lives here, with the other noise
 
@@ -34,7 +35,7 @@ each run ``repeats`` times; :meth:`Task.trials` gives them to an evaluator as
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
@@ -44,7 +45,7 @@ from cga.trials import COMBINE, FITNESS_FUNCTIONS, Trials
 from cga.world.noise import Noise
 from cga.world.arena import ARENA_SIZE, START, Arena, builtin_layout, load_layout
 from cga.world.generator import LayoutGenerator
-from cga.world.robot import RobotModel
+from cga.world.robot import LIGHT_TESTS, RobotModel
 
 __all__ = [
     "Task",
@@ -55,7 +56,12 @@ __all__ = [
 ]
 
 #: Names of the tasks that ship with the package (``cga/tasks/builtin/NAME.toml``).
-BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wall-following")
+BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wall-following",
+                 # issue 19: tasks that need sensing (docs/model.md items 63-65)
+                 "paper-1-starts", "paper-2-starts", "paper-3-starts", "unseen-starts",
+                 "paper-1-starts-plain", "paper-2-starts-plain", "paper-3-starts-plain", "unseen-starts-plain",
+                 "paper-1-45s", "paper-2-55s", "paper-3-45s", "paper-1-45s-plain", "paper-2-55s-plain",
+                 "paper-3-45s-plain")
 
 Pose = tuple[float, float, float]
 
@@ -78,6 +84,9 @@ class Task:
         combine: ``"mean"``, ``"min"`` or ``"quantile"`` of the trials' fitnesses.
         quantile: the quantile ``q`` in [0, 1], with ``combine = "quantile"`` only.
         fitness: the fitness function's name (:data:`FITNESS_FUNCTIONS`).
+        light_test: what the machine code's light instruction does
+            (:data:`cga.world.robot.LIGHT_TESTS`): the paper's turn-and-drive (§IV.A) or
+            the plain comparison (issue 19); the task's robot carries it.
     """
 
     name: str
@@ -92,6 +101,8 @@ class Task:
     combine: str = "mean"
     quantile: float | None = None
     fitness: str = "paper"
+    # a key added later: left out of task.toml at its default, so older files keep their bytes
+    light_test: str = field(default="paper", metadata={"omit_default": True})
 
     def __post_init__(self) -> None:
         if (self.layout is None) == (self.generator is None):
@@ -113,10 +124,15 @@ class Task:
             raise ValueError(f"quantile is only for combine = 'quantile', not {self.combine!r}")
         if self.fitness not in FITNESS_FUNCTIONS:
             raise ValueError(f"fitness must be one of {', '.join(FITNESS_FUNCTIONS)}")
+        if self.light_test not in LIGHT_TESTS:
+            raise ValueError(f"light_test must be one of {', '.join(LIGHT_TESTS)}")
 
     def robot(self, base: RobotModel | None = None) -> RobotModel:
-        """``base`` (default: the paper's robot) with this task's timer and success radius."""
+        """``base`` (default: the paper's robot) with this task's timer, success radius
+        and, if not the paper's, light test."""
         base = base or RobotModel()
+        if self.light_test != "paper":
+            base = dataclasses.replace(base, light_test=self.light_test)
         if self.timer_ticks is not None:
             base = dataclasses.replace(base, timer_ticks=float(self.timer_ticks))
         if self.success_radius is not None:

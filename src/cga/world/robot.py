@@ -18,13 +18,18 @@ with ``--robot FILE``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-__all__ = ["RobotModel", "LightField", "QUANTA_PER_TICK"]
+__all__ = ["RobotModel", "LightField", "QUANTA_PER_TICK", "LIGHT_TESTS"]
 
 #: The simulation clock counts whole quanta of 0.1 ms, so that opcode times
 #: (3.2 ms = 32 quanta) and waits (10 ms = 100 quanta) add up exactly.
 QUANTA_PER_TICK = 100
+
+#: What the machine code's light instruction ``S1<S3`` does (``docs/model.md`` item 63):
+#: ``"paper"`` turns toward the brighter beam and drives on (§IV.A), ``"plain"`` only
+#: compares, ``if (SENSOR_1 < SENSOR_3) goto t; else goto f;`` (issue 19).
+LIGHT_TESTS = ("paper", "plain")
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +99,11 @@ class RobotModel:
         success_radius: within this distance of the light the robot has
             reached it, arena units.
         light: the light field.
+        light_test: what the light instruction ``S1<S3`` does, one of
+            :data:`LIGHT_TESTS`: the paper's turn-and-drive (§IV.A) or a plain
+            comparison.  The robot model fixes the instruction's translation (its
+            turn time), so it carries which translation it is; a task sets it
+            (``light_test``), and a program's stamp records it.
     """
 
     spin_deg_per_tick: float = 1.0
@@ -104,8 +114,12 @@ class RobotModel:
     timer_ticks: float = 25000.0
     success_radius: float = 20.0
     light: LightField = LightField()
+    # a key added later: left out of files at its default, so they keep their bytes
+    light_test: str = field(default="paper", metadata={"omit_default": True})
 
     def __post_init__(self) -> None:
+        if self.light_test not in LIGHT_TESTS:
+            raise ValueError(f"light_test must be one of {', '.join(LIGHT_TESTS)}")
         if self.spin_deg_per_tick <= 0:
             raise ValueError("spin_deg_per_tick must be positive")
         if self.wheel_track <= 0:
@@ -127,6 +141,11 @@ class RobotModel:
                 raise ValueError(f"{name} is absurdly large (at most {most:g})")
         if self.success_radius <= 0:
             raise ValueError("success_radius must be positive")
+
+    @property
+    def plain_light(self) -> bool:
+        """Whether the light instruction is the plain comparison (``light_test = "plain"``)."""
+        return self.light_test == "plain"
 
     @property
     def opcode_quanta(self) -> int:
