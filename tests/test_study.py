@@ -55,6 +55,8 @@ def test_the_shipped_study_is_the_issues_study() -> None:
     ("runs = 0\n", "key 'runs'", "between 1 and"),
     ('methods = ["random-search"]\n[methods.x]\n', "line 2", "not valid TOML"),
 ])
+
+
 def test_a_bad_study_file_is_one_line_naming_the_file_and_key_exit_2(tmp_path, capsys, text: str, key: str,
                                                                      words: str) -> None:
     path = _study(tmp_path, text)
@@ -234,6 +236,8 @@ def test_the_first_success_counts_evaluations_across_batches_and_survives_a_resu
     none = _FirstSuccess(fake(set()), trials, tmp_path / "b")
     none(np.zeros((64, 7, 7), np.int16), np.zeros(64, np.uint64))
     assert none.first is None and not (tmp_path / "b").exists()
+
+
 def test_task_files_are_found_from_the_study_file_and_layouts_from_the_task_file(tmp_path, monkeypatch) -> None:
     """Issue 20 item 9: a study file names its task files relative to itself, a task
     file its layout relative to itself, whatever the working directory; the task's
@@ -257,3 +261,14 @@ def load_layout_rects(path: Path) -> tuple:  # type: ignore[type-arg]
     from cga.world.arena import load_layout
 
     return load_layout(path).rects
+
+
+def test_the_sensing_study_names_issue_19s_tasks_and_methods_at_the_papers_budget() -> None:
+    from cga.tasks import load_task
+
+    config = load_study(EXAMPLE.parent / "sensing.toml")
+    assert config.budget == 22_464 and config.runs == 30
+    assert {"cyclic-ga", "random-search", "single-loop-cga"} <= set(config.methods)
+    tasks = [load_task(name) for name in config.tasks]
+    assert any(t.light_test == "plain" and len(t.starts) == 4 and t.combine == "min" for t in tasks)
+    assert any(t.timer_ticks is not None and t.timer_ticks < 25_000 for t in tasks)

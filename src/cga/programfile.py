@@ -29,6 +29,7 @@ from cga.assembly import parse_text, to_text
 from cga.errors import InputError, last_line
 from cga.isa import CODE_BITS, format_bits
 from cga.program import GENE_LENGTH, N_GENES, REPEAT_BITS, Gene, Program
+from cga.world.robot import LIGHT_TESTS
 
 __all__ = [
     "FORMAT_VERSION",
@@ -76,6 +77,7 @@ META_KEYS: dict[str, tuple[Callable[[Any], bool], str]] = {
     "generation": (_is_count, "a whole number >= 0"),
     "fitness": (_is_number, "a finite number"),
     "key": (lambda v: _is_count(v) and v < 2**64, "a whole number from 0 to 2**64 - 1 (the evaluation's random key)"),
+    "light_test": (lambda v: v in LIGHT_TESTS, f"one of {', '.join(LIGHT_TESTS)} (what the light instruction does)"),
 }
 
 
@@ -304,13 +306,18 @@ _STAMP_KEY_RE = re.compile(r"(?:^|, )(" + "|".join(META_KEYS) + r") ")
 def parse_stamp(words: str) -> Meta:
     """The ``meta`` a stamp's words (:func:`stamp_words`) give back: every key's
     value runs to the next key, so a layout (``paper-2``, ``maze.toml``) is read
-    whole; numbers that do not read as numbers are left out, as is the spawn key."""
+    whole; numbers that do not read as numbers are left out, as is the spawn key; the
+    light test (``light_test plain``) is kept when it names one of :data:`LIGHT_TESTS`."""
     marks = list(_STAMP_KEY_RE.finditer(words))
     meta: Meta = {}
     for m, after in zip(marks, [*marks[1:], None]):
         key, value = m.group(1), words[m.end(): after.start() if after else len(words)].strip()
         if key == "layout":
             if value:
+                meta[key] = value
+            continue
+        if key == "light_test":
+            if value in LIGHT_TESTS:
                 meta[key] = value
             continue
         try:

@@ -16,16 +16,21 @@ line says otherwise:
   (the run folder's own, or one or two levels up), else the paper's robot;
 * the **random key** of ``Wait(Random(50))`` (§IV.B): the ``key`` of the stamp,
   the one the GA scored the program with, else the key of seed 0.
+* the **light test** (issue 19): the ``light_test`` of the stamp (``plain``), else
+  the robot model's (the paper's turn-and-drive); it holds with ``--robot`` too,
+  since it says what the program's instructions meant when it was scored.
 
 With all three, the reference executor gives the run's recorded figures
 (``run.json``, ``trajectory.csv``) exactly: :meth:`Recorded.replay` runs every
-trial of the task and combines them as the task does; the trajectory files and the
-replay page are of trial 1.  A study's reactive cell (``best.json`` of format
-``cga-reactive``) is read as its reactive controller.
+trial of the task and combines them as the task does (its timer, success radius and
+light test on the robot); the trajectory files and the replay page are of trial 1.
+A study's reactive cell (``best.json`` of format ``cga-reactive``) is read as its
+reactive controller.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -265,6 +270,8 @@ def load_recorded(path: str | Path, config: str | None = None, robot: str | Path
     folder = source.parent if (source.parent / "run.json").is_file() else None
     layout = config if config is not None else str(meta.get("layout", "1"))
     model = load_robot(robot) if robot else (_settings_robot(folder) if folder else None) or RobotModel()
+    if "light_test" in meta:  # what the light instruction did when the program was scored
+        model = dataclasses.replace(model, light_test=meta["light_test"])
     task: Task | None = None
     if config is not None:
         found: Arena | Task = load_layout(config)

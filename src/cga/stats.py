@@ -38,12 +38,21 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 #: ``scipy.stats.norm.ppf(0.975)`` to the bit: the z of a 95 % interval.  scipy (0.6 s
-#: to import) is imported only for other confidences and for the Mann-Whitney test.
+#: to import) is imported only for other confidences and for the tests (:func:`_scipy_stats`).
 Z_95 = 1.959963984540054
+
+
+def _scipy_stats() -> Any:
+    """``scipy.stats``, imported on first use: a process that needs one 95 % Wilson
+    interval (every run's summary) does not pay its 0.6 s import."""
+    from scipy import stats  # type: ignore[import-untyped]  # (no stubs shipped)
+
+    return stats
 
 __all__ = [
     "A12_LARGE",
@@ -125,9 +134,7 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tu
     if q == 1.0 - (1.0 - 0.95) / 2.0:
         z = Z_95
     else:
-        from scipy import stats as scipy_stats  # type: ignore[import-untyped]  # (no stubs shipped)
-
-        z = float(scipy_stats.norm.ppf(q))
+        z = float(_scipy_stats().norm.ppf(q))
     n = float(trials)
     p = successes / n
     z2n = z * z / n
@@ -273,9 +280,7 @@ def mann_whitney(a: Iterable[float], b: Iterable[float]) -> float:
     Returns:
         the p-value in [0, 1].
     """
-    from scipy import stats as scipy_stats  # type: ignore[import-untyped]
-
-    return float(scipy_stats.mannwhitneyu(_sample(a, "a"), _sample(b, "b"), alternative="two-sided").pvalue)
+    return float(_scipy_stats().mannwhitneyu(_sample(a, "a"), _sample(b, "b"), alternative="two-sided").pvalue)
 
 
 def holm(pvalues: Iterable[float]) -> list[float]:
@@ -427,7 +432,7 @@ def fisher_exact(successes_a: int, runs_a: int, successes_b: int, runs_b: int) -
     if na < 1 or nb < 1 or sa > na or sb > nb:
         raise ValueError(f"need 0 <= successes <= runs >= 1, got {sa}/{na} and {sb}/{nb}")
     fa, fb = na - sa, nb - sb
-    p = float(_scipy_stats.fisher_exact([[sa, fa], [sb, fb]], alternative="two-sided").pvalue)
+    p = float(_scipy_stats().fisher_exact([[sa, fa], [sb, fb]], alternative="two-sided").pvalue)
     num, den = sa * fb, fa * sb
     ratio = math.nan if num == den == 0 else math.inf if den == 0 else num / den
     return ratio, min(1.0, p)
@@ -449,8 +454,8 @@ def fisher_power(rate_a: float, rate_b: float, runs: int, alpha: float = 0.05) -
     if not 0.0 < alpha < 1.0:
         raise ValueError(f"alpha must be strictly between 0 and 1, got {alpha}")
     k = np.arange(runs + 1)
-    pa = _scipy_stats.binom.pmf(k, runs, rate_a)
-    pb = _scipy_stats.binom.pmf(k, runs, rate_b)
+    pa = _scipy_stats().binom.pmf(k, runs, rate_a)
+    pb = _scipy_stats().binom.pmf(k, runs, rate_b)
     power = 0.0
     for i in range(runs + 1):
         for j in range(runs + 1):
@@ -485,7 +490,7 @@ def mcnemar(a: Iterable[bool], b: Iterable[bool]) -> tuple[int, int, float]:
     b01 = int(np.sum((x == 0) & (y == 1)))
     if b10 + b01 == 0:
         return 0, 0, 1.0
-    return b10, b01, float(_scipy_stats.binomtest(b10, b10 + b01, 0.5).pvalue)
+    return b10, b01, float(_scipy_stats().binomtest(b10, b10 + b01, 0.5).pvalue)
 
 
 def wilcoxon_signed_rank(a: Iterable[float], b: Iterable[float]) -> float:
@@ -501,7 +506,7 @@ def wilcoxon_signed_rank(a: Iterable[float], b: Iterable[float]) -> float:
     x, y = _paired(a, b)
     if np.all(x == y):
         return 1.0
-    return float(_scipy_stats.wilcoxon(x, y, zero_method="wilcox", alternative="two-sided").pvalue)
+    return float(_scipy_stats().wilcoxon(x, y, zero_method="wilcox", alternative="two-sided").pvalue)
 
 
 # ---------------------------------------------------------------- anytime performance

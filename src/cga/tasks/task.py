@@ -23,6 +23,7 @@ file and the key), with built-in names (``docs/model.md`` item 36)::
     quantile = 0.1                # only with combine = "quantile"
     fitness = "paper"             # Equation (1), or "wall-following" (cga.world.walls)
     layout_text = "..."           # the layout's TOML itself (what load_task records; see below)
+    light_test = "paper"          # the light instruction: the paper's turn-and-drive, or "plain"
     [noise]                       # cga.world.noise.Noise, every magnitude 0 by default
     start_position = 0.0          # start-pose jitter lives here, with the other noise
 
@@ -50,7 +51,7 @@ from cga.world.noise import Noise
 from cga.world.arena import (ARENA_SIZE, START, Arena, builtin_layout, builtin_layout_text, layout_from_text,
                              load_layout)
 from cga.world.generator import LayoutGenerator
-from cga.world.robot import RobotModel
+from cga.world.robot import LIGHT_TESTS, RobotModel
 
 __all__ = [
     "Task",
@@ -62,7 +63,12 @@ __all__ = [
 ]
 
 #: Names of the tasks that ship with the package (``cga/tasks/builtin/NAME.toml``).
-BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wall-following")
+BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wall-following",
+                 # issue 19: tasks that need sensing (docs/model.md items 63-65)
+                 "paper-1-starts", "paper-2-starts", "paper-3-starts", "unseen-starts",
+                 "paper-1-starts-plain", "paper-2-starts-plain", "paper-3-starts-plain", "unseen-starts-plain",
+                 "paper-1-45s", "paper-2-55s", "paper-3-45s", "paper-1-45s-plain", "paper-2-55s-plain",
+                 "paper-3-45s-plain")
 
 Pose = tuple[float, float, float]
 
@@ -87,6 +93,9 @@ class Task:
         fitness: the fitness function's name (:data:`FITNESS_FUNCTIONS`).
         layout_text: the layout's TOML text, read when the task was loaded; its
             arenas come from it (``layout`` then only names it).  None: read ``layout``.
+        light_test: what the machine code's light instruction does
+            (:data:`cga.world.robot.LIGHT_TESTS`): the paper's turn-and-drive (§IV.A) or
+            the plain comparison (issue 19); the task's robot carries it.
     """
 
     name: str
@@ -102,6 +111,8 @@ class Task:
     quantile: float | None = None
     fitness: str = "paper"
     layout_text: str | None = field(default=None, metadata={"omit_default": True})
+    # a key added later: left out of task.toml at its default, so older files keep their bytes
+    light_test: str = field(default="paper", metadata={"omit_default": True})
 
     def __post_init__(self) -> None:
         if (self.layout is None) == (self.generator is None):
@@ -125,10 +136,15 @@ class Task:
             raise ValueError(f"quantile is only for combine = 'quantile', not {self.combine!r}")
         if self.fitness not in FITNESS_FUNCTIONS:
             raise ValueError(f"fitness must be one of {', '.join(FITNESS_FUNCTIONS)}")
+        if self.light_test not in LIGHT_TESTS:
+            raise ValueError(f"light_test must be one of {', '.join(LIGHT_TESTS)}")
 
     def robot(self, base: RobotModel | None = None) -> RobotModel:
-        """``base`` (default: the paper's robot) with this task's timer and success radius."""
+        """``base`` (default: the paper's robot) with this task's timer, success radius
+        and, if not the paper's, light test."""
         base = base or RobotModel()
+        if self.light_test != "paper":
+            base = dataclasses.replace(base, light_test=self.light_test)
         if self.timer_ticks is not None:
             base = dataclasses.replace(base, timer_ticks=float(self.timer_ticks))
         if self.success_radius is not None:
