@@ -2,7 +2,9 @@
 then fsync of the folder.
 
 A reader never sees a half-written file, and a crash (even ``kill -9`` or a power
-cut) leaves the previous version, or nothing, in place, never a torn one.  A crash
+cut) leaves the previous version, or nothing, in place, never a torn one.  Files get
+the mode a plain ``open`` would give them (0666 less the umask), as other tools' do,
+though the temporary file is made private (0600) until it is complete.  A crash
 between the write and the replace can leave a temporary file ``.NAME.*.tmp``;
 :func:`remove_stray_temporaries` clears them when a run resumes.
 """
@@ -42,6 +44,23 @@ def remove_stray_temporaries(folder: str | Path) -> int:
     return n
 
 
+def _file_mode() -> int:
+    """0666 less the process's umask: the mode of a new file.
+
+    Linux reports the umask in ``/proc/self/status``; elsewhere it is read by setting
+    it and setting it back (which a thread creating a file at that instant would see).
+    """
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return 0o666 & ~int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 #: Fault injection for the tests: seconds to wait between writing the temporary
 #: file and renaming it, to widen the window in which a kill lands mid-write.
 FAULT_WRITE_DELAY = "CGA_FAULT_WRITE_DELAY"
@@ -64,6 +83,7 @@ def atomic_write_with(path: str | Path, write: Callable[[IO[bytes]], None]) -> N
         with os.fdopen(fd, "wb") as fh:
             write(fh)
             fh.flush()
+            os.fchmod(fh.fileno(), _file_mode())
             os.fsync(fh.fileno())
         delay = os.environ.get(FAULT_WRITE_DELAY)
         if delay:
@@ -104,7 +124,7 @@ def append_line(path: str | Path, text: str) -> None:
     data = text.encode("utf-8")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(target, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
+        fd = os.open(target, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)  # less the umask
         try:
             written = os.write(fd, data)
         finally:

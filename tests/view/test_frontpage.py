@@ -84,3 +84,15 @@ def test_resuming_a_folder_whose_runs_have_no_replay_writes_them(tmp_path) -> No
         p.unlink()  # finished runs from before replays, in an unfinished experiment
     reproduce(config, tmp_path / "a")
     assert {p: p.read_bytes() for p in (tmp_path / "a").rglob("*.html")} == first
+
+
+def test_a_run_page_shows_values_as_the_tables_do_not_as_python_writes_them(tmp_path) -> None:
+    # Issue 20, item 17: index.html showed raw False/None and unrounded floats.
+    from cga.view.frontpage import front_page
+
+    record = {"layout": "3", "run": 1, "seed": 1, "generations": 2, "fitness": 123456.789123, "x": 12.345678,
+              "y": 3.0, "min_distance": 7.654321, "reached": False, "time_to_light_s": None, "gen0_best": 99.94}
+    (tmp_path / "run.json").write_text(json.dumps(record))
+    row = front_page(tmp_path).split("<tr><td>")[1].split("</tr>")[0]
+    cells = re.findall(r"(?:<td>)?([^<]*)</td>", row)
+    assert cells == ["3", "1", "1", "2", "123456.8", "12.35", "3.00", "7.65", "no", "never", "99.9"]

@@ -98,11 +98,23 @@ def _sweep(folder: Path) -> list[str]:
     return ["<h2>Points</h2>", _table(header, linked)]
 
 
+def _shown(key: str, value: object) -> str:
+    """A value of ``run.json`` as the tables show it: yes/no, "never" for no time to the
+    light, fitnesses to 0.1, positions and distances to 0.01 units (as summary.csv)."""
+    if value is None:
+        return "never" if key == "time_to_light_s" else ""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.1f}" if key in ("fitness", "gen0_best", "time_to_light_s") else f"{value:.2f}"
+    return str(value)
+
+
 def _single_run(folder: Path) -> list[str]:
     record = json.loads((folder / "run.json").read_text())
     keys = ("layout", "run", "seed", "generations", "fitness", "x", "y", "min_distance", "reached",
             "time_to_light_s", "gen0_best")
-    parts = [_table(list(keys), [[_e(record.get(k, "")) for k in keys]])]
+    parts = [_table(list(keys), [[_e(_shown(k, record.get(k))) for k in keys]])]
     parts.append(f"<p>{_link(folder, RUN_REPLAY, 'watch the replay')} &middot; "
                  f"{_link(folder, 'best.txt', 'the program')} &middot; {_link(folder, 'log.csv', 'the log')}</p>")
     if (folder / "trajectory.png").is_file():
