@@ -105,6 +105,13 @@ def test_a_task_that_names_no_file_or_built_in() -> None:
     ('name = "x"\nlayout = "1"\n[noise]\nlight_noise = -1.0\n', "noise.light_noise", "between 0 and 100"),
     ('name = "x"\n[generator]\ncount = 0\n', "generator.count", "count must be"),
     ('name = "x"\n[generator]\nseed = 1\ncolour = 1\n', "generator.colour", "unknown key"),
+    # issue 20, item 5: a generator task is judged on its hidden test layouts; none is refused at load
+    ('name = "x"\n[generator]\ntest_count = 0\n', "generator.test_count", "between 1 and 100,000"),
+    # item 16: bounded trials (1,000 starts x 10,000 repeats grew to 1.9 GB with no output)
+    ('name = "x"\nlayout = "1"\nrepeats = 10000\nstarts = [' + ", ".join(["[285.0, 285.0, 225.0]"] * 1000) + "]\n",
+     "repeats", "10,000,000 trials per evaluation; a task has at most 10,000"),
+    ('name = "x"\nstarts = [[285.0, 285.0, 225.0], [15.0, 15.0, 0.0]]\n[generator]\ntest_count = 100000\n',
+     "generator", "200,000 hidden test trials; a task has at most 100,000"),
 ])
 def test_a_bad_task_file_names_the_file_and_the_key(tmp_path: Path, text: str, key: str, words: str) -> None:
     path = tmp_path / "bad-task.toml"

@@ -49,10 +49,18 @@ from cga.world.robot import RobotModel
 __all__ = [
     "Task",
     "BUILTIN_TASKS",
+    "MAX_TRIALS",
+    "MAX_TEST_TRIALS",
     "FITNESS_FUNCTIONS",
     "COMBINE",
     "load_task",
 ]
+
+#: The most trials of one evaluation (training layouts x start poses x repeats): each
+#: evaluation of a run simulates them all, so more is a mistake, not a plan.
+MAX_TRIALS = 10_000
+#: The most hidden test trials (test layouts x start poses), each a generated layout.
+MAX_TEST_TRIALS = 100_000
 
 #: Names of the tasks that ship with the package (``cga/tasks/builtin/NAME.toml``).
 BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wall-following")
@@ -103,6 +111,15 @@ class Task:
                 raise ValueError(f"starts: ({x:g}, {y:g}) does not lie inside the {ARENA_SIZE:g} x {ARENA_SIZE:g} arena")
         if not 1 <= self.repeats <= 10_000:
             raise ValueError("repeats must be between 1 and 10,000")
+        if self.trials_per_evaluation > MAX_TRIALS:
+            layouts = 1 if self.generator is None else self.generator.count
+            raise ValueError(f"repeats: {layouts:,} layouts x {len(self.starts):,} starts x {self.repeats:,} repeats "
+                             f"make {self.trials_per_evaluation:,} trials per evaluation; a task has at most "
+                             f"{MAX_TRIALS:,}")
+        if self.generator is not None and self.generator.test_count * len(self.starts) > MAX_TEST_TRIALS:
+            raise ValueError(f"generator: {self.generator.test_count:,} test layouts x {len(self.starts):,} starts "
+                             f"make {self.generator.test_count * len(self.starts):,} hidden test trials; a task "
+                             f"has at most {MAX_TEST_TRIALS:,}")
         _ = self.robot()  # RobotModel checks the timer and the success radius
         if self.combine not in COMBINE:
             raise ValueError(f"combine must be one of {', '.join(COMBINE)}")
@@ -128,7 +145,7 @@ class Task:
         for ``robot`` (default: the paper's) with this task's timer and radius."""
         arenas = self.test_arenas() if test else self.arenas()
         if test and not arenas:
-            raise ValueError(f"task {self.name!r} has no hidden test layouts (it has no generator)")
+            raise ValueError(f"task {self.name!r} has no hidden test layouts: it has one layout, no generator")
         return Trials(tuple(a for a in arenas for _ in range(self.repeats)), self.robot(robot), self.noise,
                       self.fitness, self.combine, self.quantile)
 

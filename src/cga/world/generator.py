@@ -175,7 +175,9 @@ class LayoutGenerator:
         seed: the generator's own seed: a task's layouts are part of the task, the
             same for every run and every method that the task compares.
         count: training layouts, all of which every evaluation runs (K).
-        test_count: hidden test layouts a result is judged on.
+        test_count: hidden test layouts a result is judged on, at least 1 (a
+            generator task is judged on them: ``evolve --task``, a study's test
+            success, ``cga robustness``).
     """
 
     seed: int = 0
@@ -187,8 +189,8 @@ class LayoutGenerator:
             raise ValueError("seed must be a whole number from 0 to 2**128 - 1")
         if not 1 <= self.count <= 10_000:
             raise ValueError("count must be between 1 and 10,000 training layouts")
-        if not 0 <= self.test_count <= 100_000:
-            raise ValueError("test_count must be between 0 and 100,000 test layouts")
+        if not 1 <= self.test_count <= 100_000:
+            raise ValueError("test_count must be between 1 and 100,000 test layouts (a result is judged on them)")
 
     def spawn_key(self, split: str, index: int) -> tuple[int, int]:
         """The spawn key of layout ``index`` of ``split`` (``"train"`` or ``"test"``)."""
