@@ -133,14 +133,26 @@ _RUN_KEYS = ("layout", "task", "method", "kind", "run", "seed", "generations", "
              "x", "y", "min_distance", "reached", "success", "time_to_light_s", "gen0_best", "test_success")
 
 
+def _shown(key: str, value: object) -> str:
+    """A value of ``run.json`` as the tables show it: yes/no, "never" for no time to the
+    light, fitnesses to 0.1, positions and distances to 0.01 units (as summary.csv)."""
+    if value is None:
+        return "never" if key == "time_to_light_s" else ""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.1f}" if key in ("fitness", "gen0_best", "time_to_light_s") else f"{value:.2f}"
+    return str(value)
+
+
 def _single_run(folder: Path) -> list[str]:
     record = json.loads((folder / "run.json").read_text())
     keys = [k for k in _RUN_KEYS if k in record]
-    parts = [_table(keys, [[_e(record[k]) for k in keys]])]
+    parts = [_table(keys, [[_e(_shown(k, record[k])) for k in keys]])]
     trials = record.get("trials")
     if trials:
         names = list(trials[0])
-        parts.append("<h2>Trials</h2>" + _table(names, [[_e(t.get(k, "")) for k in names] for t in trials]))
+        parts.append("<h2>Trials</h2>" + _table(names, [[_e(_shown(k, t.get(k))) for k in names] for t in trials]))
     parts.append(f"<p>{_link(folder, RUN_REPLAY, 'watch the replay')} &middot; "
                  f"{_link(folder, 'best.txt', 'the program')} &middot; {_link(folder, 'log.csv', 'the log')}</p>")
     if (folder / "trajectory.png").is_file():
