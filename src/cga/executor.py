@@ -61,7 +61,7 @@ it.  What it does, in the paper's words and ours:
   them again, one opcode later.  ``turn`` is the beam angle at the spin rate in
   whole ticks (``RobotModel.turn_ticks``).
 * The plain light test (``RobotModel.light_test = "plain"``, a task's
-  ``light_test``; issue 19, ``docs/model.md`` item 63): ``S1<S3`` only compares,
+  ``light_test``; issue 19, ``docs/model.md`` item 76): ``S1<S3`` only compares,
   ``if (SENSOR_1 < SENSOR_3) goto gene_t; goto gene_f;``, 2 opcodes (one ``chk``
   that reads both sensors, one ``jmp``), as the bumper's test; the motors keep
   their state.

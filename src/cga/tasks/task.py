@@ -72,7 +72,7 @@ MAX_TEST_TRIALS = 100_000
 
 #: Names of the tasks that ship with the package (``cga/tasks/builtin/NAME.toml``).
 BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wall-following",
-                 # issue 19: tasks that need sensing (docs/model.md items 63-65)
+                 # issue 19: tasks that need sensing (docs/model.md items 76-78)
                  "paper-1-starts", "paper-2-starts", "paper-3-starts", "unseen-starts",
                  "paper-1-starts-plain", "paper-2-starts-plain", "paper-3-starts-plain", "unseen-starts-plain",
                  "paper-1-45s", "paper-2-55s", "paper-3-45s", "paper-1-45s-plain", "paper-2-55s-plain",

@@ -26,7 +26,7 @@ __all__ = ["RobotModel", "LightField", "QUANTA_PER_TICK", "LIGHT_TESTS"]
 #: (3.2 ms = 32 quanta) and waits (10 ms = 100 quanta) add up exactly.
 QUANTA_PER_TICK = 100
 
-#: What the machine code's light instruction ``S1<S3`` does (``docs/model.md`` item 63):
+#: What the machine code's light instruction ``S1<S3`` does (``docs/model.md`` item 76):
 #: ``"paper"`` turns toward the brighter beam and drives on (§IV.A), ``"plain"`` only
 #: compares, ``if (SENSOR_1 < SENSOR_3) goto t; else goto f;`` (issue 19).
 LIGHT_TESTS = ("paper", "plain")
