@@ -17,6 +17,7 @@ import pytest
 
 from cga.cli import main
 from cga.methods.registry import method_entry
+from cga.study import load_study
 
 SHIPPED = Path(__file__).parent.parent / "examples" / "compare" / "future-work.toml"
 
@@ -38,9 +39,9 @@ def _simulate(target: Path | str, capsys: pytest.CaptureFixture[str], *extra: st
 def quick_study(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """``cga compare future-work.toml --quick`` with every method of the shipped
     study, on a paper layout (one trial) and ``unseen`` (five), one run each."""
-    missing = [m for m in ("cma-es", "neat") if method_entry(m).missing()]
+    missing = [m for m in load_study(SHIPPED).methods if method_entry(m).missing()]
     if missing:
-        pytest.skip(f"needs the [neuro] extra ({', '.join(missing)})")
+        pytest.skip(f"needs the packages of {', '.join(missing)} (the [neuro] and [qd] extras)")
     work = tmp_path_factory.mktemp("study")
     text = SHIPPED.read_text().replace('tasks = ["paper-1", "paper-2", "paper-3", "unseen", "trap"]',
                                        'tasks = ["paper-2", "unseen"]').replace("runs = 15", "runs = 1")
@@ -53,7 +54,8 @@ def quick_study(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def _cells(study: Path) -> list[Path]:
     cells = sorted(p.parent for p in study.glob("*/*/run-*/run.json"))
-    assert len(cells) == 2 * 7
+    methods = load_study(SHIPPED).methods  # every method of the shipped study, on both tasks
+    assert sorted(c.parent.name for c in cells) == sorted(2 * list(methods))
     return cells
 
 
