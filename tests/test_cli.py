@@ -471,3 +471,74 @@ def test_a_plain_light_test_run_replays_exports_and_verifies_from_its_folder_and
     if shutil.which("nqc"):
         r = _run("verify", str(out))
         assert r.returncode == 0, r.stdout + r.stderr
+
+
+# ------------------------------------------------------------------ issue 20, items 16-17: outputs and messages
+def _one_line(capsys, *words: str) -> str:
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("cga: ") and "Traceback" not in err, err
+    for w in words:
+        assert w in err, err
+    return err
+
+
+def test_every_output_is_checked_before_any_is_written(tmp_path, capsys) -> None:
+    trajectory = tmp_path / "t.csv"
+    assert main(["simulate", str(DATA / "figure1.scm"), "--trajectory", str(trajectory),
+                 "--plot", "/proc/x.png"]) == 2
+    _one_line(capsys, "/proc/x.png: cannot be written")
+    assert not trajectory.exists()
+
+
+@pytest.mark.parametrize("argv", [
+    ["view", str(DATA / "figure1.scm"), "-o", "{missing}/page.html"],
+    ["simulate", str(DATA / "figure1.scm"), "--plot", "{missing}/plot.png"],
+    ["simulate", str(DATA / "figure1.scm"), "--trajectory", "{missing}/t.csv"],
+    ["export", str(DATA / "figure1.scm"), "-o", "{missing}/p.nqc"],
+    ["robustness", str(DATA / "figure1.scm"), "--task", "noisy", "--trials", "1", "--plot", "{missing}/r.png"],
+])
+def test_a_missing_folder_of_an_output_is_refused_not_made(tmp_path, capsys, argv) -> None:
+    missing = tmp_path / "no" / "such"
+    assert main([a.format(missing=missing) for a in argv]) == 2
+    _one_line(capsys, f"the folder {str(missing)!r} does not exist")
+    assert not (tmp_path / "no").exists()
+
+
+def test_an_unwritable_view_output_names_the_file(capsys) -> None:
+    assert main(["view", str(DATA / "figure1.scm"), "-o", "/proc/x.html"]) == 2
+    err = _one_line(capsys, "/proc/x.html: cannot be written")
+    assert "cannot write /proc" not in err
+
+
+def test_view_of_a_program_writes_its_page_beside_it(tmp_path, monkeypatch, capsys) -> None:
+    program = tmp_path / "progs" / "best.scm"
+    program.parent.mkdir()
+    program.write_text((DATA / "figure1.scm").read_text())
+    monkeypatch.chdir(tmp_path)
+    assert main(["view", str(program)]) == 0
+    assert (program.parent / "best.html").is_file() and not (tmp_path / "best.html").exists()
+
+
+def test_a_task_given_twice_is_named(tmp_path, capsys) -> None:
+    assert main(["reproduce", "--tasks", "paper-1,unseen,paper-1", "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = _one_line(capsys, "--tasks: 'paper-1' is given twice")
+    assert "layouts" not in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_simulate_task_json_gives_each_trial_one_fitness_the_tasks(capsys) -> None:
+    assert main(["simulate", str(DATA / "figure1.scm"), "--task", "wall-following", "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    (trial,) = got["trials"]
+    assert "trial_fitness" not in trial
+    assert trial["fitness"] == got["fitness"]  # one trial: the task's fitness (wall ticks), not Equation (1)
+
+
+def test_evolve_on_a_task_names_how_its_trials_combine(tmp_path, capsys) -> None:
+    # Issue 20, item 15: it said "(mean of N trials' combined)" whatever the task's combine.
+    task = tmp_path / "worst.toml"
+    task.write_text('name = "worst"\nlayout = "1"\nrepeats = 2\ncombine = "min"\n[noise]\nlight_noise = 1.0\n')
+    assert main(["evolve", "--task", str(task), "--generations", "1", "--population", "8", "--quiet",
+                 "--workers", "1", "--out", str(tmp_path / "o")]) == 0
+    out = capsys.readouterr().out
+    assert "(minimum of 2 trials)" in out and "mean" not in out.split("test:")[0]

@@ -149,7 +149,7 @@ def test_a_tasks_run_replays_the_tasks_fitness_then_each_trial(task_runs, capsys
     assert len(trials) == (1 if task == "wall-following" else 5)
     got = _simulate(run, capsys)
     assert got["fitness"] == pytest.approx(record["fitness"], abs=1e-6)
-    assert [t["trial_fitness"] for t in got["trials"]] == pytest.approx([t["fitness"] for t in trials], abs=1e-6)
+    assert [t["fitness"] for t in got["trials"]] == pytest.approx([t["fitness"] for t in trials], abs=1e-6)
     assert [(t["x"], t["y"]) for t in got["trials"]] == [(t["x"], t["y"]) for t in trials]
     status, out, err = _run(["simulate", str(run)], capsys)
     first, *rest = out.splitlines()

@@ -89,3 +89,13 @@ def test_trials_refuse_what_they_cannot_run() -> None:
         Trials((load_layout(1),), fitness="speed")
     with pytest.raises(ValueError, match="quantile"):
         Trials((load_layout(1),), combine="quantile")
+
+
+def test_trials_say_how_they_combine_in_words() -> None:
+    # Issue 20, item 15: evolve --task said "mean of N trials" whatever the task's combine.
+    from cga.tasks import Task
+
+    for combine, quantile, words in (("mean", None, "mean of 3 trials"), ("min", None, "minimum of 3 trials"),
+                                     ("quantile", 0.1, "0.1 quantile of 3 trials")):
+        task = Task("t", layout="1", repeats=3, combine=combine, quantile=quantile)
+        assert task.trials().combined == words

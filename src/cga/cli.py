@@ -184,7 +184,8 @@ def _parser() -> argparse.ArgumentParser:
                  "page (index.html) of a results folder.", "the page could not be written")
     _add_recorded_options(p)
     p.add_argument("-o", "--output", metavar="FILE.html",
-                   help="write here (default: the run folder's replay.html, else PROGRAM's name with .html)")
+                   help="write here (default: the run folder's replay.html, else beside PROGRAM, its name "
+                   "with .html)")
 
     p = _command(sub, "export", "The program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks.",
                  _STDOUT_FAILED)
@@ -232,8 +233,8 @@ def _check_flags(args: argparse.Namespace) -> None:
 
     for name, flag in (("output", "-o"), ("trajectory", "--trajectory"), ("plot", "--plot")):
         path = getattr(args, name, None)
-        if path and Path(path).is_dir():
-            raise InputError(path, "", f"is a folder; {flag} names the file to write")
+        if path:
+            _check_writable(path, flag)
     workers = getattr(args, "workers", None)
     if workers is not None and workers < 1:
         raise InputError("command line", "--workers", f"must be at least 1, got {workers}")
@@ -252,6 +253,29 @@ def _check_flags(args: argparse.Namespace) -> None:
             raise InputError("command line", "--plot", str(exc)) from None
 
 
+def _check_writable(path: str, flag: str) -> None:
+    """``path``, a file a flag names, can be written: not a folder, in a folder that
+    exists (none is made for it), and one that takes a new file (probed with a temporary
+    file, removed at once, as the atomic write will make one there).  Every output of a
+    command is checked so before any is written."""
+    import tempfile
+
+    target = Path(path)
+    if target.is_dir():
+        raise InputError(path, "", f"is a folder; {flag} names the file to write")
+    parent = target.parent
+    if not parent.is_dir():
+        raise InputError(path, "", f"cannot be written: the folder {str(parent)!r} does not exist "
+                                   "(create it first; cga makes no folder for a file it is given)")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".probe", dir=parent)
+    except OSError as exc:
+        raise InputError(path, "", f"cannot be written: {exc.strerror or exc} (no new file can be made "
+                                   f"in {str(parent)!r})") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
 _CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator", "robot", "runs", "layouts",
                    "baseline", "tasks", "task", "config")
 _TASKS_HELP = ("comma-separated tasks: built-in names (paper-1, paper-2, paper-3, trap, unseen, noisy, wall-following, "
@@ -268,6 +292,9 @@ def _tasks(text: str | None) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
     names = tuple(s.strip() for s in text.split(","))
     if not all(names):
         raise InputError("command line", "--tasks", f"{text!r} has an empty name; {_TASKS_HELP}")
+    twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+    if twice is not None:
+        raise InputError("command line", "--tasks", f"{twice!r} is given twice; give each task once")
     for name in names:
         load_task(name)  # a bad name or file: its one line now, before anything is written
     layouts = tuple(n.removeprefix("paper-") for n in names if n in ("paper-1", "paper-2", "paper-3"))
@@ -416,8 +443,8 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     if task.task is not None:
         record = json.loads(output.files["task.json"])
         test = record["test"]
-        print(f"task {task.task.name}: training fitness {result.fitness:.1f} (mean of "
-              f"{record['trials_per_evaluation']} trials' combined); test: {test['successes']}/{test['trials']} "
+        print(f"task {task.task.name}: training fitness {result.fitness:.1f} ({task.task.trials().combined}); "
+              f"test: {test['successes']}/{test['trials']} "
               f"trials succeeded ({test['success_rate']:.0%}, 95 % CI {test['wilson_95'][0]:.0%}-"
               f"{test['wilson_95'][1]:.0%}); results in {out}")
     else:
@@ -529,10 +556,10 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
     if args.json:
         print(json.dumps({"task": label, "fitness": done.fitness, "key": rec.key, "combine": trials.combine,
                           "fitness_function": trials.fitness, "successes": int(ok.sum()), "trials": [
-                              {**r.summary(), "trial_fitness": f, "success": s}
+                              {**r.summary(), "fitness": f, "success": s}
                               for r, f, s in zip(runs, done.trial_fitness, done.success)]}))
         return 0
-    many = f"{trials.combine} of {trials.count} trials, " if trials.count > 1 else ""
+    many = f"{trials.combined}, " if trials.count > 1 else ""
     what = "ticks along the walls" if trials.walls else "Equation (1)"
     print(f"{label}: fitness {done.fitness:.1f} ({many}{what}); {int(ok.sum())}/{trials.count} trials succeeded")
     for t, (r, f, s) in enumerate(zip(runs, done.trial_fitness, done.success)):
@@ -671,7 +698,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     from cga.view.replay import task_words
 
-    out = Path(args.output) if args.output else Path(rec.source.stem + ".html")
+    out = Path(args.output) if args.output else rec.source.with_suffix(".html")  # beside the program
     name = rec.folder.name if rec.folder is not None else rec.source.name
     title = f"{name} in {rec.arena.name}, {_key_words(rec, args.seed)}"
     replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key, noise=rec.noise, walls=rec.walls)

@@ -87,6 +87,14 @@ class Trials:
         return len(self.arenas)
 
     @property
+    def combined(self) -> str:
+        """How the trials make one fitness, in words: ``"mean of 5 trials"``,
+        ``"minimum of 5 trials"``, ``"0.1 quantile of 5 trials"``."""
+        how = f"{self.quantile:g} quantile" if self.combine == "quantile" else \
+            {"mean": "mean", "min": "minimum"}[self.combine]
+        return f"{how} of {self.count} trial{'s' if self.count != 1 else ''}"
+
+    @property
     def walls(self) -> bool:
         """Whether the trials count wall-following samples."""
         return self.fitness == "wall-following"
