@@ -86,3 +86,37 @@ def test_bad_robustness_input_gets_one_line_and_status_2(tmp_path: Path, args: l
     program = Path(__file__).parent / "data" / "figure1.scm"
     r = _cga("robustness", str(program), *args)
     assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+# ------------------------------------------------------------------ issue 20, item 14
+_RECORDED = Path(__file__).parent / "data" / "evolved_config2.json"   # its stamp records seed 1
+
+
+@pytest.mark.parametrize("args, flag, words", [
+    (["--task", "noisy", "--seed", "-1"], "--seed", "negative"),
+    (["--task", "unseen", "--own-layout", "--trials", "3"], "--own-layout", "hidden test layouts"),
+])
+def test_robustness_errors_name_the_option_that_is_wrong(capsys, args: list[str], flag: str, words: str) -> None:
+    from cga.cli import main
+
+    assert main(["robustness", str(_RECORDED), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"command line: {flag}: " in err and words in err, err
+
+
+def test_robustness_seeds_with_the_programs_recorded_seed_by_default(capsys) -> None:
+    from cga.cli import main
+
+    runs = {}
+    for extra in ([], ["--seed", "1"], ["--seed", "0"]):
+        assert main(["robustness", str(_RECORDED), "--task", "noisy", "--trials", "4", "--json", *extra]) == 0
+        runs[tuple(extra)] = json.loads(capsys.readouterr().out)
+    assert runs[()]["seed"] == 1 and runs[()] == runs[("--seed", "1")]
+    assert runs[("--seed", "0")]["key"] != runs[()]["key"]
+
+
+def test_robustness_in_the_programs_own_layout_says_so(capsys) -> None:
+    from cga.cli import main
+
+    assert main(["robustness", str(_RECORDED), "--task", "paper-1", "--own-layout", "--trials", "2"]) == 0
+    assert capsys.readouterr().out.startswith("paper-1 in configuration 2: ")

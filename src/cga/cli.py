@@ -163,7 +163,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("program", help=_PROGRAM_HELP)
     p.add_argument("--task", required=True, help="task: noisy, unseen or any built-in name or task file")
     p.add_argument("--trials", type=int, default=200, help="trials, 1..100000 (default 200)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the trials' draws (default 0)")
+    p.add_argument("--seed", type=int,
+                   help="seed of the trials' draws (default: the seed the program's run recorded, else 0)")
     p.add_argument("--own-layout", action="store_true",
                    help="run in the program's recorded layout instead of the task's (a noisy task)")
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (default: the recorded one)")
@@ -571,18 +572,30 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
+    import dataclasses
+
     from cga.robustness import assess
     from cga.tasks import load_task
 
     if not 1 <= args.trials <= 100_000:
         raise InputError("command line", "--trials", f"{args.trials} is not between 1 and 100,000")
+    if args.seed is not None and args.seed < 0:
+        raise InputError("command line", "--seed", f"{args.seed} is negative; a seed is a whole number from 0")
     rec = _recorded(argparse.Namespace(program=args.program, config=None, robot=args.robot, seed=None))
     task = load_task(args.task)
+    if args.own_layout and task.generator is not None:
+        raise InputError("command line", "--own-layout", f"task {args.task!r} is judged on its hidden test layouts, "
+                                                         "which --own-layout would replace; drop --own-layout")
+    if args.seed is None:  # the run's own seed, the one its summary's robustness columns used
+        recorded = rec.meta.get("seed")
+        args.seed = recorded if isinstance(recorded, int) and not isinstance(recorded, bool) and recorded >= 0 else 0
     try:
         judged, runs = assess(rec.program, task, rec.robot, args.trials, args.seed,
                               rec.arena if args.own_layout else None, record=bool(args.plot))
-    except ValueError as exc:
+    except ValueError as exc:  # more trials than the task has test layouts
         raise InputError("command line", "--trials", str(exc)) from None
+    if args.own_layout:
+        judged = dataclasses.replace(judged, task=f"{judged.task} in {rec.arena.name}")
     if args.plot:
         from cga.report import figure_format, plot_tracks
         from cga.robustness import assessment_trials
