@@ -19,7 +19,8 @@ from cga.study import compare, judge_keys, load_study
 from cga.tasks import load_task
 from cga.world.robot import RobotModel
 
-STUDY = 'seed = 5\nruns = 3\nbudget = 192\ntasks = ["paper-1", "unseen"]\ncheckpoint_every = 0\njudge_keys = 3\n'
+STUDY = ('seed = 5\nruns = 3\nbudget = 192\ntasks = ["paper-1", "unseen"]\ncheckpoint_every = 0\njudge_keys = 3\n'
+         'methods = ["cyclic-ga", "random-search", "one-plus-lambda"]\n')
 METHODS = ("cyclic-ga", "random-search", "one-plus-lambda")
 TASKS = ("paper-1", "unseen")
 

@@ -17,6 +17,8 @@ from cga.study import QUICK_BUDGET, QUICK_JUDGE_KEYS, QUICK_RUNS, StudyConfig, c
 from tests.test_checkpoint import _cga, _hashes, _kill_and_resume
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "compare" / "future-work.toml"
+#: The issue's three methods: a study file names its methods (issue 20, item 16).
+METHODS = 'methods = ["cyclic-ga", "random-search", "one-plus-lambda"]\n'
 
 
 def _study(tmp_path: Path, text: str, name: str = "study.toml") -> Path:
@@ -26,7 +28,7 @@ def _study(tmp_path: Path, text: str, name: str = "study.toml") -> Path:
 
 
 def test_a_study_file_is_read_with_its_method_settings(tmp_path) -> None:
-    config = load_study(_study(tmp_path, 'seed = 4\nruns = 3\nbudget = 640\ntasks = ["paper-2", "unseen"]\n'
+    config = load_study(_study(tmp_path, 'seed = 4\nruns = 3\nbudget = 640\ntasks = ["paper-2", "unseen"]\n' + METHODS +
                                          '[settings.one-plus-lambda]\nchildren = 31\n'))
     assert (config.seed, config.runs, config.budget, config.tasks) == (4, 3, 640, ("paper-2", "unseen"))
     assert config.methods == ("cyclic-ga", "random-search", "one-plus-lambda")
@@ -46,12 +48,17 @@ def test_the_shipped_study_is_the_issues_study() -> None:
 @pytest.mark.parametrize("text, key, words", [
     ("runz = 3\n", "key 'runz'", "unknown key"),
     ('methods = ["cyclic-ga", "neet"]\n', "key 'methods'", "unknown method 'neet'"),
-    ('methods = ["random-search"]\n[settings.cyclic-ga]\npopulation = 32\n', "key 'settings.cyclic-ga'",
-     "not one of the study's methods"),
-    ("[settings.random-search]\nbatchsize = 3\n", "key 'settings.random-search.batchsize'", "unknown key"),
-    ("[settings.cyclic-ga]\ngenerations = 3\n", "key 'settings.cyclic-ga.generations'", "study's budget"),
-    ("budget = 100\n", "key 'budget'", "multiple of the GA's population"),
-    ('tasks = ["paper-2", "nosuch"]\n', "key 'tasks'", "'nosuch': no such task file"),
+    ('methods = ["random-search"]\ntasks = ["paper-2"]\n[settings.cyclic-ga]\npopulation = 32\n',
+     "key 'settings.cyclic-ga'", "not one of the study's methods"),
+    (METHODS + 'tasks = ["paper-2"]\n[settings.random-search]\nbatchsize = 3\n',
+     "key 'settings.random-search.batchsize'", "unknown key"),
+    (METHODS + 'tasks = ["paper-2"]\n[settings.cyclic-ga]\ngenerations = 3\n', "key 'settings.cyclic-ga.generations'",
+     "study's budget"),
+    (METHODS + 'tasks = ["paper-2"]\nbudget = 100\n', "key 'budget'", "multiple of the GA's population"),
+    (METHODS + 'tasks = ["paper-2", "nosuch"]\n', "key 'tasks'", "'nosuch': no such task file"),
+    # issue 20, item 16: an empty study file never starts the default study (135 runs)
+    ("", "key 'methods'", "missing: a study file names its methods"),
+    (METHODS, "key 'tasks'", "missing: a study file names its tasks"),
     ("runs = 0\n", "key 'runs'", "between 1 and"),
     ('methods = ["random-search"]\n[methods.x]\n', "line 2", "not valid TOML"),
 ])
@@ -95,7 +102,7 @@ def test_common_random_numbers_the_gas_generation_0_is_the_first_batch_of_the_ot
     assert not np.array_equal(other.ask()[0], ga_pop)
 
 
-TINY = 'seed = 2\nruns = 2\nbudget = 192\ntasks = ["paper-3"]\ncheckpoint_every = 1\n'
+TINY = 'seed = 2\nruns = 2\nbudget = 192\ntasks = ["paper-3"]\ncheckpoint_every = 1\n' + METHODS
 
 
 @pytest.fixture(scope="module")
@@ -159,7 +166,7 @@ def test_quick_via_the_cli(tmp_path, capsys) -> None:
 
 
 def test_kill_9_mid_study_then_resume_is_byte_identical(tmp_path) -> None:
-    study = _study(tmp_path, 'seed = 6\nruns = 1\nbudget = 3200\ntasks = ["paper-1"]\ncheckpoint_every = 2\n')
+    study = _study(tmp_path, 'seed = 6\nruns = 1\nbudget = 3200\ntasks = ["paper-1"]\ncheckpoint_every = 2\n' + METHODS)
     common = ["--workers", "2", "--quiet"]
     subprocess.run(_cga("compare", str(study), "--out", str(tmp_path / "ref"), *common), check=True,
                    capture_output=True)
@@ -272,3 +279,27 @@ def test_the_sensing_study_names_issue_19s_tasks_and_methods_at_the_papers_budge
     tasks = [load_task(name) for name in config.tasks]
     assert any(t.light_test == "plain" and len(t.starts) == 4 and t.combine == "min" for t in tasks)
     assert any(t.timer_ticks is not None and t.timer_ticks < 25_000 for t in tasks)
+
+
+# ------------------------------------------------------------------ issue 20, items 13 and 16
+def test_an_empty_file_never_starts_the_default_study(tmp_path, capsys) -> None:
+    assert main(["compare", "/dev/null", "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    assert "/dev/null: key 'methods': missing" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_study_resumes_from_its_own_record(tmp_path, capsys) -> None:
+    from cga.folder import claim
+    from cga.study import STUDY, study_text
+
+    config = load_study(_study(tmp_path, 'runs = 1\nbudget = 16\nmethods = ["cyclic-ga"]\ntasks = ["paper-2"]\n'
+                                         '[settings.cyclic-ga]\npopulation = 8\n'))
+    out = tmp_path / "out"
+    claim(out, STUDY, study_text(config)).take()           # a study stopped before its first cell
+    (out / "study.toml").write_text(study_text(config))
+    assert load_study(out / "study.toml") == config        # its generations are the ones its budget sets
+    assert main(["compare", str(out / "study.toml"), "--out", str(out), "--resume", "--quiet", "--workers", "1"]) == 0
+    assert (out / "index.html").is_file()
+    bad = _study(tmp_path, (out / "study.toml").read_text().replace("generations = 1\n", "generations = 2\n"), "b.toml")
+    with pytest.raises(InputError, match="settings.cyclic-ga.generations.*16 evaluations make it 1, not 2"):
+        load_study(bad)

@@ -7,14 +7,22 @@ rejected)::
     seed = 1                     # the one seed at the top
     runs = 15                    # seeds per cell
     budget = 22464               # evaluations per run, the same for every method (64 x 351)
-    methods = ["cyclic-ga", "random-search", "one-plus-lambda"]   # names of cga.methods.registry
-    tasks = ["paper-2", "unseen"]                                  # built-in task names or task files
+    methods = ["cyclic-ga", "random-search", "one-plus-lambda"]   # required: names of cga.methods.registry
+    tasks = ["paper-2", "unseen"]              # required: built-in task names or task files
     evaluator = "fast"
     checkpoint_every = 50        # a checkpoint every this many steps of a method (0: none)
     judge_keys = 20              # fresh keys the final controller of each run is judged with
 
     [settings.one-plus-lambda]   # optional: a method's settings (unknown keys rejected)
     children = 63
+
+``methods`` and ``tasks`` are required (an empty file, or ``/dev/null``, never starts
+a default study of 135 runs); the other keys have the defaults of :class:`StudyConfig`.
+A method's key that the budget sets (the GA's ``generations``) may be given only with
+the value the budget gives it, as the study's own ``study.toml`` records it, so a study
+resumes from its record too (``cga compare OUT/study.toml --out OUT --resume``; a task
+file is named from the study file's folder, so a study of task files resumes from the
+file it began with, or from a record whose task files sit beside it).
 
 (A method's settings sit under ``settings``, not ``methods``: TOML cannot hold both
 ``methods = [...]`` and a table ``[methods.NAME]``.)
@@ -182,8 +190,9 @@ class StudyConfig:
 
 
 def load_study(path: str | Path) -> StudyConfig:
-    """Read a study file (TOML; unknown keys rejected; every method's settings and
-    the budget checked against each method, every task loaded).
+    """Read a study file (TOML; unknown keys rejected; ``methods`` and ``tasks``
+    required; every method's settings and the budget checked against each method,
+    every task loaded).
 
     Raises:
         InputError: naming the file and the key.
@@ -196,6 +205,9 @@ def load_study(path: str | Path) -> StudyConfig:
     if not isinstance(tables, dict):
         raise InputError(where, "key 'settings'", "expected a table of method settings ([settings.NAME])")
     base = build(StudyConfig, data, where)
+    for key, example in (("methods", '["cyclic-ga", "random-search"]'), ("tasks", '["paper-2", "unseen"]')):
+        if key not in data:  # an empty file (or /dev/null) never starts the whole default study
+            raise InputError(where, f"key {key!r}", f"missing: a study file names its {key} ({key} = {example})")
     settings: dict[str, Any] = {}
     for name, table in tables.items():
         if name not in base.methods:
@@ -203,10 +215,29 @@ def load_study(path: str | Path) -> StudyConfig:
                                                               f"({', '.join(base.methods)})")
         if not isinstance(table, dict):
             raise InputError(where, f"key 'settings.{name}'", "expected a table")
-        settings[name] = method_settings(name, table, where, f"settings.{name}.")
+        settings[name] = _settings_table(name, table, base.budget, where)
     config = dataclasses.replace(base, settings=settings, folder=str(Path(path).parent))
     check(config, where)
     return config
+
+
+def _settings_table(name: str, table: dict[str, Any], budget: int, where: str) -> Any:
+    """Method ``name``'s settings from its table.  A key that the study's budget sets
+    (the GA's generations) may be given only with the value the budget gives it, as the
+    study's own ``study.toml`` records it: so a study resumes from its record."""
+    entry = method_entry(name)
+    given = {k: v for k, v in table.items() if k in entry.budget_keys}
+    settings = method_settings(name, {k: v for k, v in table.items() if k not in given}, where, f"settings.{name}.")
+    for key, value in given.items():
+        try:
+            resolved = getattr(entry.with_budget(settings, budget), key)
+        except ValueError as exc:
+            raise InputError(where, "key 'budget'", f"{name}: {exc}") from None
+        if resolved != value:
+            raise InputError(where, f"key 'settings.{name}.{key}'", f"set by the study's budget (key 'budget'), the "
+                                                                    f"same for every method: {budget} evaluations "
+                                                                    f"make it {resolved!r}, not {value!r}")
+    return settings
 
 
 def check(config: StudyConfig, where: str) -> None:
