@@ -488,3 +488,40 @@ def test_a_task_is_resumed_from_its_recorded_content(tmp_path, command: str) -> 
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert _hashes(out) == _hashes(work / "ref")
+
+
+# ------------------------------------------------------------------ issue 20, item 13: what a refusal suggests
+def _study_file(tmp_path: Path) -> Path:
+    study = tmp_path / "s.toml"
+    study.write_text('seed = 1\nruns = 1\nbudget = 16\nmethods = ["random-search"]\ntasks = ["paper-2"]\n'
+                     "checkpoint_every = 0\njudge_keys = 1\n[settings.random-search]\nbatch = 8\n")
+    return study
+
+
+def test_refusals_suggest_only_what_the_command_has(tmp_path, capsys) -> None:
+    study, out = _study_file(tmp_path), tmp_path / "out"
+    assert main(["compare", str(study), "--out", str(out), "--quiet", "--workers", "1"]) == 0
+    before = _hashes(out)
+    err = _refused(["compare", str(study), "--out", str(out), "--quiet"], capsys, "finished results")
+    assert "--force" not in err                               # compare has no --force
+    err = _refused(["evolve", *SMALL, "--out", str(out)], capsys, "kind 'study'", "it is finished")
+    assert "--resume" not in err and "--force" not in err      # a finished study is neither resumed nor forced
+    err = _refused(["evolve", "--resume", str(out)], capsys, "kind 'study'", "it is finished")
+    assert "--resume" not in err.split("not 'evolve'")[1]
+    assert _hashes(out) == before
+
+
+def test_an_interrupted_command_says_how_to_continue_only_a_folder_it_began(tmp_path, capsys, monkeypatch) -> None:
+    import cga.experiment
+
+    def stop(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cga.experiment, "evolve_run", stop)
+    out = tmp_path / "out"
+    assert main(["evolve", *SMALL, "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert err == f"cga: interrupted; what is done is kept in {out} (continue it with: cga evolve --resume {out})\n"
+    monkeypatch.setattr(cga.experiment, "open_folder", stop)   # stopped before any folder was begun
+    assert main(["evolve", *SMALL, "--out", str(tmp_path / "none")]) == 130
+    assert capsys.readouterr().err == "cga: interrupted\n"

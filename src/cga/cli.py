@@ -355,7 +355,7 @@ def _layouts(text: str | None) -> tuple[str, ...] | None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from cga.experiment import MemoTally, reproduce, run_folder_default
+    from cga.experiment import MemoTally, reproduce
     from cga.folder import REPRODUCE
 
     if args.tasks is not None and args.layouts is not None:
@@ -363,7 +363,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     tasks = _tasks(args.tasks)
     config = _settings(args, REPRODUCE, runs=args.runs, layouts=tasks[0] if tasks else _layouts(args.layouts),
                        tasks=tasks[1] if tasks else None, baseline_programs=args.baseline)
-    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce")
+    out = _results_folder(args, config.seed, "reproduce")
     t0 = time.perf_counter()
     tally = MemoTally()
     with open_executor(1, args.scheduler) as executor:
@@ -382,7 +382,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from cga.experiment import run_folder_default
     from cga.sweep import load_sweep, run_sweep
 
     from cga.report import count
@@ -390,7 +389,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
     sweep = load_sweep(args.sweep)
-    out = args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep")
+    out = _results_folder(args, sweep.points[0].seed, "sweep")
     with open_executor(1, args.scheduler) as executor:
         run_sweep(sweep, out, workers=max(1, args.workers),
                   progress=_progress(args.quiet, f"sweep of {count(len(sweep.points), 'point')}"), executor=executor,
@@ -401,8 +400,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_evolve(args: argparse.Namespace) -> int:
-    from cga.experiment import (MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, run_folder_default,
-                                write_run)
+    from cga.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, write_run
     from cga.view.frontpage import write_front_page
     from cga.files import atomic_write_text
     from cga.config import to_toml
@@ -419,7 +417,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     config = _settings(args, EVOLVE, layouts=(args.config or "1",) if single else (),
                        tasks=(args.task,) if args.task else None, runs=1)
     name = (config.layouts or config.tasks)[0]
-    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "evolve")
+    out = _results_folder(args, config.seed, "evolve")
     taken, arenas = open_folder(config, out, EVOLVE, resume=args.resume is not None, force=args.force)
     taken.take()
     atomic_write_text(out / "settings.toml", to_toml(config))
@@ -775,7 +773,6 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from cga.experiment import run_folder_default
     from cga.study import compare, load_study, quick
 
     if args.resume and not args.out:
@@ -783,13 +780,39 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     config = load_study(args.study)
     if args.quick:
         config = quick(config)
-    out = args.out or run_folder_default(Path("results"), config.seed, "compare")
+    out = _results_folder(args, config.seed, "compare")
     with open_executor(1, args.scheduler) as executor:
         report = compare(config, out, workers=args.workers, progress=_progress(args.quiet, "compare"),
                          executor=executor, resume=args.resume, memo=not args.no_memo)
     print(report.read_text().split("\n## Seeds")[0])
     print(f"results in {out}")
     return 0
+
+
+def _results_folder(args: argparse.Namespace, seed: int, what: str) -> Path:
+    """A command's results folder: ``--resume DIR``, ``--out``, or a fresh default name;
+    kept in ``args.results`` for the messages of :func:`_what_is_kept`."""
+    from cga.experiment import run_folder_default
+
+    resume = args.resume if isinstance(args.resume, Path) else None
+    args.results = resume or args.out or run_folder_default(Path("results"), seed, what)
+    return args.results
+
+
+def _what_is_kept(args: argparse.Namespace) -> str:
+    """After a failure: what the results folder keeps and how to go on, for an
+    unfinished folder of this command; nothing where no folder was begun, or where
+    it is finished (never a ``--resume`` of a finished folder)."""
+    from cga.folder import KINDS, next_step, read_marker
+
+    folder = getattr(args, "results", None)
+    try:
+        marker = read_marker(folder) if folder is not None and folder.is_dir() else None
+    except InputError:
+        marker = None
+    if marker is None or (folder / KINDS[marker.kind].finished).exists():
+        return ""
+    return f"; what is done is kept in {folder} ({next_step(folder, KINDS[marker.kind])})"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -821,16 +844,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         if not isinstance(exc, WorkerFailure):
             raise
-        print(f"cga: {exc}; finished runs are kept, run again with --resume to continue", file=sys.stderr)
+        print(f"cga: {exc}{_what_is_kept(args)}", file=sys.stderr)
         return 1
     except OSError as exc:
         where = exc.filename or ("the results folder" if experiment else "a file")
-        then = "; the last checkpoint is kept, run again with --resume to continue" if experiment else ""
-        print(f"cga: cannot write {where}: {exc.strerror or exc}{then}", file=sys.stderr)
+        print(f"cga: cannot write {where}: {exc.strerror or exc}{_what_is_kept(args)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("cga: interrupted; finished runs are kept and are reused when you run again with the same --out",
-              file=sys.stderr)
+        print(f"cga: interrupted{_what_is_kept(args)}", file=sys.stderr)
         return 130
 
 

@@ -44,7 +44,8 @@ from cga.errors import InputError
 from cga.files import atomic_write_text, read_record, remove_stray_temporaries
 
 __all__ = ["MARKER", "FolderKind", "KINDS", "register_kind", "REPRODUCE", "EVOLVE", "SWEEP", "SWEEP_POINT",
-           "STUDY", "Marker", "read_marker", "sha256_text", "Claim", "claim", "expect_kind", "describe"]
+           "STUDY", "Marker", "read_marker", "sha256_text", "Claim", "claim", "next_step", "expect_kind",
+           "describe"]
 
 MARKER = "cga-folder.json"
 _VERSION = 1
@@ -59,11 +60,13 @@ class FolderKind:
         finished: the file whose presence marks a finished folder; it is written last.
         resume: how to continue an unfinished one, for messages (``{dir}`` is the folder).
             The same command given again, with the same ``--out``, continues it too.
+        force: the command has ``--force`` (which replaces a finished folder).
     """
 
     name: str
     finished: str
     resume: str
+    force: bool = True
 
 
 #: Every kind of folder, by name.  Register new ones with :func:`register_kind`.
@@ -88,7 +91,9 @@ SWEEP = register_kind(FolderKind("sweep", FRONT_PAGE, "cga sweep SWEEP.toml --ou
 SWEEP_POINT = register_kind(FolderKind("sweep-point", FRONT_PAGE,
                                        "cga sweep SWEEP.toml --out <the sweep's folder> --resume"))
 #: A study of ``cga compare`` (:mod:`cga.study`): finished once its front page is written, after its report.
-STUDY = register_kind(FolderKind("study", FRONT_PAGE, "cga compare STUDY.toml --out {dir} --resume"))
+STUDY = register_kind(FolderKind("study", FRONT_PAGE, "cga compare STUDY.toml --out {dir} --resume "
+                                                      "(STUDY.toml: the study file, or {dir}/study.toml, its record)",
+                                 force=False))
 
 
 def sha256_text(text: str) -> str:
@@ -166,6 +171,16 @@ def _describe(folder: Path, kind: FolderKind) -> str:
     return kind.resume.format(dir=folder)
 
 
+def next_step(folder: Path, kind: FolderKind) -> str:
+    """What to do with ``folder``, a ``kind`` folder, for a message: how to continue it
+    while it is unfinished, or that it is finished (never a ``--resume`` of a finished
+    folder, nor a ``--force`` for a command without one)."""
+    if (Path(folder) / kind.finished).exists():
+        return f"it is finished ({kind.finished} is written)" + \
+            (", and only --force of its own command replaces it" if kind.force else "")
+    return f"continue it with: {_describe(folder, kind)}"
+
+
 def expect_kind(folder: Path, kind: FolderKind) -> Marker:
     """For ``--resume DIR``: the marker of ``folder``, which must be an unfinished ``kind``.
 
@@ -181,9 +196,8 @@ def expect_kind(folder: Path, kind: FolderKind) -> Marker:
         raise InputError(str(folder), "", f"holds no {MARKER}: not a results folder of this cga "
                                           "(or made by an older one); nothing to resume")
     if marker.kind != kind.name:
-        theirs = KINDS[marker.kind]
         raise InputError(str(folder), "", f"holds results of kind {marker.kind!r}, not {kind.name!r}; "
-                                          f"continue it with: {_describe(folder, theirs)}")
+                                          f"{next_step(folder, KINDS[marker.kind])}")
     if (folder / kind.finished).exists():
         raise InputError(str(folder), "", f"is finished ({kind.finished} is written; kind {kind.name!r}): "
                                           "there is nothing to resume, and results are never overwritten")
@@ -283,13 +297,14 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
         marker = found
         if marker.kind != kind.name:
             raise InputError(where, "", f"holds results of kind {marker.kind!r}, which are never mixed with "
-                                        f"{kind.name!r} ones; choose another --out (continue it with: "
-                                        f"{_describe(folder, KINDS[marker.kind])})")
+                                        f"{kind.name!r} ones; choose another --out "
+                                        f"({next_step(folder, KINDS[marker.kind])})")
         if (folder / kind.finished).exists() and not finished_ok:
             if force:
                 return Claim(folder, started_now(), fresh=False, replace=True)
-            raise InputError(where, "", f"holds finished results (kind {kind.name!r}); choose another --out "
-                                        "or add --force (results are never overwritten)")
+            raise InputError(where, "", f"holds finished results (kind {kind.name!r}); choose another --out"
+                                        + (" or add --force" if kind.force else "")
+                                        + " (results are never overwritten)")
     if marker.settings_sha256 != sha256_text(settings):
         raise InputError(where, "", f"holds unfinished results (kind {kind.name!r}) started with other settings; "
                                     "choose another --out (or continue it with its own settings: "
