@@ -71,3 +71,23 @@ def test_a_huge_grid_is_refused_before_its_points_are_built(tmp_path) -> None:
     with pytest.raises(InputError) as err:
         load_sweep(p)
     assert err.value.where == "key 'grid'" and "10000000000 points" in err.value.message
+
+
+def test_a_bad_task_file_is_refused_before_any_folder_and_the_fixed_retry_runs(tmp_path, capsys) -> None:
+    # Issue 20, item 11: the marker and the point folders were made before the task file was read.
+    from cga.cli import main
+
+    task = tmp_path / "t.toml"
+    task.write_text('name = "t"\nlayout = "1"\nrepeats = 0\n')
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f"[base]\nruns = 1\nbaseline_programs = 0\nlayouts = []\n[base.ga]\ngenerations = 1\n"
+                     f"population = 8\n[grid]\ntasks = [[{str(task)!r}]]\n")
+    out = tmp_path / "out"
+    argv = ["sweep", str(sweep), "--out", str(out), "--quiet", "--workers", "1"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{task}: key 'repeats'" in err
+    assert not out.exists()
+    task.write_text('name = "t"\nlayout = "1"\n')
+    assert main(argv) == 0
+    assert (out / "point-001" / "index.html").is_file()
