@@ -303,3 +303,20 @@ def test_a_study_resumes_from_its_own_record(tmp_path, capsys) -> None:
     bad = _study(tmp_path, (out / "study.toml").read_text().replace("generations = 1\n", "generations = 2\n"), "b.toml")
     with pytest.raises(InputError, match="settings.cyclic-ga.generations.*16 evaluations make it 1, not 2"):
         load_study(bad)
+
+
+def test_quick_takes_the_fewest_evaluations_every_method_can_spend(tmp_path, capsys) -> None:
+    # Issue 20, item 6: a GA population that does not divide 128 gave a traceback.
+    from cga.study import quick
+
+    study = _study(tmp_path, 'runs = 1\nmethods = ["cyclic-ga", "random-search"]\ntasks = ["paper-2"]\n'
+                             'budget = 500\n[settings.cyclic-ga]\npopulation = 50\n')
+    assert quick(load_study(study)).budget == 150           # 128 is not a multiple of 50: three generations
+    assert main(["compare", str(study), "--out", str(tmp_path / "q"), "--quick", "--quiet", "--workers", "1"]) == 0
+    assert "budget = 150\n" in (tmp_path / "q" / "study.toml").read_text()
+    odd = _study(tmp_path, 'methods = ["cyclic-ga", "segment-cga"]\ntasks = ["paper-2"]\nbudget = 8633\n'
+                           '[settings.cyclic-ga]\npopulation = 97\n[settings.segment-cga]\npopulation = 89\n', "odd.toml")
+    assert main(["compare", str(odd), "--out", str(tmp_path / "o"), "--quick", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{odd}: key 'settings': --quick: no budget" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()

@@ -148,7 +148,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="local worker processes, at least 1 (default: all cores)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
     p.add_argument("--quick", action="store_true",
-                   help="a small variant for tests and a first look: 2 runs of 128 evaluations per cell")
+                   help="a small variant for tests and a first look: 2 runs of 128 evaluations per cell "
+                   "(or the fewest above 128 that every method can spend exactly)")
     p.add_argument("--no-memo", action="store_true", help="simulate every evaluation (same results, slower)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -779,7 +780,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         raise InputError("command line", "--resume", "give the study's folder with --out")
     config = load_study(args.study)
     if args.quick:
-        config = quick(config)
+        config = quick(config, args.study)
     out = _results_folder(args, config.seed, "compare")
     with open_executor(1, args.scheduler) as executor:
         report = compare(config, out, workers=args.workers, progress=_progress(args.quiet, "compare"),

@@ -104,13 +104,16 @@ from cga.view.replay import run_title
 
 __all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "Judgement", "load_study", "quick", "task_key",
            "cell_seed", "judge_keys", "judge", "success_flags", "study_text", "evolve_cell", "study_cells", "compare",
-           "succeeded", "QUICK_RUNS", "QUICK_BUDGET", "QUICK_JUDGE_KEYS", "JUDGE_KEY", "SEARCH_FILE"]
+           "succeeded", "QUICK_RUNS", "QUICK_BUDGET", "QUICK_MAX_BUDGET", "QUICK_JUDGE_KEYS", "JUDGE_KEY", "SEARCH_FILE"]
 
 #: ``--quick``: runs per cell, the evaluation budget of a run (two GA generations of 64)
 #: and the keys of the judgement.
 QUICK_RUNS = 2
 QUICK_BUDGET = 128
 QUICK_JUDGE_KEYS = 4
+#: ``--quick`` takes the smallest budget from :data:`QUICK_BUDGET` up to this that every
+#: method can spend exactly (a GA whose population does not divide 128).
+QUICK_MAX_BUDGET = 4096
 
 #: The spawn-key entry of the judgement's keys (:func:`judge_keys`).
 JUDGE_KEY = 24
@@ -258,11 +261,35 @@ def check(config: StudyConfig, where: str) -> None:
         load_task(config.task_path(task))  # a bad task file: its own line, naming it
 
 
-def quick(config: StudyConfig) -> StudyConfig:
+def quick(config: StudyConfig, where: str = "<study>") -> StudyConfig:
     """``--quick``: the same study with :data:`QUICK_RUNS` runs of :data:`QUICK_BUDGET`
     evaluations, judged with :data:`QUICK_JUDGE_KEYS` keys (for tests and a first look;
-    its numbers say nothing)."""
-    return dataclasses.replace(config, runs=min(config.runs, QUICK_RUNS), budget=QUICK_BUDGET,
+    its numbers say nothing); or of the smallest budget above :data:`QUICK_BUDGET`, at
+    most :data:`QUICK_MAX_BUDGET`, that every method can spend exactly (a GA of
+    population 50: 150 evaluations, three generations).
+
+    Raises:
+        InputError: naming ``where`` (the study file): no such budget.
+    """
+    def fits(budget: int) -> bool:
+        try:
+            for name in config.methods:
+                method_entry(name).with_budget(config.method_settings(name), budget)
+        except ValueError:
+            return False
+        return True
+
+    budget = next((b for b in range(QUICK_BUDGET, QUICK_MAX_BUDGET + 1) if fits(b)), None)
+    if budget is None:
+        reasons = []
+        for name in config.methods:
+            try:
+                method_entry(name).with_budget(config.method_settings(name), QUICK_MAX_BUDGET)
+            except ValueError as exc:
+                reasons.append(f"{name}: {exc}")
+        raise InputError(where, "key 'settings'", f"--quick: no budget from {QUICK_BUDGET} to {QUICK_MAX_BUDGET} "
+                                                  f"evaluations suits every method ({'; '.join(reasons)})")
+    return dataclasses.replace(config, runs=min(config.runs, QUICK_RUNS), budget=budget,
                                judge_keys=min(config.judge_keys, QUICK_JUDGE_KEYS))
 
 
