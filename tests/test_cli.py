@@ -542,3 +542,21 @@ def test_evolve_on_a_task_names_how_its_trials_combine(tmp_path, capsys) -> None
                  "--workers", "1", "--out", str(tmp_path / "o")]) == 0
     out = capsys.readouterr().out
     assert "(minimum of 2 trials)" in out and "mean" not in out.split("test:")[0]
+
+
+def test_view_of_a_runs_best_program_adds_no_file_anywhere(tmp_path, monkeypatch, capsys) -> None:
+    # Issue 20, item 17: it wrote best.html into the current directory; beside it would add a file
+    # to a finished results folder, so it writes the run's own page again, the same bytes.
+    import hashlib
+
+    out = tmp_path / "run"
+    assert main(["evolve", "--generations", "1", "--population", "8", "--quiet", "--workers", "1",
+                 "--out", str(out)]) == 0
+
+    def hashes() -> dict[str, str]:
+        return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(out.iterdir())}
+
+    before = hashes()
+    monkeypatch.chdir(tmp_path)
+    assert main(["view", str(out / "best.scm")]) == 0
+    assert hashes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["run"]

@@ -700,8 +700,9 @@ def _cmd_view(args: argparse.Namespace) -> int:
         print(f"wrote {page} in {time.perf_counter() - t0:.2f} s")
         return 0
     rec = _recorded(args)
-    if rec.folder is not None and folder.is_dir() and not overrides and not args.output:
-        # A run folder as recorded: the same page the run wrote, and a cga evolve folder's front page.
+    if rec.folder is not None and not overrides and not args.output:
+        # A run folder (or its best program) as recorded: the same page the run wrote, and a cga evolve
+        # folder's front page; never a new file in a results folder.
         print(f"wrote {write_run_replay(rec.folder)}")
         if (rec.folder / "settings.toml").is_file():
             print(f"wrote {write_front_page(rec.folder)}")
@@ -710,7 +711,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     from cga.view.replay import task_words
 
-    out = Path(args.output) if args.output else rec.source.with_suffix(".html")  # beside the program
+    # Beside the program; but a results folder never gets a new file: a run's program seen with other
+    # settings goes to the current directory.
+    out = Path(args.output) if args.output else \
+        Path(rec.source.stem + ".html") if rec.folder is not None else rec.source.with_suffix(".html")
     name = rec.folder.name if rec.folder is not None else rec.source.name
     title = f"{name} in {rec.arena.name}, {_key_words(rec, args.seed)}"
     replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key, noise=rec.noise, walls=rec.walls)
