@@ -525,3 +525,112 @@ def test_an_interrupted_command_says_how_to_continue_only_a_folder_it_began(tmp_
     monkeypatch.setattr(cga.experiment, "open_folder", stop)   # stopped before any folder was begun
     assert main(["evolve", *SMALL, "--out", str(tmp_path / "none")]) == 130
     assert capsys.readouterr().err == "cga: interrupted\n"
+
+
+# ------------------------------------------------------------------ issue 20, item 12: one command per folder
+_HOLD = ("import fcntl, os, sys, time\nfd = os.open(sys.argv[1], os.O_RDONLY)\n"
+         "try:\n    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)\nexcept BlockingIOError:\n"
+         "    print('busy', flush=True)\n    sys.exit(1)\nprint('held', flush=True)\ntime.sleep(120)\n")
+
+
+def _hold_in_another_process(folder: Path) -> subprocess.Popen[bytes]:
+    """A process that holds ``folder``'s lock (as a running cga command does) until killed."""
+    folder.mkdir(parents=True, exist_ok=True)
+    proc = subprocess.Popen([sys.executable, "-c", _HOLD, str(folder)], stdout=subprocess.PIPE)
+    assert proc.stdout is not None
+    line = proc.stdout.readline()
+    if line != b"held\n":
+        proc.wait()
+        raise AssertionError(f"{folder} is held by another process ({line!r})")
+    return proc
+
+
+@pytest.mark.parametrize("argv", [
+    [*REPRO, "--out", "{out}"],
+    ["evolve", *SMALL, "--out", "{out}"],
+    ["compare", "{study}", "--out", "{out}", "--quiet", "--workers", "1"],
+])
+def test_a_folder_another_command_holds_is_refused_and_left_as_it_is(tmp_path, capsys, argv) -> None:
+    out = tmp_path / "out"
+    holder = _hold_in_another_process(out)
+    args = [a.format(out=out, study=_study_file(tmp_path)) for a in argv]
+    try:
+        _refused(args, capsys, str(out), "in use by another cga command")
+        assert list(out.iterdir()) == []
+    finally:
+        holder.kill()
+        holder.wait()
+    assert main(args) == 0  # free again: it runs
+    _hold_in_another_process(out).kill()  # and the command let go of it when it returned
+
+
+def test_two_identical_compares_on_one_folder_never_both_run_its_cells(tmp_path) -> None:
+    study, out = _study_file(tmp_path), tmp_path / "out"
+    procs = [subprocess.Popen(_cga("compare", str(study), "--out", str(out), "--quiet", "--workers", "1"),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE) for _ in range(2)]
+    codes = sorted(p.wait() for p in procs)
+    errors = [p.stderr.read().decode() for p in procs if p.stderr is not None]
+    assert codes == [0, 2], errors  # the second is refused: the folder is in use, or finished by then
+    cells = [line for line in (out / "timing.csv").read_text().splitlines() if line.startswith("cell,")]
+    assert len(cells) == 1, cells
+
+
+def test_a_claim_taken_after_another_command_began_the_folder_is_refused(tmp_path) -> None:
+    from cga.errors import InputError
+    from cga.folder import EVOLVE, claim, holding, read_marker, sha256_text
+
+    out = tmp_path / "out"
+    late = claim(out, EVOLVE, "seed = 1\n")            # looked while the folder did not exist
+    holding(claim(out, EVOLVE, "seed = 2\n").take)()   # another command began it meanwhile
+    with pytest.raises(InputError, match="changed by another cga command"):
+        late.take()
+    assert read_marker(out).settings_sha256 == sha256_text("seed = 2\n")  # the other's marker, untouched
+    _hold_in_another_process(out).kill()                # and the refused claim let go of it
+
+
+def test_a_lock_dies_with_a_killed_command_and_its_workers_do_not_keep_it(tmp_path) -> None:
+    import multiprocessing
+
+    from cga.folder import EVOLVE, claim, holding
+
+    out = tmp_path / "out"
+    context = multiprocessing.get_context("fork")
+    child: list[multiprocessing.process.BaseProcess] = []
+
+    def work() -> None:
+        claim(out, EVOLVE, "seed = 1\n").take()
+        child.append(context.Process(target=time.sleep, args=(60,)))
+        child[0].start()
+        with pytest.raises(AssertionError, match="is held"):
+            _hold_in_another_process(out)            # held while the command runs
+
+    holding(work)()
+    try:  # the command let go; its forked worker, still alive, holds nothing
+        _hold_in_another_process(out).kill()
+    finally:
+        child[0].kill()
+    # A command killed with kill -9 while it holds a folder (and its pool workers) leaves it free.
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen(_cga("reproduce", "--runs", "2", "--layouts", "1,2", "--baseline", "0",
+                                 "--generations", "300", "--population", "16", "--quiet", "--workers", "2",
+                                 "--out", str(killed)), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.monotonic()
+    while not any(killed.rglob("log.csv")):
+        assert proc.poll() is None and time.monotonic() - t0 < 120
+        time.sleep(0.05)
+    with pytest.raises(AssertionError, match="is held"):
+        _hold_in_another_process(killed)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    _hold_in_another_process(killed).kill()
+
+
+def test_default_folder_names_of_commands_started_in_the_same_second_differ(tmp_path) -> None:
+    at = int(time.time()) + 6  # both past their imports, even on a loaded machine
+    code = ("import sys, time\nfrom pathlib import Path\nfrom cga.experiment import run_folder_default\n"
+            f"time.sleep(max(0.0, {at} + 0.2 - time.time()))\n"
+            "print(run_folder_default(Path('results'), 1, 'evolve'))\n")
+    procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE) for _ in range(2)]
+    names = [p.communicate()[0].decode().strip() for p in procs]
+    assert names[0].startswith("results/evolve-seed1-") and names[0] != names[1]
+    assert names[0].rsplit("-", 1)[0] == names[1].rsplit("-", 1)[0]  # the same second, told apart

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from cga.errors import InputError, LimitError
 from cga.executors import DependencyNotInstalled, open_executor
-from cga.folder import FolderKind
+from cga.folder import FolderKind, holding
 from cga.program import Program
 from cga.recorded import Recorded
 from cga.world.robot import RobotModel
@@ -99,7 +99,7 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML) instead of the paper's robot")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="local worker processes, at least 1 (default: all cores)")
-    p.add_argument("--out", type=Path, help="results folder (default results/<what>-seed<S>-<time>)")
+    p.add_argument("--out", type=Path, help="results folder (default results/<what>-seed<S>-<time>-<process id>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="run on a Dask cluster (pip install 'cga[dask]'); see docs/cluster.md")
@@ -134,7 +134,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="local worker processes, at least 1 (default: all cores)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
-    p.add_argument("--out", type=Path, help="results folder (default results/sweep-<time>)")
+    p.add_argument("--out", type=Path, help="results folder (default results/sweep-seed<S>-<time>-<process id>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in --out")
     p.add_argument("--force", action="store_true", help="replace a finished sweep folder given with --out")
@@ -142,7 +142,7 @@ def _parser() -> argparse.ArgumentParser:
     p = _command(sub, "compare", "A study: methods x tasks x runs at one budget, and its report (issue 12).",
                  _RUN_FAILED)
     p.add_argument("study", metavar="STUDY.toml", help="the study file (see cga.study, examples/compare/)")
-    p.add_argument("--out", type=Path, help="results folder (default results/compare-seed<S>-<time>)")
+    p.add_argument("--out", type=Path, help="results folder (default results/compare-seed<S>-<time>-<process id>)")
     p.add_argument("--resume", action="store_true", help="continue the interrupted study in --out")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="local worker processes, at least 1 (default: all cores)")
@@ -400,6 +400,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+@holding
 def _cmd_evolve(args: argparse.Namespace) -> int:
     from cga.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, write_run
     from cga.view.frontpage import write_front_page
@@ -810,11 +811,13 @@ def _what_is_kept(args: argparse.Namespace) -> str:
     it is finished (never a ``--resume`` of a finished folder)."""
     from cga.folder import KINDS, next_step, read_marker
 
-    folder = getattr(args, "results", None)
+    folder: Path | None = getattr(args, "results", None)
+    if folder is None or not folder.is_dir():
+        return ""
     try:
-        marker = read_marker(folder) if folder is not None and folder.is_dir() else None
+        marker = read_marker(folder)
     except InputError:
-        marker = None
+        return ""
     if marker is None or (folder / KINDS[marker.kind].finished).exists():
         return ""
     return f"; what is done is kept in {folder} ({next_step(folder, KINDS[marker.kind])})"

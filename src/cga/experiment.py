@@ -29,6 +29,7 @@ where jobs run :mod:`cga.jobs`, the tables and plots :mod:`cga.summary`.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
@@ -39,7 +40,7 @@ from cga.baseline import BASELINE_PARTS, BaselineResult, merge_baselines, random
 from cga.config import build, load_toml, to_toml
 from cga.evaluator import EVALUATORS
 from cga.files import atomic_write_text
-from cga.folder import MARKER, REPRODUCE, Claim, FolderKind, claim
+from cga.folder import MARKER, REPRODUCE, Claim, FolderKind, claim, holding
 from cga.ga import GAConfig
 from cga.jobs import Job, WorkerFailure, gather
 from cga.programfile import read_text_file
@@ -237,6 +238,7 @@ def execute(plans: Sequence[Plan], workers: int = 1,
     return out
 
 
+@holding
 def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
               executor: Executor | None = None, resume: bool = False,
@@ -270,11 +272,16 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
 
 
 def run_folder_default(root: Path, seed: int, what: str) -> Path:
-    """``results/<what>-seed<seed>-<UTC time>``: a fresh folder name."""
+    """``results/<what>-seed<seed>-<UTC time>-<process id>``: a fresh folder name.
+
+    The time has one-second resolution; the process id tells apart the commands
+    started in the same second (no two running processes share one), so default
+    names never collide on one machine.
+    """
     import datetime as dt
 
     stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    return root / f"{what}-seed{seed}-{stamp}"
+    return root / f"{what}-seed{seed}-{stamp}-{os.getpid()}"
 
 
 def replace_config(config: ExperimentConfig, **changes: Any) -> ExperimentConfig:

@@ -29,23 +29,45 @@ folder: only a folder that does not exist yet (or is empty), or an unfinished
 folder of the command's own kind started with the same settings and layouts;
 ``--force`` also replaces a finished folder of its own kind.  Everything else is
 refused with an :class:`~cga.errors.InputError` (one line, exit status 2).
+
+:meth:`Claim.take` then holds the folder: an exclusive ``flock`` of the folder itself
+(no file is added to it), kept until the command returns (:func:`holding`) or its
+process ends (``kill -9`` included: the kernel drops the lock with the process), and
+checks again, under the lock, that the folder is as :func:`claim` found it.  So of two
+commands started on one folder at once, one runs and the other is refused, changing
+nothing: two identical ``cga compare --out X`` never both run every cell.  Worker
+processes forked while a folder is held close their copy of its descriptor, so a
+worker outliving a killed command never keeps the folder locked.  A sweep's point
+folders are held by the sweep's lock.  On a file system without ``flock`` (some
+network ones) folders are not locked.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
+import os
 import shutil
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ParamSpec, TypeVar
 
 from cga.errors import InputError
 from cga.files import atomic_write_text, read_record, remove_stray_temporaries
 
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - no flock (Windows): folders are not locked
+    fcntl = None  # type: ignore[assignment]
+
+P = ParamSpec("P")
+R = TypeVar("R")
+
 __all__ = ["MARKER", "FolderKind", "KINDS", "register_kind", "REPRODUCE", "EVOLVE", "SWEEP", "SWEEP_POINT",
-           "STUDY", "Marker", "read_marker", "sha256_text", "Claim", "claim", "next_step", "expect_kind",
-           "describe"]
+           "STUDY", "Marker", "read_marker", "sha256_text", "Claim", "claim", "release", "holding",
+           "next_step", "expect_kind", "describe"]
 
 MARKER = "cga-folder.json"
 _VERSION = 1
@@ -61,12 +83,15 @@ class FolderKind:
         resume: how to continue an unfinished one, for messages (``{dir}`` is the folder).
             The same command given again, with the same ``--out``, continues it too.
         force: the command has ``--force`` (which replaces a finished folder).
+        locked: :meth:`Claim.take` locks the folder; False for a folder inside another
+            kind's, whose lock holds it (a sweep's points).
     """
 
     name: str
     finished: str
     resume: str
     force: bool = True
+    locked: bool = True
 
 
 #: Every kind of folder, by name.  Register new ones with :func:`register_kind`.
@@ -89,7 +114,7 @@ REPRODUCE = register_kind(FolderKind("reproduce", FRONT_PAGE, "cga reproduce --r
 EVOLVE = register_kind(FolderKind("evolve", FRONT_PAGE, "cga evolve --resume {dir}"))
 SWEEP = register_kind(FolderKind("sweep", FRONT_PAGE, "cga sweep SWEEP.toml --out {dir} --resume"))
 SWEEP_POINT = register_kind(FolderKind("sweep-point", FRONT_PAGE,
-                                       "cga sweep SWEEP.toml --out <the sweep's folder> --resume"))
+                                       "cga sweep SWEEP.toml --out <the sweep's folder> --resume", locked=False))
 #: A study of ``cga compare`` (:mod:`cga.study`): finished once its front page is written, after its report.
 STUDY = register_kind(FolderKind("study", FRONT_PAGE, "cga compare STUDY.toml --out {dir} --resume "
                                                       "(STUDY.toml: the study file, or {dir}/study.toml, its record)",
@@ -204,6 +229,68 @@ def expect_kind(folder: Path, kind: FolderKind) -> Marker:
     return marker
 
 
+#: The folders this process holds: the folder's key (:func:`_key`) -> its open descriptor.
+_HELD: dict[Path, int] = {}
+
+
+def _key(folder: Path) -> Path:
+    """A held folder's key: its absolute path, the same after the folder is renamed away."""
+    folder = Path(folder)
+    return folder.parent.resolve() / folder.name
+
+
+def _forget_locks() -> None:
+    """In a forked child (a worker process): close the inherited descriptors, so that
+    only the process that claimed a folder holds it (a lock lives while any descriptor
+    of its open file does; closing the child's copy leaves the parent's lock)."""
+    for fd in _HELD.values():
+        os.close(fd)
+    _HELD.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_locks)
+
+
+def _lock(folder: Path) -> None:
+    """Hold ``folder`` (a directory) for this process, or refuse: another process holds it."""
+    key = _key(folder)
+    if fcntl is None or key in _HELD:
+        return
+    fd = os.open(folder, os.O_RDONLY)  # not inherited by programs this process runs (O_CLOEXEC)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise InputError(str(folder), "", "is in use by another cga command (which holds its lock); wait for "
+                                          "it to end, or choose another --out") from None
+    except OSError:  # a file system without flock: unlocked, as before locks
+        os.close(fd)
+        return
+    _HELD[key] = fd
+
+
+def release(folder: Path) -> None:
+    """Let go of ``folder``, held since :meth:`Claim.take` (nothing if it is not held)."""
+    fd = _HELD.pop(_key(folder), None)
+    if fd is not None:
+        os.close(fd)
+
+
+def holding(command: Callable[P, R]) -> Callable[P, R]:
+    """Decorator of a command that claims folders: the folders a call takes
+    (:meth:`Claim.take`) are released when it returns or raises."""
+    @functools.wraps(command)
+    def held(*args: P.args, **kwargs: P.kwargs) -> R:
+        before = set(_HELD)
+        try:
+            return command(*args, **kwargs)
+        finally:
+            for key in set(_HELD) - before:
+                os.close(_HELD.pop(key))
+    return held
+
+
 @dataclass(frozen=True, slots=True)
 class Claim:
     """A command's right to use a folder, decided before anything is written.
@@ -214,30 +301,60 @@ class Claim:
         fresh: nothing of it exists yet; :meth:`take` writes the marker.
         replace: a finished folder of the same kind that ``--force`` replaces:
             :meth:`take` removes it first.
+        finished: the folder was finished when it was claimed (a sweep's point
+            whose summary is written again).
     """
 
     folder: Path
     marker: Marker
     fresh: bool
     replace: bool = False
+    finished: bool = False
 
     def take(self) -> None:
-        """Remove a replaced folder, then write the marker first (atomically); in a
-        folder that goes on, remove what a kill inside a write left.
+        """Hold the folder (until the end of a :func:`holding` call, :func:`release`,
+        or the process), check that it is still as claimed, remove a replaced folder,
+        then write the marker first (atomically); in a folder that goes on, remove what
+        a kill inside a write left.
 
         A replaced folder is first renamed away in one step (``.NAME.cga-replaced``
         beside it), then deleted: a kill never leaves half of it in place.
+
+        Raises:
+            InputError: another command holds the folder, or changed it since
+                :func:`claim` looked (it began, went on or finished meanwhile).
         """
         if self.replace:
+            self._hold(fresh=False, finished=True)
             old = self.folder.with_name(f".{self.folder.name}.cga-replaced")
             if old.exists():
                 shutil.rmtree(old)
             self.folder.rename(old)
+            release(self.folder)  # the lock went with the renamed folder; the new one is held below
             shutil.rmtree(old)
         self.folder.mkdir(parents=True, exist_ok=True)
+        self._hold(fresh=self.fresh or self.replace, finished=self.finished)
         remove_stray_temporaries(self.folder)
         if self.fresh or self.replace:
             atomic_write_text(self.folder / MARKER, self.marker.to_json())
+
+    def _hold(self, fresh: bool, finished: bool) -> None:
+        """Lock the folder (if its kind is locked), then refuse, letting go of it, if it
+        is no longer as claimed: begun, where it was fresh; another marker, or finished
+        or unfinished, where it went on."""
+        if KINDS[self.marker.kind].locked:
+            _lock(self.folder)
+        now = read_marker(self.folder)
+        if fresh:
+            changed = now is not None or not _empty(self.folder)
+        else:
+            done = now is not None and (self.folder / KINDS[now.kind].finished).exists()
+            same = now is not None and (now.kind == self.marker.kind if finished else now == self.marker)
+            changed = not same or done != finished
+        if changed:
+            release(self.folder)
+            raise InputError(str(self.folder), "", "was changed by another cga command while this one checked "
+                                                   "it; look at it again (cga show DIR), or choose another --out")
 
 
 def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, str | None] | None = None, *,
@@ -318,7 +435,7 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
             if not resume and text is not None and text != recorded:
                 raise InputError(name, "", f"differs from the {key} {where} was started with "
                                            f"(recorded in {MARKER}); restore it or choose another --out")
-    return Claim(folder, marker, fresh=False)
+    return Claim(folder, marker, fresh=False, finished=(folder / kind.finished).exists())
 
 
 def _run_progress(run: Path, generations: int | None) -> str:

@@ -85,7 +85,7 @@ from cga.config import build, load_toml, to_toml
 from cga.errors import InputError
 from cga.evaluator import EVALUATORS
 from cga.files import append_line, atomic_write_text
-from cga.folder import STUDY, claim
+from cga.folder import STUDY, claim, holding
 from cga.controllers.kind import ControllerKind
 from cga.ga import Evaluate, GenerationRecord, Scores
 from cga.jobs import Job, gather
@@ -556,6 +556,7 @@ def study_cells(config: StudyConfig, out: Path, memo: bool = True) -> list[Cell]
     return cells
 
 
+@holding
 def compare(config: StudyConfig, out: Path, workers: int = 1,
             progress: Callable[[int, int], Callable[[int], None]] | None = None,
             executor: Executor | None = None, resume: bool = False, memo: bool = True) -> Path:

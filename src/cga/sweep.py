@@ -41,7 +41,7 @@ from cga.errors import InputError
 from cga.experiment import (LAYOUT_COLUMNS, ExperimentConfig, by_layout, execute, layout_row, layout_slug,
                             open_folder, plan_claimed)
 from cga.files import atomic_write_text
-from cga.folder import SWEEP, SWEEP_POINT, claim
+from cga.folder import SWEEP, SWEEP_POINT, claim, holding
 from cga.programfile import read_text_file
 from cga.report import count, write_tables
 from cga.view.frontpage import write_front_page
@@ -127,6 +127,7 @@ def load_sweep(path: str | Path) -> Sweep:
     return Sweep(tuple(configs), tuple(overrides), keys, text)
 
 
+@holding
 def run_sweep(sweep: Sweep, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
               executor: Executor | None = None, resume: bool = False, force: bool = False) -> Path:
