@@ -88,12 +88,13 @@ def test_a_copied_cell_program_replays_in_its_stamped_task(quick_study, capsys, 
 
 
 def test_every_cell_works_with_verify_export_view_and_robustness(quick_study, capsys, tmp_path) -> None:
-    """Item 7: machine code verifies and exports; a reactive cell's export and verify
-    say in one line why not (exit 2); every cell's replay page is written and
-    robustness runs on each."""
+    """Item 7: machine code and the single-loop and segment controllers verify and export
+    (issue 23); a network's cell exports to NXC, and its NQC export and verify say in
+    one line why not (exit 2); every cell's replay page is written and robustness runs
+    on each."""
     for cell in _cells(quick_study):
         record = json.loads((cell / "run.json").read_text())
-        if record["kind"] == "machine-code":
+        if record["kind"] in ("machine-code", "single-loop", "segment-per-state"):
             status, out, err = _run(["verify", str(cell), "--trial", "1"], capsys)
             assert status == 0 and "agree" in out, (cell, out, err)
             status, out, err = _run(["export", str(cell)], capsys)
@@ -103,6 +104,8 @@ def test_every_cell_works_with_verify_export_view_and_robustness(quick_study, ca
                 status, out, err = _run([command, str(cell)], capsys)
                 assert status == 2 and err.count("\n") == 1 and "reactive controller" in err, (cell, err)
                 assert "Traceback" not in err and "unknown key" not in err
+            status, out, err = _run(["export", str(cell), "--target", "nxc"], capsys)
+            assert status == 0 and "byte POLICY[]" in out, (cell, err)
         page = tmp_path / f"{record['method']}-{record['task']}.html"
         status, out, err = _run(["view", str(cell), "-o", str(page)], capsys)
         assert status == 0, (cell, err)

@@ -86,3 +86,24 @@ def test_bad_robustness_input_gets_one_line_and_status_2(tmp_path: Path, args: l
     program = Path(__file__).parent / "data" / "figure1.scm"
     r = _cga("robustness", str(program), *args)
     assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_the_check_before_download_runs_the_programs_own_trials_with_the_given_noise() -> None:
+    """Issue 23: each of the program's trials in turn, fresh draws of the noise each, judged
+    as the trials judge success; the fast path equals the reference trial by trial."""
+    import dataclasses
+
+    from cga.robustness import assessment_key, on_robot
+    from cga.trials import run_trials, trial_table
+    from cga.world.noise import Noise
+
+    program = EVOLVED[-3]
+    trials = load_task("paper-2-starts").trials()
+    noise = load_task("noisy").noise
+    judged = on_robot(program, trials, noise, 12, seed=6)
+    spec = dataclasses.replace(trials, arenas=trials.arenas * 3, noise=noise, combine="mean")
+    table = trial_table([run_trials(program, spec, assessment_key(6))])
+    ok = spec.trial_success(table["time_to_light"], table["band_samples"])[0]
+    assert judged.success.successes == int(ok.sum()) and judged.success.trials == 12
+    quiet = on_robot(program, trials, Noise(), 12, seed=6)  # the noise is the one given
+    assert quiet.final_distance != judged.final_distance

@@ -115,6 +115,13 @@ def _command(sub: argparse._SubParsersAction, name: str, summary: str, one: str)
                           epilog=_exits(one))
 
 
+def _add_check_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--check-trials", type=int, default=200, metavar="N",
+                   help="trials of the check before download: the program in its own trials on the robot model "
+                        "with noise (--robot's [noise] section from cga calibrate, else the noisy task's guesses); "
+                        "0 skips it (default 200)")
+
+
 def _parser() -> argparse.ArgumentParser:
     from importlib.metadata import version
 
@@ -186,7 +193,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="FILE.html",
                    help="write here (default: the run folder's replay.html, else PROGRAM's name with .html)")
 
-    p = _command(sub, "export", "The program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks.",
+    p = _command(sub, "export", "Any program or cell as code for a robot: NQC (RCX), NXC (NXT) or Pybricks.",
                  _STDOUT_FAILED)
     p.add_argument("program", help=_PROGRAM_HELP)
     p.add_argument("--target", choices=["nqc", "nxc", "pybricks"], default="nqc", help="language (default nqc)")
@@ -195,11 +202,15 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--hub", default="primehub",
                    help="pybricks: ev3, primehub or inventorhub (default primehub)")
     p.add_argument("--ports", metavar="FILE.toml", help="pybricks: ports and sensor kinds (see docs/deploy.md)")
+    _add_check_options(p)
+    p.add_argument("--min-success", type=float, metavar="P",
+                   help="refuse the export (exit 2, nothing written) if the check's success rate is below P (0..1)")
 
     p = _command(sub, "verify", "Check the NQC export: the virtual RCX's trajectory against the simulator's.",
                  "the trajectories differ, or nqc or the virtual RCX failed")
     _add_recorded_options(p)
     p.add_argument("--rcx", metavar="FILE.rcx", help="run this compiled file instead of compiling the export")
+    _add_check_options(p)
 
     p = _command(sub, "calibrate", "A robot model (TOML) from measurements of your robot (Section IV.A).",
                  _STDOUT_FAILED)
@@ -585,14 +596,24 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from cga.recorded import load_recorded
 
     rec = load_recorded(args.program, robot=args.robot)
-    _machine_code_only(rec, "export")
     setup = None
     if args.target == "pybricks":
         setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
     elif args.ports or args.hub != "primehub":
         raise InputError("command line", "--hub/--ports", "only apply to --target pybricks")
+    if args.min_success is not None and not 0.0 <= args.min_success <= 1.0:
+        raise InputError("command line", "--min-success", f"{args.min_success:g} is not a share between 0 and 1")
     with _robot_limits(args.robot):
-        text = export(rec.program, args.target, rec.meta, rec.robot, setup)
+        text = export(rec.program, args.target, rec.meta, rec.robot, setup, str(rec.source))
+    judged, words = _download_check(rec, args.robot, args.check_trials)
+    if args.min_success is not None:
+        if judged is None:
+            raise InputError("command line", "--min-success", "needs the check: drop --check-trials 0")
+        if judged.success.rate < args.min_success:
+            raise InputError(str(rec.source), "", f"{words}: below --min-success {args.min_success:g}; "
+                                                  "nothing written")
+    if judged is not None:
+        print(words, file=sys.stderr)  # standard output may be the program itself
     _emit(text, args.output)
     return 0
 
@@ -606,7 +627,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from cga.randomness import trial_key
 
     rec = _recorded(args)
-    _machine_code_only(rec, "verify")
+    _rcx_only(rec)
     image = load_rcx(args.rcx) if args.rcx else None
     trials, name = _task_trials(args, rec)
     picked = range(trials.count) if args.trial is None else (args.trial - 1,)
@@ -632,17 +653,42 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         if v.divergence:
             print(f"diverged: {v.divergence}")
         agree = agree and v.ok
+    judged, words = _download_check(rec, args.robot, args.check_trials)
+    if judged is not None:
+        print(words)
     print("agree" if agree else "DIFFER")
     return 0 if agree else 1
 
 
-def _machine_code_only(rec: Recorded, command: str) -> None:
-    """``export`` and ``verify`` need the machine code: a study's reactive cell is refused in one line."""
-    if rec.reactive:
-        raise InputError(str(rec.source), "", f"holds a reactive controller (a study cell of a method that "
-                                              f"evolves sensor-state segments or a network); cga {command} "
-                                              "translates the machine-code chromosome only, and reactive "
-                                              "controllers have no code translation yet")
+def _download_check(rec: Recorded, robot: str | None, count: int):  # type: ignore[no-untyped-def]
+    """The check before download (issue 23): the success rate of ``rec`` in its own
+    trials on the robot model in use, with ``robot``'s measured noise, else the
+    ``noisy`` task's guesses; and the words that say which.  None for ``count`` 0."""
+    from cga.recorded import load_robot_noise
+    from cga.robustness import on_robot
+    from cga.tasks import load_task
+
+    if not 0 <= count <= 100_000:
+        raise InputError("command line", "--check-trials", f"{count} is not between 0 and 100,000")
+    if count == 0:
+        return None, ""
+    noise = load_robot_noise(robot) if robot else None
+    words = f"the noise measured in {robot}" if noise is not None else \
+        "noise GUESSED (the noisy task's magnitudes, docs/model.md item 37; measure yours: cga calibrate)"
+    judged = on_robot(rec.program, rec.evaluated_in, noise or load_task("noisy").noise, count)
+    return judged, (f"check before download: {judged.success.text()} trials succeeded, in {rec.where()} on the "
+                    f"robot model with {words}")
+
+
+def _rcx_only(rec: Recorded) -> None:
+    """``verify`` runs NQC on the virtual RCX: a policy table (a network's cell) is refused in one line."""
+    from cga.controllers.reactive import ReactiveController
+    from cga.export.reactive import refusal
+
+    why = refusal(rec.program, "nqc") if isinstance(rec.program, ReactiveController) else None
+    if why is not None:
+        raise InputError(str(rec.source), "", f"holds a reactive controller that cga verify cannot check on the "
+                                              f"virtual RCX: {why}")
 
 
 def _cmd_view(args: argparse.Namespace) -> int:

@@ -47,7 +47,7 @@ from cga.world.arena import Arena, builtin_layout, layout_from_text, load_layout
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
 
-__all__ = ["Recorded", "Replayed", "load_recorded", "load_robot", "seed_key", "recorded_task", "RUN_PROGRAM",
+__all__ = ["Recorded", "Replayed", "load_recorded", "load_robot", "load_robot_noise", "seed_key", "recorded_task", "RUN_PROGRAM",
            "TASK_FILE"]
 
 #: The program file a run folder is read through (its ``meta`` holds the record).
@@ -156,10 +156,28 @@ def seed_key(seed: int) -> int:
 
 
 def load_robot(path: str | Path) -> RobotModel:
-    """The robot model in a TOML file (unknown keys rejected)."""
+    """The robot model in a TOML file (unknown keys rejected; a ``[noise]`` section, as
+    ``cga calibrate --measurements`` writes, is checked and left to :func:`load_robot_noise`)."""
+    return _robot_file(path)[0]
+
+
+def load_robot_noise(path: str | Path) -> Noise | None:
+    """The ``[noise]`` section of a robot model file (:class:`cga.world.noise.Noise`'s
+    fields, standard deviations), or None if it has none."""
+    return _robot_file(path)[1]
+
+
+def _robot_file(path: str | Path) -> tuple[RobotModel, Noise | None]:
     from cga.config import build, load_toml
 
-    return build(RobotModel, load_toml(path), str(path))
+    data = dict(load_toml(path))
+    section = data.pop("noise", None)
+    noise = None
+    if section is not None:
+        if not isinstance(section, dict):
+            raise InputError(str(path), "key 'noise'", "must be a table ([noise]) of noise magnitudes")
+        noise = build(Noise, section, str(path), "noise.")
+    return build(RobotModel, data, str(path)), noise
 
 
 def _program_file(path: Path) -> Path:

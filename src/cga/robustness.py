@@ -29,10 +29,11 @@ from cga.stats import SuccessRate, median_iqr
 from cga.tasks import Task
 from cga.trials import Trials, run_trials, trial_table
 from cga.world.arena import Arena, LIGHT
+from cga.world.noise import Noise
 from cga.world.robot import RobotModel
 
-__all__ = ["Assessment", "assess", "assessment_key", "assessment_trials", "hidden_success", "ASSESS_KEY",
-           "DEFAULT_TRIALS"]
+__all__ = ["Assessment", "assess", "assessment_key", "assessment_trials", "hidden_success", "on_robot",
+           "ASSESS_KEY", "DEFAULT_TRIALS"]
 
 #: Spawn key of the stream an assessment draws its evaluation key from.
 ASSESS_KEY = 20_000
@@ -135,18 +136,37 @@ def assess(program: Program | ReactiveController, task: Task, robot: RobotModel 
     (the reference's, for plotting the tracks).
     """
     spec = assessment_trials(task, robot, trials, layout)
+    result = _judged(program, spec, task.name, seed, evaluator)
+    recorded = run_trials(program, spec, result.key, record=True) if record else None
+    return result, recorded
+
+
+def _judged(program: Program | ReactiveController, spec: Trials, name: str, seed: int,
+            evaluator: str = "fast") -> Assessment:
+    """The :class:`Assessment` of ``program`` in the trials ``spec``, with :func:`assessment_key` ``(seed)``."""
     key = assessment_key(seed)
     x, y, ttl, band = (v[0] for v in _outcomes(program, spec, [key], evaluator))
     ok = spec.trial_success(ttl, band)
     fit = spec.trial_fitness(x, y, band)
     lx, ly = LIGHT
-    result = Assessment(
-        task=task.name, success=SuccessRate.of(int(ok.sum()), len(ok)),
+    return Assessment(
+        task=name, success=SuccessRate.of(int(ok.sum()), len(ok)),
         time_to_light_s=tuple(None if t < 0 else float(t) / 100.0 for t in ttl),
         final_distance=tuple(float(math.hypot(a - lx, b - ly)) for a, b in zip(x, y)),
         fitness=tuple(float(f) for f in fit), key=key, seed=seed)
-    recorded = run_trials(program, spec, key, record=True) if record else None
-    return result, recorded
+
+
+def on_robot(program: Program | ReactiveController, trials: Trials, noise: Noise, count: int = DEFAULT_TRIALS,
+             seed: int = 0, name: str = "the robot model") -> Assessment:
+    """The check before download (issue 23): ``program`` in its own ``trials`` (their
+    arenas in turn, ``count`` trials in all), each with fresh draws of ``noise``, the
+    success judged as the trials judge it (the light reached within the radius; wall
+    following for half the timer), with the key of :func:`assessment_key` ``(seed)``."""
+    if count < 1:
+        raise ValueError("a check needs at least one trial")
+    arenas = tuple(trials.arenas[t % trials.count] for t in range(count))
+    spec = dataclasses.replace(trials, arenas=arenas, noise=noise, combine="mean", quantile=None)
+    return _judged(program, spec, name, seed)
 
 
 def hidden_success(controller: Program | ReactiveController, task: Task, robot: RobotModel | None,

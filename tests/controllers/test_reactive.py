@@ -62,11 +62,15 @@ def test_each_step_costs_what_its_nqc_would() -> None:
     assert loop.sim.clock - STARTUP_OPCODES * robot.opcode_quanta == step + 4 * robot.opcode_quanta + 700
     assert not loop.result().halted  # a loop never halts, even in mid-run
     before = loop.sim.clock
-    loop.sense(Sensing.BRIGHTER)  # a chk for the bumper, one for the light sensors
+    loop.sense(Sensing.BRIGHTER)  # a chk for the bumper, one for the light sensors, a jmp to the action
+    assert loop.sim.clock - before == 3 * robot.opcode_quanta
+    before = loop.sim.clock
+    loop.sense(Sensing.READING)  # a policy: the two chks (it has no RCX translation)
     assert loop.sim.clock - before == 2 * robot.opcode_quanta
     forward = ReactiveController(Sensing.NONE, np.array([[[1, 1, 7]]]), [1])
     e = run_reactive(forward, load_layout(2), RobotModel(timer_ticks=1000.0))
-    expected_steps = -(-(100_000 - STARTUP_OPCODES * robot.opcode_quanta) // step)
+    # each pass of the one-action cycle ends with the jmp back to its start (1 opcode)
+    expected_steps = -(-(100_000 - STARTUP_OPCODES * robot.opcode_quanta) // (step + robot.opcode_quanta))
     assert e.instructions == expected_steps and not e.halted and e.time_ticks == 1000.0
 
 

@@ -2,22 +2,29 @@
 
 A :class:`cga.controllers.reactive.ReactiveController`'s time is counted as
 :mod:`cga.executor` counts the machine code's: one opcode time
-(``RobotModel.opcode_ticks``) per bytecode that a plain NQC loop would execute,
-the effect at its end, plus each ``Wait``.  (No NQC export of these controllers
-exists yet, so the counts below are the model's, not checked against ``nqc``.)
+(``RobotModel.opcode_ticks``) per bytecode that its NQC translation
+(:mod:`cga.export.reactive`) executes, the effect at its end, plus each ``Wait``.
+For the single-loop and the segment controllers these are the compiled program's
+counts (``tests/export/test_reactive.py`` checks them against ``nqc``'s listings,
+``tests/rcx/test_reactive_equivalence.py`` runs the bytecode in the virtual RCX);
+a policy over the whole reading has no RCX translation (20,402 states), so its
+sensing costs are the model's (``docs/model.md`` item 50).
 
 * Start: the 8 opcodes every translation runs (:data:`cga.executor.STARTUP_OPCODES`).
 * Each step, until the timer (25000 ticks, §IV.C):
 
   1. **Sense**, as :class:`cga.controllers.reactive.Sensing` asks: nothing; or
      the bumper (one ``chk``) and then the light sensors (one ``chk`` that reads
-     both): 1 opcode each.
+     both): 1 opcode each; the segment controller's translation then jumps to
+     the action it picked (one ``jmp``: 3 opcodes in all).
   2. If the state differs from the last step's, the segment of the new state
      starts at its first action (a branch, as a jump is in the machine code);
      otherwise the segment's next action, cyclically.
   3. **Act**: OUT_A, then OUT_C, as the machine code's motor instructions do:
      ``dir`` and ``out On`` (2 opcodes) for forward or reverse, ``out Off`` (1)
      for off; then ``Wait(ticks)`` (1 opcode and the ticks).
+  4. The single-loop controller's translation jumps back to its first action
+     after its last (one ``jmp``).
 
 :class:`ControlLoop` is that loop taken apart: :meth:`ControlLoop.sense` and
 :meth:`ControlLoop.act`, so that :mod:`cga.gym` steps the same robot one control
@@ -71,14 +78,17 @@ class ControlLoop:
             self.sim.opcode()
 
     def sense(self, sensing: Sensing) -> tuple[int, int, bool]:
-        """Read what ``sensing`` reads (1 opcode per sensor): ``(S1, S3, bumped)``;
-        what it does not read is reported as 0, 0, False."""
+        """Read what ``sensing`` reads (1 opcode per sensor, and for ``BRIGHTER`` the
+        translation's jump to the picked action): ``(S1, S3, bumped)``; what it does
+        not read is reported as 0, 0, False."""
         if sensing is Sensing.NONE:
             return 0, 0, False
         self.sim.opcode()  # chk SENSOR_2
         bumped = self.sim.bumped()
         self.sim.opcode()  # chk SENSOR_1, SENSOR_3
         s1, s3 = self.sim.light()
+        if sensing is Sensing.BRIGHTER:
+            self.sim.opcode()  # jmp to the action the two tests picked
         return s1, s3, bumped
 
     def observe(self, sensing: Sensing) -> bool:
@@ -130,4 +140,6 @@ def run_reactive(controller: ReactiveController, arena: Arena, robot: RobotModel
             trace.step(sim.clock, *trace_position(controller, loop.state, index))
         loop.act(*controller.action(loop.state, index))
         index = (index + 1) % int(controller.lengths[loop.state])
+        if index == 0 and controller.sensing is Sensing.NONE:
+            sim.opcode()  # jmp back to the cycle's first action
     return loop.result()

@@ -24,7 +24,7 @@ from cga.isa import HALT_TARGET, Instruction, Motor, MotorMode, Op
 from cga.program import N_GENES, Program
 from cga.world.robot import RobotModel
 
-__all__ = ["PybricksSetup", "HUBS", "HUB_PORTS", "setup_for", "to_pybricks"]
+__all__ = ["PybricksSetup", "HUBS", "HUB_PORTS", "setup_for", "to_pybricks", "header", "devices", "sensors"]
 
 #: Hub name -> the module its devices come from.
 HUBS = {"ev3": "ev3devices", "primehub": "pupdevices", "inventorhub": "pupdevices",
@@ -111,6 +111,56 @@ def setup_for(hub: str, overrides: dict[str, Any] | None = None, path: str = "<p
     return build(PybricksSetup, {**base, **(overrides or {})}, path)
 
 
+def header(s: PybricksSetup, meta: dict[str, object] | None, version: int) -> list[str]:
+    """The comment lines a translation starts with: format, stamp, wiring, how to run it."""
+    known = header_words(meta)
+    return [f"# cga export, format {version}: Pybricks MicroPython for the {s.hub} hub",
+            *([f"# {known}"] if known else []),
+            f"# Wiring: left motor {s.left_motor}, right motor {s.right_motor}; left light sensor {s.left_light},",
+            f"# right light sensor {s.right_light} ({s.light_mode}), front bumper {s.bumper} ({s.bumper_kind}).",
+            "# Run: pybricksdev run ble program.py   (or paste it into code.pybricks.com)"]
+
+
+def devices(s: PybricksSetup, uses_random: bool = False) -> list[str]:
+    """The imports and the five devices of the wiring ``s``."""
+    port = (lambda p: f"Port.{p}")
+    bumper_class = "TouchSensor" if s.bumper_kind == "touch" else "ForceSensor"
+    return [
+        "from pybricks.parameters import Direction, Port" if s.left_reversed or s.right_reversed
+        else "from pybricks.parameters import Port",
+        f"from pybricks.{HUBS[s.hub]} import ColorSensor, {bumper_class}, Motor",
+        "from pybricks.tools import wait",
+        *(["from urandom import randint"] if uses_random else []),
+        "",
+        f"left = Motor({port(s.left_motor)}{_direction(s.left_reversed)})",
+        f"right = Motor({port(s.right_motor)}{_direction(s.right_reversed)})",
+        f"light_left = ColorSensor({port(s.left_light)})",
+        f"light_right = ColorSensor({port(s.right_light)})",
+        f"bumper = {bumper_class}({port(s.bumper)})",
+    ]
+
+
+def sensors(s: PybricksSetup) -> list[str]:
+    """``s1()``, ``s3()`` (whole percent) and ``bumped()``, each after two blank lines."""
+    return [
+        "",
+        "",
+        "def s1() -> int:",
+        '    """The left light sensor, percent."""',
+        f"    return int(light_left.{s.light_mode}())",
+        "",
+        "",
+        "def s3() -> int:",
+        '    """The right light sensor, percent."""',
+        f"    return int(light_right.{s.light_mode}())",
+        "",
+        "",
+        "def bumped() -> bool:",
+        '    """The front bumper is pressed."""',
+        "    return bool(bumper.pressed())",
+    ]
+
+
 def _direction(reversed_: bool) -> str:
     return ", Direction.COUNTERCLOCKWISE" if reversed_ else ""
 
@@ -174,49 +224,16 @@ def to_pybricks(program: Program, meta: dict[str, object] | None = None, robot: 
     """
     robot = robot or RobotModel()
     s = setup or setup_for("primehub")
-    module = HUBS[s.hub]
-    port = (lambda p: f"Port.{p}")
-    bumper_class = "TouchSensor" if s.bumper_kind == "touch" else "ForceSensor"
-    known = header_words(meta)
     turn = turn_ticks(robot, MAX_WAIT_TICKS, "Pybricks")
     genes = blocks(program)
     uses_random = any(ins.op is Op.WAIT_RANDOM for g in genes for ins in g.body)
-    out = [f"# cga export, format {version}: Pybricks MicroPython for the {s.hub} hub"]
-    if known:
-        out.append(f"# {known}")
-    out += [
-        f"# Wiring: left motor {s.left_motor}, right motor {s.right_motor}; left light sensor {s.left_light},",
-        f"# right light sensor {s.right_light} ({s.light_mode}), front bumper {s.bumper} ({s.bumper_kind}).",
-        "# Run: pybricksdev run ble program.py   (or paste it into code.pybricks.com)",
+    out = [
+        *header(s, meta, version),
         '"""An evolved multi-loop program (Parker & Georgescu): genes are loops, branches jump."""',
         "",
-        "from pybricks.parameters import Direction, Port" if s.left_reversed or s.right_reversed
-        else "from pybricks.parameters import Port",
-        f"from pybricks.{module} import ColorSensor, {bumper_class}, Motor",
-        "from pybricks.tools import wait",
-        *(["from urandom import randint"] if uses_random else []),
-        "",
-        f"left = Motor({port(s.left_motor)}{_direction(s.left_reversed)})",
-        f"right = Motor({port(s.right_motor)}{_direction(s.right_reversed)})",
-        f"light_left = ColorSensor({port(s.left_light)})",
-        f"light_right = ColorSensor({port(s.right_light)})",
-        f"bumper = {bumper_class}({port(s.bumper)})",
+        *devices(s, uses_random),
         f"TURN_MS = {10 * turn}  # the light instruction's turn: {robot.beam_angle_deg} degrees",
-        "",
-        "",
-        "def s1() -> int:",
-        '    """The left light sensor, percent."""',
-        f"    return int(light_left.{s.light_mode}())",
-        "",
-        "",
-        "def s3() -> int:",
-        '    """The right light sensor, percent."""',
-        f"    return int(light_right.{s.light_mode}())",
-        "",
-        "",
-        "def bumped() -> bool:",
-        '    """The front bumper is pressed."""',
-        "    return bool(bumper.pressed())",
+        *sensors(s),
         "",
         "",
         "def light_instruction() -> bool:",

@@ -608,6 +608,7 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
                 rects, buf, params, walls)
             r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
             if sensing == 1:
+                clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp to the picked action
                 now = 2 * bumped + (1 if r1 < r3 else 0)
             else:
                 now = (r1 * 101 + r3) * 2 + bumped
@@ -645,6 +646,8 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
         index += 1
         if index == lengths[state]:
             index = 0
+            if sensing == 0:
+                clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp back to the first action
     x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
         x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
         rects, buf, params, walls)

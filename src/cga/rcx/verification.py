@@ -1,9 +1,11 @@
 """Does the compiled translation do what the simulator says?  (§VI, ``cga verify``)
 
-A program is exported to NQC (:mod:`cga.export.nqc`), compiled by the real
+A program is exported to NQC (:mod:`cga.export.nqc`; a single-loop or segment
+controller: :mod:`cga.export.reactive`), compiled by the real
 ``nqc -TRCX``, and the bytecode runs in the virtual RCX (:mod:`cga.rcx.vm`) in a
 fresh simulation, with the same arena, robot model and random key as the
-reference executor.  The two trajectories are compared motion by motion: every
+reference executor (:mod:`cga.executor`, or
+:mod:`cga.controllers.reactive_executor`).  The two trajectories are compared motion by motion: every
 time the simulator integrates the robot's motion (a motor change, a sensor read,
 the end) it records the pose, so equal programs give equal lists.
 """
@@ -13,9 +15,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from cga.controllers.reactive import ReactiveController
+from cga.controllers.reactive_executor import run_reactive
 from cga.evaluation import Evaluation, EventKind
 from cga.executor import run_program
-from cga.export.nqc import to_nqc
+from cga.export.nqc import NQC, to_nqc
+from cga.export.reactive import write_segments
 from cga.program import Program
 from cga.randomness import RandomStream
 from cga.rcx.compiler import compile_nqc
@@ -103,14 +108,17 @@ def compare(reference: Evaluation, rcx: Evaluation) -> tuple[int, float, float, 
     return n, pos, head, divergence
 
 
-def verify(program: Program, arena: Arena, robot: RobotModel | None = None, key: int = 0,
+def verify(program: Program | ReactiveController, arena: Arena, robot: RobotModel | None = None, key: int = 0,
            image: RcxImage | None = None, noise: Noise | None = None) -> Verification:
     """Export, compile (unless ``image`` is given), run in the virtual RCX, and compare
-    (``noise``: both on the same noisy robot)."""
+    (``noise``: both on the same noisy robot).  ``program`` is machine code or a
+    single-loop or segment controller (a policy table has no NQC translation)."""
     robot = robot or RobotModel()
     if image is None:
-        image = parse_rcx(compile_nqc(to_nqc(program, robot=robot), "RCX"), "<nqc output>")
+        source = write_segments(program, NQC) if isinstance(program, ReactiveController) else to_nqc(program, robot=robot)
+        image = parse_rcx(compile_nqc(source, "RCX"), "<nqc output>")
     rcx, opcodes = run_image(image, arena, robot, key, noise)
-    reference = run_program(program, arena, robot, key, record=True, noise=noise)
+    reference = (run_reactive(program, arena, robot, key, record=True, noise=noise) if isinstance(program, ReactiveController)
+                 else run_program(program, arena, robot, key, record=True, noise=noise))
     motions, pos, head, divergence = compare(reference, rcx)
     return Verification(motions, pos, head, divergence, reference, rcx, opcodes)
