@@ -224,6 +224,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="angle between heading and each light sensor's beam, degrees (default 30)")
     p.add_argument("--timing-seconds", type=float,
                    help="seconds between timing.nqc's two tones (default: keep 3.2 ms per opcode)")
+    p.add_argument("--measurements", metavar="FILE.toml",
+                   help="repeated measurements (N straight runs, spins, light readings; see docs/deploy.md): the "
+                        "model from their means and a [noise] section estimated from their spreads")
     p.add_argument("-o", "--output", metavar="FILE.toml", help="write the robot model here (default: stdout)")
 
     p = _command(sub, "show", "What a results folder is: its kind, settings, how far it got, what it holds.",
@@ -728,11 +731,37 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _calibrate_measured(args: argparse.Namespace) -> int:
+    """``cga calibrate --measurements FILE``: the model and its estimated noise, each with its interval."""
+    from cga.calibration import calibrate_measured, load_measurements
+    from cga.config import to_toml
+    from cga.tasks import load_task
+
+    given = [f"--{f.replace('_', '-')}" for f in ("spin_degrees", "straight_cm", "timing_seconds", "programs")
+             if getattr(args, f) is not None]
+    if given:
+        raise InputError("command line", "--measurements", f"the file holds the measurements; drop {', '.join(given)}")
+    m = load_measurements(args.measurements)
+    robot, noise, estimates = calibrate_measured(m, load_task("noisy").noise, path=args.measurements)
+    lines = [f"# cga robot model from cga calibrate --measurements {args.measurements}: the means of "
+             f"{len(m.spin_degrees)} spins and {len(m.straight_cm)} straight runs;",
+             f"# forward speed {robot.forward_speed_cm_s:.2f} cm/s. Use it with --robot FILE (its [noise] is the "
+             "check before download's, and a task's with noise = \"FILE\").",
+             "# [noise]: standard deviations (docs/model.md item 81), each with its 95 % interval:"]
+    lines += [f"#   {k} = {e.value:.4g} ({e.low:.4g} to {e.high:.4g}): {e.how}" for k, e in estimates.items()]
+    lines.append(f"#   not measured, the noisy task's guesses (docs/model.md item 37): "
+                 f"{', '.join(k for k in ('opcode_jitter', 'start_position', 'start_heading_deg'))}")
+    _emit("\n".join(lines) + "\n" + to_toml(robot) + "\n" + to_toml(noise, "noise"), args.output)
+    return 0
+
+
 def _cmd_calibrate(args: argparse.Namespace) -> int:
     from cga.calibration import Measurements, calibrate, calibration_programs
     from cga.config import to_toml
     from cga.files import atomic_write_text
 
+    if args.measurements:
+        return _calibrate_measured(args)
     try:
         if args.programs:
             programs = calibration_programs(args.spin_wait, args.straight_wait)

@@ -26,6 +26,8 @@ file and the key), with built-in names (``docs/model.md`` item 36)::
     light_test = "paper"          # the light instruction: the paper's turn-and-drive, or "plain"
     [noise]                       # cga.world.noise.Noise, every magnitude 0 by default
     start_position = 0.0          # start-pose jitter lives here, with the other noise
+    # or, instead of the table: noise = "my-robot.toml", the [noise] section of a robot
+    # model file that cga calibrate --measurements wrote (issue 23)
 
 A layout file named by a task file is found relative to the task file's folder.
 :func:`load_task` records the layout's content as it reads it (``layout_text``, a
@@ -229,6 +231,8 @@ def load_task(name_or_path: str | Path) -> Task:
             raise InputError(text or "''", "", f"no such task file (built-in tasks: {', '.join(BUILTIN_TASKS)})")
         data = load_toml(path)
         source, folder = text, path.parent
+    if isinstance(data.get("noise"), str):
+        data = {**data, "noise": _robot_noise(data["noise"], source, folder)}
     layout = data.get("layout")
     if isinstance(layout, str) and data.get("layout_text") is None:
         builtin = builtin_layout(layout)
@@ -243,6 +247,22 @@ def load_task(name_or_path: str | Path) -> Task:
 
             data = {**data, "layout_text": read_text_file(found)}
     return _checked(data, source)
+
+
+def _robot_noise(name: str, source: str, folder: Path | None) -> dict[str, float]:
+    """``noise = "my-robot.toml"``: the ``[noise]`` section of that robot model file (as
+    ``cga calibrate --measurements`` writes it), found relative to the task file; the
+    task records the magnitudes themselves, so a results folder does not need the file."""
+    from cga.recorded import load_robot_noise
+
+    found = Path(name) if folder is None or Path(name).is_absolute() else folder / name
+    if not found.is_file():
+        raise InputError(source, "key 'noise'", f"no such robot model file {name!r} (or give a [noise] table)")
+    noise = load_robot_noise(found)
+    if noise is None:
+        raise InputError(source, "key 'noise'", f"the robot model file {name!r} has no [noise] section "
+                                                "(cga calibrate --measurements writes one)")
+    return dataclasses.asdict(noise)
 
 
 def task_from_text(text: str, source: str) -> Task:
