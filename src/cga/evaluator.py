@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from concurrent.futures import Executor
 
 from cga.controllers.reactive import ReactiveController, Sensing
+from cga.evaluation import Evaluation
 from cga.ga import Evaluate, Scores
 from cga.program import Program
 from cga.trials import Trials, run_trials, trial_table
@@ -49,7 +50,12 @@ class ReferenceEvaluator:
 
     def scores(self, controllers: Sequence[Program | ReactiveController], keys: np.ndarray) -> Scores:
         """The scores of any controllers the reference runs (:func:`cga.trials.run_trials`)."""
-        t = trial_table([run_trials(c, self.trials, int(k)) for c, k in zip(controllers, keys)])
+        return self.score([run_trials(c, self.trials, int(k)) for c, k in zip(controllers, keys)])
+
+    def score(self, runs: Sequence[Sequence[Evaluation]]) -> Scores:
+        """The scores of runs already made: each controller's evaluations, one per trial,
+        as :func:`cga.trials.run_trials` returns them."""
+        t = trial_table(runs)
         return self.trials.scores(t["x"], t["y"], t["min_distance"], t["time_to_light"], t["band_samples"])
 
 

@@ -19,7 +19,7 @@ one number is that number.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -137,7 +137,7 @@ class Trials:
                       np.asarray(x, dtype=np.float64)[:, 0].copy(), np.asarray(y, dtype=np.float64)[:, 0].copy())
 
 
-def trial_table(runs: list[list[Evaluation]]) -> dict[str, np.ndarray]:
+def trial_table(runs: Sequence[Sequence[Evaluation]]) -> dict[str, np.ndarray]:
     """``(n, trials)`` arrays of ``x``, ``y``, ``min_distance``, ``time_to_light``
     (ticks, -1 for never, as the kernel's) and ``band_samples`` from each program's
     evaluations, trial by trial: what :meth:`Trials.scores` and the trial functions take."""

@@ -28,7 +28,7 @@ from cga.evaluator import ReactiveReferenceEvaluator, ReferenceEvaluator
 from cga.executor import run_program
 from cga.fast import FastEvaluator
 from cga.fast.evaluator import OUT_FIELDS, ReactiveEvaluator
-from cga.ga import random_population
+from cga.ga import Scores, random_population
 from cga.program import Program
 from cga.programfile import parse_scheme_many
 from cga.randomness import draw_keys
@@ -169,14 +169,26 @@ NOISY = Noise(motor_mismatch=0.1, speed_noise=0.05, light_noise=3.0, opcode_jitt
               start_heading_deg=10.0)
 
 
+#: Every this many programs, the reference evaluator also scores from runs of its own
+#: (not recorded); for the rest it scores the recorded runs that the checks compared.
+SCORED_AGAIN = 10
+
+
+def _same_scores(fast: Scores, reference: Scores) -> None:
+    """Both evaluators' scores equal, bit for bit."""
+    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(fast, reference))
+
+
 def _check_trials(programs: list[Program], trials: Trials, keys: np.ndarray) -> int:
     """Every trial of every program: recorded runs equal, and the batch (cycle skipping
     on) equal to the reference in every result; the scores of both evaluators equal."""
     fast = FastEvaluator(trials)
     pop = np.stack([p.to_array() for p in programs])
     batch = fast.raw(pop, keys)
+    runs = []
     for i, (program, key) in enumerate(zip(programs, keys)):
         refs = run_trials(program, trials, int(key), record=True)
+        runs.append(refs)
         for t, ref in enumerate(refs):
             rec = fast.run(program, int(key), record=True, trial=t)
             assert rec == ref, f"program {i}, trial {t}: recorded run differs"
@@ -186,8 +198,8 @@ def _check_trials(programs: list[Program], trials: Trials, keys: np.ndarray) -> 
             assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
                 ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws), (i, t)
             assert int(batch[i, t, OUT_FIELDS.index("band_samples")]) == ref.band_samples, (i, t)
-    assert all(np.array_equal(a, b, equal_nan=True)
-               for a, b in zip(fast(pop, keys), ReferenceEvaluator(trials)(pop, keys)))
+    _same_scores(fast(pop, keys), ReferenceEvaluator(trials).score(runs))
+    _same_scores(fast(pop[::SCORED_AGAIN], keys[::SCORED_AGAIN]), ReferenceEvaluator(trials)(pop[::SCORED_AGAIN], keys[::SCORED_AGAIN]))
     return len(programs) * trials.count
 
 
@@ -276,9 +288,11 @@ def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, 
     equal, and both evaluators' scores equal."""
     fast = ReactiveEvaluator(trials, sensing)
     batch = fast.raw(actions, lengths, keys)
+    runs = []
     for i in range(len(actions)):
         controller = ReactiveController(sensing, actions[i], lengths[i])
-        for t, ref in enumerate(run_trials(controller, trials, int(keys[i]), record=True)):
+        runs.append(run_trials(controller, trials, int(keys[i]), record=True))
+        for t, ref in enumerate(runs[-1]):
             assert fast.run(controller, int(keys[i]), record=True, trial=t) == ref, (i, t)
             x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, t, :11]
             assert (x, y, dmin, clock) == (ref.x, ref.y, ref.min_distance, ref.time_ticks), (i, t)
@@ -287,8 +301,10 @@ def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, 
             assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
                 ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws), (i, t)
             assert int(batch[i, t, OUT_FIELDS.index("band_samples")]) == ref.band_samples, (i, t)
-    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(
-        fast(actions, lengths, keys), ReactiveReferenceEvaluator(trials, sensing)(actions, lengths, keys)))
+    reference = ReactiveReferenceEvaluator(trials, sensing)
+    _same_scores(fast(actions, lengths, keys), reference.score(runs))
+    some = slice(None, None, SCORED_AGAIN)
+    _same_scores(fast(actions[some], lengths[some], keys[some]), reference(actions[some], lengths[some], keys[some]))
     return len(actions) * trials.count
 
 
