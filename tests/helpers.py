@@ -1,6 +1,12 @@
-"""Small helpers for tests: programs from assembler text."""
+"""Small helpers for tests: programs from assembler text, and `cga` commands run in forked processes (killed where a test needs)."""
 
 from __future__ import annotations
+
+import signal
+import subprocess
+import time
+from pathlib import Path
+from typing import IO
 
 from cga.assembly import parse_text
 from cga.program import Program
@@ -40,3 +46,164 @@ def small_experiment():  # type: ignore[no-untyped-def]
 
     return replace_config(ExperimentConfig(), runs=2, layouts=("1", "2"), generations=3, population=12,
                           baseline_programs=100, seed=7)
+
+
+class CliProcess:
+    """``cga ARGS`` in a forked copy of the test process: a real process, which SIGKILL
+    stops wherever it is (inside a write, between generations), but without a fresh
+    interpreter's start-up (imports and the compiled kernels' load, about 1.5 s, which was
+    most of each kill of the kill -9 tests).  It quacks like :class:`subprocess.Popen`
+    as far as the tests use it (``pid``, ``poll``, ``wait``, ``send_signal``,
+    ``returncode``, ``stderr.read()``); its stdout and stderr go to files, read with
+    :meth:`output`.
+
+    The child touches no file descriptor of the parent's (pytest-xdist talks to its
+    workers over stdin and stdout): it points 0, 1 and 2 elsewhere first and leaves
+    with ``os._exit``, so no exit handler of the parent runs in it."""
+
+    def __init__(self, args: list[str], env: dict[str, str] | None = None, cwd: str | None = None) -> None:
+        import os
+        import sys
+        import tempfile
+
+        self._out, self._err = tempfile.TemporaryFile(), tempfile.TemporaryFile()
+        self.returncode: int | None = None
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the child: run the command, never return into pytest
+            code = 1
+            try:
+                null = os.open(os.devnull, os.O_RDONLY)
+                os.dup2(null, 0)
+                os.dup2(self._out.fileno(), 1)
+                os.dup2(self._err.fileno(), 2)
+                sys.stdin = open(0, closefd=False)
+                sys.stdout = open(1, "w", closefd=False)
+                sys.stderr = open(2, "w", closefd=False)
+                if env is not None:
+                    os.environ.clear()
+                    os.environ.update(env)
+                if cwd is not None:
+                    os.chdir(cwd)
+                from cga.cli import main
+
+                code = main(list(args))
+            except SystemExit as exc:
+                code = 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 1
+            except BaseException:
+                import traceback
+
+                traceback.print_exc()
+            finally:
+                try:
+                    sys.stdout.flush()
+                    sys.stderr.flush()
+                finally:
+                    os._exit(code)
+        self.pid = pid
+        self.stderr = _Reader(self._err)
+
+    def poll(self) -> int | None:
+        """The exit status once the process has ended (-N after signal N), else None."""
+        import os
+
+        if self.returncode is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        """Wait until the process ends; :class:`subprocess.TimeoutExpired` after ``timeout`` s."""
+        import os
+        import subprocess
+        import time
+
+        if timeout is None:
+            if self.returncode is None:
+                self.returncode = os.waitstatus_to_exitcode(os.waitpid(self.pid, 0)[1])
+            return self.returncode
+        end = time.monotonic() + timeout
+        while self.poll() is None:
+            if time.monotonic() > end:
+                raise subprocess.TimeoutExpired(["cga"], timeout)
+            time.sleep(0.005)
+        assert self.returncode is not None
+        return self.returncode
+
+    def send_signal(self, sig: int) -> None:
+        import os
+
+        if self.poll() is None:
+            os.kill(self.pid, sig)
+
+    def output(self) -> tuple[str, str]:
+        """What the process wrote to stdout and stderr, once it has ended."""
+        self.wait()
+        return _Reader(self._out).read().decode(), self.stderr.read().decode()
+
+
+class _Reader:
+    """A temporary file read from its start (``proc.stderr.read()``, as of a pipe)."""
+
+    def __init__(self, fh: IO[bytes]) -> None:
+        self._fh = fh
+
+    def read(self) -> bytes:
+        self._fh.seek(0)
+        return self._fh.read()
+
+
+def run_cli(args: list[str], cwd: str | Path | None = None, check: bool = False) -> subprocess.CompletedProcess[str]:
+    """``cga ARGS`` run to its end in a forked process (:class:`CliProcess`), as
+    ``subprocess.run(..., capture_output=True, text=True)`` returns it; ``check`` fails
+    the test on a non-zero status."""
+    proc = CliProcess(args, cwd=None if cwd is None else str(cwd))
+    out, err = proc.output()
+    code = proc.wait()
+    assert code == 0 or not check, err
+    return subprocess.CompletedProcess(["cga", *args], code, out, err)
+
+
+def progress_files(out: Path) -> set[tuple[str, int]]:
+    """The checkpoints and finished runs under ``out``, with their modification times:
+    what shows that a run made progress (files may vanish meanwhile)."""
+    seen = set()
+    for p in out.rglob("*") if out.exists() else ():
+        try:
+            if p.is_file() and (p.name.startswith("checkpoint") or p.name == "run.json"):
+                seen.add((str(p), p.stat().st_mtime_ns))
+        except FileNotFoundError:
+            pass
+    return seen
+
+
+def temporaries(out: Path) -> set[str]:
+    """The temporary files of atomic writes under ``out`` (names are unique per write)."""
+    return {str(p) for p in out.rglob(".*.tmp")} if out.exists() else set()
+
+
+def kill_after_progress(proc: CliProcess, out: Path, inside_write: bool, delay: float) -> bool:
+    """SIGKILL the command where the kill must land: ``inside_write``, the moment a new
+    temporary file of an atomic write shows under ``out`` (between its write and its
+    rename, a window that ``CGA_FAULT_WRITE_DELAY`` holds open); otherwise ``delay``
+    seconds after it next wrote a checkpoint or a run, once no write is under way.
+    False if it finished first.  Killing relative to progress, not to the wall clock,
+    keeps the test meaningful however fast the machine is."""
+    before, writes = progress_files(out), temporaries(out)
+    deadline = time.monotonic() + 120.0
+    while proc.poll() is None and time.monotonic() < deadline:
+        if inside_write and temporaries(out) - writes:
+            break
+        if not inside_write and progress_files(out) - before:
+            time.sleep(delay)
+            while proc.poll() is None and temporaries(out) - writes:
+                time.sleep(0.001)  # let the write under way end: this kill lands between writes
+            break
+        time.sleep(0.002)
+    if proc.poll() is not None:
+        return False
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    return True

@@ -20,12 +20,13 @@ from cga.experiment import ExperimentConfig, RunTask, evolve_run, replace_config
 from cga.fast import FastEvaluator
 from cga.ga import CyclicGA, GAConfig
 from cga.world.arena import load_layout
+from tests.helpers import CliProcess, kill_after_progress, run_cli
 
 SETTINGS = """seed = 5
 baseline_programs = 0
 checkpoint_every = 2
 [ga]
-generations = 200
+generations = 100
 population = 24
 """
 
@@ -36,53 +37,26 @@ def _hashes(folder: Path) -> dict[str, str]:
 
 
 def _cga(*args: str) -> list[str]:
-    return [sys.executable, "-m", "cga.cli", *args]
-
-
-def _files(out: Path) -> set[tuple[str, int]]:
-    """The checkpoints and finished runs under ``out``, with their modification times:
-    what shows that a run made progress (files may vanish meanwhile)."""
-    seen = set()
-    for p in out.rglob("*") if out.exists() else ():
-        try:
-            if p.is_file() and (p.name.startswith("checkpoint") or p.name == "run.json"):
-                seen.add((str(p), p.stat().st_mtime_ns))
-        except FileNotFoundError:
-            pass
-    return seen
-
-
-def _kill_after_progress(proc: subprocess.Popen[bytes], out: Path, delay: float) -> bool:
-    """Wait until the command has written a checkpoint or a run under ``out``, then ``delay`` seconds
-    more, and SIGKILL it; False if it finished first.  Killing relative to progress,
-    not to the wall clock, keeps the test meaningful however fast the machine is."""
-    before = _files(out)
-    deadline = time.monotonic() + 120.0
-    while proc.poll() is None and time.monotonic() < deadline:
-        if _files(out) - before:
-            time.sleep(delay)
-            break
-        time.sleep(0.005)
-    if proc.poll() is not None:
-        return False
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    return True
+    """The arguments of a ``cga`` command, as :class:`tests.helpers.CliProcess` takes them."""
+    return list(args)
 
 
 def _kill_and_resume(first: list[str], resume: list[str], out: Path, kills: int, seed: int,
                      wait: tuple[float, float] = (0.0, 0.3)) -> tuple[int, int]:
-    """Start ``first``; SIGKILL it a random ``wait`` after it next wrote a checkpoint; go on
-    with ``resume`` until ``kills`` kills are done, then let it finish.  Returns (kills,
-    kills that interrupted a write, as the temporary file they left shows)."""
+    """Start ``first``; SIGKILL it, by a seeded coin, inside its next atomic write or a
+    random ``wait`` after it next wrote a checkpoint; go on with ``resume`` until
+    ``kills`` kills are done, then let it finish.  Each command runs in a forked process
+    (:class:`tests.helpers.CliProcess`), so a kill costs no interpreter start-up.
+    Returns (kills, kills that interrupted a write, as the temporary file they left shows)."""
     env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.03"}
     rng = np.random.default_rng(seed)
     done = in_write = 0
     cmd = first
     for _ in range(80):
-        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        proc = CliProcess(cmd, env=env)
         if done < kills:
-            if _kill_after_progress(proc, out, float(rng.uniform(*wait))):
+            inside_write = bool(rng.random() < 0.5)
+            if kill_after_progress(proc, out, inside_write, float(rng.uniform(*wait))):
                 done += 1
                 in_write += any(out.rglob(".*.tmp"))
                 if any((out / name).exists() for name in ("settings.toml", "sweep.toml", "study.toml")):
@@ -100,13 +74,14 @@ def test_kill_9_at_random_moments_then_resume_is_byte_identical(tmp_path) -> Non
     settings.write_text(SETTINGS)
     ref = tmp_path / "ref"
     first = ["evolve", "--config", "2", "--settings", str(settings), "--quiet", "--workers", "1"]
-    subprocess.run(_cga(*first, "--out", str(ref)), check=True, capture_output=True)
+    run_cli(_cga(*first, "--out", str(ref)), check=True)
     out = tmp_path / "killed"
     kills, in_write = _kill_and_resume(_cga(*first, "--out", str(out)),
                                        _cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"),
                                        out, 12, 2026)
     assert kills == 12
-    assert in_write >= 1, "no kill landed inside a checkpoint write"
+    assert in_write >= 2, "fewer than two kills landed inside a checkpoint write"
+    assert kills - in_write >= 2, "fewer than two kills landed between writes"
     assert not list(out.glob(".*.tmp"))
     assert _hashes(out) == _hashes(ref)
     print(f"kills survived: {kills} of {kills}; {in_write} during a write")
@@ -198,19 +173,18 @@ def test_cli_reports_a_full_disk_with_the_path(tmp_path) -> None:
 def test_reproduce_and_sweep_resume_after_kill_9(tmp_path) -> None:
     settings = tmp_path / "settings.toml"
     settings.write_text("seed = 3\nruns = 2\nlayouts = ['1', '2']\nbaseline_programs = 640\ncheckpoint_every = 5\n"
-                        "[ga]\ngenerations = 250\npopulation = 24\n")
+                        "[ga]\ngenerations = 80\npopulation = 24\n")
     common = ["--workers", "2", "--quiet"]
-    subprocess.run(_cga("reproduce", "--settings", str(settings), "--out", str(tmp_path / "ref"), *common),
-                   check=True, capture_output=True)
+    run_cli(_cga("reproduce", "--settings", str(settings), "--out", str(tmp_path / "ref"), *common), check=True)
     out = tmp_path / "killed"
     kills, _ = _kill_and_resume(_cga("reproduce", "--settings", str(settings), "--out", str(out), *common),
                                 _cga("reproduce", "--resume", str(out), *common), out, 3, 1)
     assert kills == 3 and _hashes(out) == _hashes(tmp_path / "ref")
 
     sweep = tmp_path / "sweep.toml"
-    sweep.write_text("[base]\nruns = 1\nbaseline_programs = 0\ncheckpoint_every = 5\n[base.ga]\ngenerations = 250\n"
+    sweep.write_text("[base]\nruns = 1\nbaseline_programs = 0\ncheckpoint_every = 5\n[base.ga]\ngenerations = 80\n"
                      "population = 24\n[grid]\nseed = [1, 2]\nlayouts = [['1'], ['3']]\n")
-    subprocess.run(_cga("sweep", str(sweep), "--out", str(tmp_path / "sref"), *common), check=True, capture_output=True)
+    run_cli(_cga("sweep", str(sweep), "--out", str(tmp_path / "sref"), *common), check=True)
     sout = tmp_path / "skilled"
     kills, _ = _kill_and_resume(_cga("sweep", str(sweep), "--out", str(sout), *common),
                                 _cga("sweep", str(sweep), "--out", str(sout), "--resume", *common), sout, 2, 2)
@@ -228,20 +202,20 @@ def test_a_task_run_killed_and_resumed_is_byte_identical(tmp_path) -> None:
     """A run on the noisy robot over generated layouts: its evaluator is the task's
     trials, rebuilt from settings.toml on resume."""
     settings = tmp_path / "settings.toml"
-    settings.write_text(SETTINGS.replace("generations = 200", "generations = 24").replace("population = 24",
-                                                                                         "population = 16"))
+    settings.write_text(SETTINGS.replace("generations = 100", "generations = 12").replace("population = 24",
+                                                                                         "population = 12"))
     task = tmp_path / "mixed.toml"
-    task.write_text('name = "mixed"\n[generator]\nseed = 5\ncount = 2\ntest_count = 20\n'
+    task.write_text('name = "mixed"\n[generator]\nseed = 5\ncount = 2\ntest_count = 6\n'
                     '[noise]\nlight_noise = 2.0\nmotor_mismatch = 0.05\n')
     first = ["evolve", "--task", str(task), "--settings", str(settings), "--quiet", "--workers", "1"]
     ref = tmp_path / "ref"
-    subprocess.run(_cga(*first, "--out", str(ref)), check=True, capture_output=True)
+    run_cli(_cga(*first, "--out", str(ref)), check=True)
     out = tmp_path / "killed"
     kills, _ = _kill_and_resume(_cga(*first, "--out", str(out)),
                                 _cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"), out, 3, 11)
     assert kills == 3
     assert _hashes(out) == _hashes(ref)
-    assert json.loads((out / "task.json").read_text())["test"]["trials"] == 20
+    assert json.loads((out / "task.json").read_text())["test"]["trials"] == 6
 
 
 def _methods(seed: int) -> dict[str, object]:

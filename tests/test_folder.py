@@ -8,14 +8,13 @@ import hashlib
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
 from cga.cli import main
+from tests.helpers import CliProcess, kill_after_progress, run_cli
 
 SMALL = ["--generations", "2", "--population", "8", "--quiet", "--workers", "1"]
 REPRO = ["reproduce", "--runs", "1", "--layouts", "1", "--baseline", "0", *SMALL]
@@ -41,12 +40,13 @@ def _refused(argv: list[str], capsys: pytest.CaptureFixture[str], *words: str) -
 
 
 def _cga(*args: str) -> list[str]:
-    return [sys.executable, "-m", "cga.cli", *args]
+    """The arguments of a ``cga`` command, as :func:`tests.helpers.run_cli` takes them."""
+    return list(args)
 
 
 def _interrupted(argv: list[str], folder: Path, cwd: Path | None = None) -> None:
     """Run ``cga argv`` until its first checkpoint is written, then kill -9 it."""
-    proc = subprocess.Popen(_cga(*argv), cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = CliProcess(_cga(*argv), cwd=None if cwd is None else str(cwd))
     t0 = time.monotonic()
     while not any(folder.rglob("checkpoint.json")):
         assert proc.poll() is None, proc.stderr.read().decode() if proc.stderr else ""
@@ -144,18 +144,17 @@ def test_a_layout_is_resumed_from_its_recorded_content(tmp_path, capsys) -> None
     (work / "every2.toml").write_text("checkpoint_every = 2\nbaseline_programs = 0\n")
     first = ["evolve", "--config", "lay/maze.toml", "--settings", "every2.toml", "--generations", "300",
              "--population", "12", "--quiet", "--workers", "1"]
-    subprocess.run(_cga(*first, "--out", "ref"), cwd=work, check=True, capture_output=True)
+    run_cli(_cga(*first, "--out", "ref"), cwd=work, check=True)
     out = work / "D"
     _interrupted([*first, "--out", "D"], out, cwd=work)
     (work / "lay" / "maze.toml").write_text(MAZE.replace("100.0, 100.0", "150.0, 150.0"))
     before = _hashes(out)
-    r = subprocess.run(_cga(*first, "--out", "D"), cwd=work, capture_output=True, text=True)
+    r = run_cli(_cga(*first, "--out", "D"), cwd=work)
     assert r.returncode == 2 and "lay/maze.toml: differs from the layout" in r.stderr, r.stderr
     assert _hashes(out) == before
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    r = subprocess.run(_cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere,
-                       capture_output=True, text=True)
+    r = run_cli(_cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere)
     assert r.returncode == 0, r.stderr
     assert _hashes(out) == _hashes(work / "ref")
 
@@ -368,7 +367,7 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
         for version in (0, 1) if name in _TASK_COMMANDS else (0,):
             task_file.write_text(_SEQ_TASKS[version])
             ref = tmp_path / "ref" / f"{name}-{version}"
-            subprocess.run(_cga(*argv, "--out", str(ref)), check=True, capture_output=True)
+            run_cli(_cga(*argv, "--out", str(ref)), check=True)
             refs[name, version] = _kept(ref)
             by_identity[_identity(ref)] = (name, version)
     assert len(by_identity) == len(refs)
@@ -416,15 +415,15 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
             assert {f: _hashes(f) if f.exists() else None for f in folders} == before, argv
             counts["refused"] += 1
             continue
-        proc = subprocess.Popen(_cga(*argv), env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        try:
-            rc = proc.wait(timeout=float(rng.uniform(0.5, 4.0)) if rng.random() < 0.6 else 300)
-            assert rc == 0, (argv, proc.stderr.read().decode() if proc.stderr else "")
-        except subprocess.TimeoutExpired:
-            proc.send_signal(signal.SIGKILL)
-            proc.wait()
+        proc = CliProcess(_cga(*argv), env=env)
+        # Six commands in ten are killed: by a coin, inside an atomic write or a moment
+        # after a checkpoint (tests.helpers.kill_after_progress); the rest run to the end.
+        if rng.random() < 0.6 and kill_after_progress(proc, folder, bool(rng.random() < 0.5),
+                                                      float(rng.uniform(0.0, 0.3))):
             counts["killed"] += 1
             counts["killed inside a write"] += any(folder.rglob(".*.tmp"))
+        else:
+            assert proc.wait() == 0, (argv, proc.stderr.read().decode())
         # Whose folder it is now: a fresh one, or one --force replaced, is the new
         # command's once its marker is written; one killed before that is free.
         if (folder / "cga-folder.json").exists():
@@ -449,7 +448,7 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
             argv = _argv(command, kind, "resume" if started or kind in ("sweep", "compare") else "fresh", folder)
             if argv[1] == "--task":  # a fresh start of a task's evolve takes the task as the folder began
                 task_file.write_text(_SEQ_TASKS[started_with])
-            r = subprocess.run(_cga(*argv), capture_output=True, text=True)
+            r = run_cli(_cga(*argv))
             assert r.returncode == 0, (argv, r.stderr)
             counts["resumed at the end"] += 1
         assert _kept(folder) == refs[name, started_with], name
@@ -471,7 +470,7 @@ def test_a_task_is_resumed_from_its_recorded_content(tmp_path, command: str) -> 
     which = ["--task", "lay/t.toml"] if command == "evolve" else ["--tasks", "lay/t.toml", "--runs", "1"]
     first = [command, *which, "--settings", "every2.toml", "--generations", "300", "--population", "12",
              "--quiet", "--workers", "1"]
-    subprocess.run(_cga(*first, "--out", "ref"), cwd=work, check=True, capture_output=True)
+    run_cli(_cga(*first, "--out", "ref"), cwd=work, check=True)
     marker = json.loads((work / "ref" / "cga-folder.json").read_text())
     assert "timer_ticks = 9000" in marker["tasks"]["lay/t.toml"]["text"]
     out = work / "D"
@@ -479,12 +478,11 @@ def test_a_task_is_resumed_from_its_recorded_content(tmp_path, command: str) -> 
     (work / "lay" / "t.toml").write_text('name = "t"\nlayout = "maze.toml"\ntimer_ticks = 7000\n')
     (work / "lay" / "maze.toml").write_text(MAZE.replace("100.0, 100.0", "150.0, 150.0"))
     before = _hashes(out)
-    r = subprocess.run(_cga(*first, "--out", "D"), cwd=work, capture_output=True, text=True)
+    r = run_cli(_cga(*first, "--out", "D"), cwd=work)
     assert r.returncode == 2 and "lay/t.toml: differs from the task" in r.stderr, r.stderr
     assert _hashes(out) == before
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    r = subprocess.run(_cga(command, "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere,
-                       capture_output=True, text=True)
+    r = run_cli(_cga(command, "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere)
     assert r.returncode == 0, r.stderr
     assert _hashes(out) == _hashes(work / "ref")

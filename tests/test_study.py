@@ -14,6 +14,7 @@ from cga.cli import main
 from cga.errors import InputError
 from cga.methods.registry import method_entry
 from cga.study import QUICK_BUDGET, QUICK_JUDGE_KEYS, QUICK_RUNS, StudyConfig, cell_seed, compare, load_study, study_cells, task_key
+from tests.helpers import run_cli
 from tests.test_checkpoint import _cga, _hashes, _kill_and_resume
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "compare" / "future-work.toml"
@@ -161,8 +162,7 @@ def test_quick_via_the_cli(tmp_path, capsys) -> None:
 def test_kill_9_mid_study_then_resume_is_byte_identical(tmp_path) -> None:
     study = _study(tmp_path, 'seed = 6\nruns = 1\nbudget = 3200\ntasks = ["paper-1"]\ncheckpoint_every = 2\n')
     common = ["--workers", "2", "--quiet"]
-    subprocess.run(_cga("compare", str(study), "--out", str(tmp_path / "ref"), *common), check=True,
-                   capture_output=True)
+    run_cli(_cga("compare", str(study), "--out", str(tmp_path / "ref"), *common), check=True)
     out = tmp_path / "killed"
     kills, _ = _kill_and_resume(_cga("compare", str(study), "--out", str(out), *common),
                                 _cga("compare", str(study), "--out", str(out), "--resume", *common), out, 3, 2)
