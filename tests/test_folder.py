@@ -65,7 +65,9 @@ def test_commands_refuse_each_others_folders_and_write_nothing(tmp_path, capsys)
     assert main(["evolve", *SMALL, "--out", str(evo)]) == 0
     assert main(["sweep", str(sweep), "--out", str(swp), "--quiet", "--workers", "1"]) == 0
     before = {f: _hashes(f) for f in (rep, evo, swp)}
-    _refused(["evolve", "--resume", str(rep), "--quiet"], capsys, "'reproduce'", "cga reproduce --resume")
+    # (a finished folder of another kind: no --resume to suggest, issue 20 item 13)
+    _refused(["evolve", "--resume", str(rep), "--quiet"], capsys, "'reproduce'", "finished",
+             "only --force of its own command replaces it")
     _refused(["evolve", *SMALL, "--out", str(rep)], capsys, "'reproduce'", "never mixed")
     _refused(["reproduce", "--resume", str(evo), "--quiet"], capsys, "'evolve'")
     _refused([*REPRO, "--out", str(evo)], capsys, "'evolve'")
