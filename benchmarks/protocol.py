@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from cga.evaluator import PooledEvaluator
-from cga.executors import local_pool
+from cga.pools import local_pool
 from cga.experiment import ExperimentConfig, RunTask, evolve_run, random_baseline, run_seed
 from cga.fast import FastEvaluator
 from cga.fast.evaluator import OUT_FIELDS, warm_up

@@ -27,7 +27,8 @@ from cga.ga import random_population
 from cga.program import Program
 from cga.recorded import load_recorded, seed_key
 from cga.trace import Trace
-from cga.view.frontpage import run_folders, write_front_page, write_layout_replay
+from cga.replays import write_layout_replay
+from cga.view.frontpage import run_folders, write_front_page
 from cga.view.replay import Replay, replay_page
 from cga.world.arena import load_layout
 from cga.world.robot import RobotModel

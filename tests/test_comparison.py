@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from cga.controllers.machine_code import MACHINE_CODE
+from cga.controllers.machine_code import MACHINE_CODE_KIND
 from cga.programfile import load_program
 from cga.robustness import assess
-from cga.study import compare, judge_keys, load_study
+from cga.comparison import compare
+from cga.study import judge_keys, load_study
 from cga.tasks import load_task
 from cga.world.robot import RobotModel
 
@@ -131,7 +132,7 @@ def test_the_judgement_replays_from_the_run_folder_with_the_same_keys_for_every_
             record = json.loads((folder / "run.json").read_text())
             assert record["judgement"]["keys"] == keys           # common to the methods of a run index
             program = load_program(folder / "best.json")
-            scores = MACHINE_CODE.evaluator(trials, evaluator="reference")(
+            scores = MACHINE_CODE_KIND.evaluator(trials, evaluator="reference")(
                 np.repeat(program.to_array()[None], 3, axis=0), np.array(keys, dtype=np.uint64))
             assert scores.fitness.tolist() == pytest.approx(record["judgement"]["fitness"], abs=1e-6)
             assert (~np.isnan(scores.time_to_light)).tolist() == record["judgement"]["success"]
@@ -147,7 +148,7 @@ def test_the_first_success_is_the_exact_evaluation_of_the_search(study: Path) ->
     from cga.study import cell_seed, success_flags
 
     trials = load_task("paper-1").trials()
-    evaluate = MACHINE_CODE.evaluator(trials)
+    evaluate = MACHINE_CODE_KIND.evaluator(trials)
     for method in METHODS:
         for r in (1, 2, 3):
             flags: list[bool] = []

@@ -12,8 +12,9 @@ import pytest
 
 from cga.cli import main
 from cga.errors import InputError
+from cga.comparison import compare
 from cga.methods.registry import method_entry
-from cga.study import QUICK_BUDGET, QUICK_JUDGE_KEYS, QUICK_RUNS, StudyConfig, cell_seed, compare, load_study, study_cells, task_key
+from cga.study import QUICK_BUDGET, QUICK_JUDGE_KEYS, QUICK_RUNS, StudyConfig, cell_seed, load_study, study_cells, task_key
 from tests.test_checkpoint import _cga, _hashes, _kill_and_resume
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "compare" / "future-work.toml"

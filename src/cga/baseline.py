@@ -8,19 +8,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cga.evaluator import make_evaluator
 from cga.ga import random_population
 from cga.randomness import draw_keys
+from cga.settings import ExperimentConfig
 from cga.tasks import Task
 from cga.trials import Trials
 from cga.world.arena import Arena, load_layout
-
-if TYPE_CHECKING:
-    from cga.experiment import ExperimentConfig
 
 __all__ = ["BaselineResult", "BASELINE_PARTS", "random_baseline", "merge_baselines"]
 

@@ -149,7 +149,7 @@ def _arrays(ga: CyclicGA | Resumable) -> dict[str, np.ndarray]:
 def save_checkpoint(folder: Path, ga: CyclicGA | Resumable, settings: str) -> None:
     """Write the state of ``ga`` (the GA or a method) after its current generation."""
     buf = io.BytesIO()
-    np.savez(buf, **_arrays(ga))
+    np.savez(buf, **_arrays(ga))  # type: ignore[arg-type]  # (numpy's stub takes a key for allow_pickle)
     data = buf.getvalue()
     name = f"checkpoint-{ga.generation:06d}.npz"
     atomic_write_bytes(folder / name, data)

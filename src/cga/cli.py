@@ -1,4 +1,10 @@
-"""The ``cga`` command: argument parsing only; the work is in the library.
+"""The ``cga`` command: its arguments, and each command calling the library to do the work.
+
+A command imports what it needs when it runs (the machine code, the experiment
+machinery, the exporters, the compiled kernel with numba), and the module itself only
+what parsing the arguments and reporting an error need, so that ``cga --help`` and the
+quick commands (``decode``, ``show``) start at once and load no numba, scipy or
+matplotlib (``tests/test_imports.py``).
 
 Exit status: 0 success, 1 a check failed, 2 bad input (one line on stderr naming
 the file and the line or key, no traceback).
@@ -14,13 +20,16 @@ import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from cga.errors import InputError, LimitError
-from cga.executors import DependencyNotInstalled, open_executor
-from cga.folder import FolderKind
-from cga.program import Program
-from cga.recorded import Recorded
-from cga.world.robot import RobotModel
+from cga.pools import DependencyNotInstalled, open_executor
+
+if TYPE_CHECKING:  # for the annotations only: ``cga --help`` imports what parsing needs, no more
+    from cga.folder import FolderKind
+    from cga.program import Program
+    from cga.recorded import Recorded
+    from cga.world.robot import RobotModel
 
 __all__ = ["main"]
 
@@ -28,6 +37,7 @@ __all__ = ["main"]
 def _robot(path: str | None) -> RobotModel:
     """The robot model in TOML file ``path``, or the paper's robot."""
     from cga.recorded import load_robot
+    from cga.world.robot import RobotModel
 
     return load_robot(path) if path else RobotModel()
 
@@ -228,7 +238,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _check_flags(args: argparse.Namespace) -> None:
     """Flags that are wrong whatever the files say, refused before anything is read or written."""
-    from cga.executors import check_address
+    from cga.pools import check_address
 
     for name, flag in (("output", "-o"), ("trajectory", "--trajectory"), ("plot", "--plot")):
         path = getattr(args, name, None)
@@ -355,9 +365,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from cga.experiment import run_folder_default
-    from cga.sweep import load_sweep, run_sweep
-
     from cga.report import count
+    from cga.sweep import load_sweep, run_sweep
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
@@ -373,15 +382,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_evolve(args: argparse.Namespace) -> int:
-    from cga.experiment import (MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, run_folder_default,
-                                write_run)
-    from cga.view.frontpage import write_front_page
-    from cga.files import atomic_write_text
     from cga.config import to_toml
+    from cga.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, run_folder_default, write_run
+    from cga.files import atomic_write_text
     from cga.folder import EVOLVE
     from cga.progress import Progress
-
     from cga.tasks import load_task
+    from cga.view.frontpage import write_front_page
 
     if args.task is not None and args.task in ("paper-1", "paper-2", "paper-3"):
         args.config, args.task = args.task.removeprefix("paper-"), None  # the paper's task is its layout
@@ -467,10 +474,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from cga.report import plot_trajectory, trajectory_csv
 
     rec = _recorded(args)
-    program, arena, robot, key = rec.program, rec.arena, rec.robot, rec.key
+    arena, robot, key = rec.arena, rec.robot, rec.key
     trials, name = _task_trials(args, rec)
     if name is not None or trials.count > 1 or trials.walls or rec.reactive:
         return _simulate_task(args, rec, trials, name)
+    program = _machine_code_only(rec, "simulate")
     if args.evaluator == "fast":
         from cga.fast import FastEvaluator
         from cga.trials import Trials
@@ -512,7 +520,8 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
         from cga.fast import FastEvaluator
 
         fast = FastEvaluator(trials, memo=False)
-        runs = [fast.run(rec.program, rec.key, trial=t, record=record and t == shown) for t in range(trials.count)]
+        program = _machine_code_only(rec, "simulate")
+        runs = [fast.run(program, rec.key, trial=t, record=record and t == shown) for t in range(trials.count)]
     done = replayed(rec.program, trials, rec.key, runs=runs)
     label = name or rec.arena.name
     if args.trajectory:
@@ -585,28 +594,27 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from cga.recorded import load_recorded
 
     rec = load_recorded(args.program, robot=args.robot)
-    _machine_code_only(rec, "export")
+    program = _machine_code_only(rec, "export")
     setup = None
     if args.target == "pybricks":
         setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
     elif args.ports or args.hub != "primehub":
         raise InputError("command line", "--hub/--ports", "only apply to --target pybricks")
     with _robot_limits(args.robot):
-        text = export(rec.program, args.target, rec.meta, rec.robot, setup)
+        text = export(program, args.target, rec.meta, rec.robot, setup)
     _emit(text, args.output)
     return 0
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
+    from cga.randomness import trial_key
     from cga.rcx.compiler import CompileError, CompilerMissing
     from cga.rcx.image import load_rcx
     from cga.rcx.verification import TOLERANCE, verify
     from cga.rcx.vm import VMError
 
-    from cga.randomness import trial_key
-
     rec = _recorded(args)
-    _machine_code_only(rec, "verify")
+    program = _machine_code_only(rec, "verify")
     image = load_rcx(args.rcx) if args.rcx else None
     trials, name = _task_trials(args, rec)
     picked = range(trials.count) if args.trial is None else (args.trial - 1,)
@@ -615,7 +623,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         arena, key = trials.arenas[t], trial_key(rec.key, t)
         try:
             with _robot_limits(args.robot):
-                v = verify(rec.program, arena, trials.robot, key, image, trials.noise)
+                v = verify(program, arena, trials.robot, key, image, trials.noise)
         except CompilerMissing as exc:
             print(f"cga: {exc}", file=sys.stderr)
             return 2
@@ -636,18 +644,24 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     return 0 if agree else 1
 
 
-def _machine_code_only(rec: Recorded, command: str) -> None:
-    """``export`` and ``verify`` need the machine code: a study's reactive cell is refused in one line."""
-    if rec.reactive:
+def _machine_code_only(rec: Recorded, command: str) -> Program:
+    """The recorded machine-code program: ``export`` and ``verify`` need it (and ``simulate``
+    runs it where no task asks for the trials' runner); a study's reactive cell is
+    refused in one line."""
+    from cga.controllers.reactive import ReactiveController
+
+    if isinstance(rec.program, ReactiveController):
         raise InputError(str(rec.source), "", f"holds a reactive controller (a study cell of a method that "
                                               f"evolves sensor-state segments or a network); cga {command} "
                                               "translates the machine-code chromosome only, and reactive "
                                               "controllers have no code translation yet")
+    return rec.program
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
     from cga.files import atomic_write_text
-    from cga.view.frontpage import view_folder, write_front_page, write_run_replay
+    from cga.replays import view_folder, write_run_replay
+    from cga.view.frontpage import write_front_page
     from cga.view.replay import record_replay, replay_page
 
     folder = Path(args.program)
@@ -728,15 +742,16 @@ def _cmd_decode(args: argparse.Namespace) -> int:
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
-    from cga.folder import describe
+    from cga.show import describe
 
     print("\n".join(describe(args.folder)))
     return 0
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
+    from cga.comparison import compare
     from cga.experiment import run_folder_default
-    from cga.study import compare, load_study, quick
+    from cga.study import load_study, quick
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the study's folder with --out")

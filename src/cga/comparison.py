@@ -30,6 +30,9 @@ Files: ``comparison.csv`` (those numbers, full precision), ``convergence_<task>.
 ``final_fitness.png`` (box plots), ``success.png`` (judged success per run), and
 ``comparison.md`` (the table, the tests, conclusions in plain words, the settings, the
 seeds, the software versions), written last.
+
+:func:`compare` is ``cga compare``: it claims the folder, runs the cells that are not
+finished (:func:`cga.study.evolve_cell`), then writes this report and the front page.
 """
 
 from __future__ import annotations
@@ -38,22 +41,51 @@ import csv
 import json
 import math
 import platform
-from collections.abc import Sequence
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from cga.files import atomic_write_bytes, atomic_write_text
+from cga.files import append_line, atomic_write_bytes, atomic_write_text
+from cga.folder import STUDY, claim
+from cga.jobs import Job, gather
+from cga.methods.map_elites import report_archives
 from cga.methods.registry import PAPER_METHOD
 from cga.report import csv_table, figure_bytes, markdown_table, pyplot
-from cga.run import layout_slug
-from cga.stats import (SuccessRate, a12_magnitude, ert, ert_interval, fisher_exact, fisher_power, holm, mann_whitney,
-                       mcnemar, median_first_success, median_iqr, success_ecdf, vargha_delaney_a12,
-                       wilcoxon_signed_rank)
-from cga.study import JUDGE_KEY, Cell, StudyConfig, cell_seed, task_key
+from cga.run import layout_slug, write_run_files
+from cga.stats import (
+    SuccessRate,
+    a12_magnitude,
+    ert,
+    ert_interval,
+    fisher_exact,
+    fisher_power,
+    holm,
+    mann_whitney,
+    mcnemar,
+    median_first_success,
+    median_iqr,
+    success_ecdf,
+    vargha_delaney_a12,
+    wilcoxon_signed_rank,
+)
+from cga.study import (
+    JUDGE_KEY,
+    Cell,
+    CellOutput,
+    StudyConfig,
+    cell_seed,
+    evolve_cell,
+    study_cells,
+    study_text,
+    task_key,
+)
+from cga.view.frontpage import write_front_page
 
-__all__ = ["CellResult", "Comparison", "Row", "read_cell", "rows", "write_report", "CSV_HEADER", "versions",
+__all__ = ["compare", "CellResult", "Comparison", "Row", "read_cell", "rows", "write_report", "CSV_HEADER", "versions",
            "ERT_KEY", "POWER_RATES", "ALPHA"]
 
 #: Spawn-key entry of the ERT bootstrap's streams: ``SeedSequence(seed, spawn_key=(ERT_KEY,
@@ -458,6 +490,41 @@ def _archives(out: Path, cells: Sequence[Cell]) -> str:
     runs = [(c.task_name, c.task.trials(), Path(c.folder)) for c in cells if c.method == "map-elites"]
     if not runs:
         return ""
-    from cga.methods.map_elites import report_archives
 
     return "\n".join(report_archives(out, runs))
+
+
+def compare(config: StudyConfig, out: Path, workers: int = 1,
+            progress: Callable[[int, int], Callable[[int], None]] | None = None,
+            executor: Executor | None = None, resume: bool = False, memo: bool = True) -> Path:
+    """Run the study into ``out`` (claimed first: a new folder, or with ``resume`` an
+    unfinished study with the same settings), then write the report; returns the
+    report's path (``comparison.md``).
+
+    Raises:
+        InputError: before anything is written, when ``out`` may not hold this study.
+    """
+    t0 = time.monotonic()
+    text = study_text(config)
+    taken = claim(Path(out), STUDY, text, resume=resume)
+    taken.take()
+    out = taken.folder
+    atomic_write_text(out / "study.toml", text)
+    cells = study_cells(config, out, memo)
+    todo = [c for c in cells if not (Path(c.folder) / "run.json").exists()]
+    tick = progress(config.budget * len(todo), len(todo)) if progress else (lambda n: None)
+    timing = out / "timing.csv"
+    if not timing.exists():
+        append_line(timing, "what,task,method,run,wall_s\n")
+
+    def on_done(i: int, result: CellOutput) -> None:
+        cell = todo[i]
+        Path(cell.folder).mkdir(parents=True, exist_ok=True)
+        write_run_files(Path(cell.folder), result.files)
+        append_line(timing, f"cell,{cell.task_name},{cell.method},{cell.run},{result.wall_s:.3f}\n")
+
+    gather([Job(evolve_cell, (c,), config.budget) for c in todo], executor, tick, on_done, workers=workers)
+    report = write_report(config, out, cells)
+    write_front_page(out)  # the report's tables and plots, a link to every cell's replay
+    append_line(timing, f"invocation,,,,{time.monotonic() - t0:.3f}\n")
+    return report

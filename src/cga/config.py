@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from cga.errors import InputError, last_line
-from cga.programfile import read_text_file
+from cga.files import read_text_file
 
 __all__ = ["build", "load_toml", "parse_toml", "to_toml"]
 
@@ -78,7 +78,7 @@ def _convert(value: Any, tp: Any, path: str, key: str) -> Any:
         if len(value) != len(args):
             raise InputError(path, f"key {key!r}", f"expected a list of {len(args)} values, got {len(value)}")
         return tuple(_convert(v, a, path, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
-    if dataclasses.is_dataclass(tp):
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         if not isinstance(value, dict):
             raise InputError(path, f"key {key!r}", f"expected a table, got {type(value).__name__}")
         return build(tp, value, path, prefix=key + ".")

@@ -17,25 +17,15 @@ from collections.abc import Sequence
 from concurrent.futures import Executor
 
 from cga.controllers.reactive import ReactiveController, Sensing
-from cga.ga import Evaluate, Scores
 from cga.program import Program
-from cga.trials import Trials, run_trials, trial_table
+from cga.trials import Evaluate, Scores, Trials, as_trials, run_trials, trial_table
 from cga.world.arena import Arena
 from cga.world.robot import RobotModel
 
-__all__ = ["EVALUATORS", "ReferenceEvaluator", "ReactiveReferenceEvaluator", "PooledEvaluator", "make_evaluator", "as_trials"]
+__all__ = ["EVALUATORS", "ReferenceEvaluator", "ReactiveReferenceEvaluator", "PooledEvaluator", "make_evaluator"]
 
 #: Names accepted by ``--evaluator`` and the ``evaluator`` config key.
 EVALUATORS = ("fast", "reference")
-
-
-def as_trials(trials: Trials | Arena, robot: RobotModel | None = None) -> Trials:
-    """``trials`` itself, or the one trial of the paper's evaluation in an arena."""
-    if isinstance(trials, Arena):
-        return Trials((trials,), robot or RobotModel())
-    if robot is not None:
-        raise ValueError("trials carry their robot; give a robot only with an arena")
-    return trials
 
 
 class ReferenceEvaluator:

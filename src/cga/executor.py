@@ -72,19 +72,15 @@ it.  What it does, in the paper's words and ours:
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from cga.evaluation import Evaluation
 from cga.isa import MotorMode, Op, decode
 from cga.program import N_GENES, Program
 from cga.randomness import RandomStream
+from cga.trace import Trace
 from cga.world.arena import Arena
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
 from cga.world.simulation import Simulation
-
-if TYPE_CHECKING:
-    from cga.trace import Trace
 
 __all__ = ["run_program", "STARTUP_OPCODES"]
 

@@ -31,26 +31,36 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from cga.baseline import BASELINE_PARTS, BaselineResult, merge_baselines, random_baseline
-from cga.config import build, load_toml, to_toml
-from cga.evaluator import EVALUATORS
-from cga.files import atomic_write_text
+from cga.config import to_toml
+from cga.files import atomic_write_text, read_text_file
 from cga.folder import MARKER, REPRODUCE, Claim, FolderKind, claim
-from cga.ga import GAConfig
 from cga.jobs import Job, WorkerFailure, gather
-from cga.programfile import read_text_file
-from cga.run import (DEFAULT_TRIALS, ROBUSTNESS_TRIALS, MemoTally, RunOutput, RunResult, RunTask, evolve_run,
-                     layout_slug, load_run, robustness_cells, run_identity, run_seed, write_run)
+from cga.run import (
+    DEFAULT_TRIALS,
+    ROBUSTNESS_TRIALS,
+    MemoTally,
+    RunOutput,
+    RunResult,
+    RunTask,
+    evolve_run,
+    layout_slug,
+    load_run,
+    robustness_cells,
+    run_identity,
+    run_seed,
+    write_run,
+)
+from cga.settings import ExperimentConfig, load_settings, replace_config
 from cga.summary import LAYOUT_COLUMNS, by_layout, layout_row, write_summary
 from cga.tasks import Task, load_task, task_from_text
 from cga.world.arena import PAPER_LAYOUTS, Arena, builtin_layout, builtin_layout_text, layout_from_text, load_layout
-from cga.world.robot import RobotModel
 
-# The names of one run (cga.run), the baseline (cga.baseline), the jobs (cga.jobs) and the
+# The settings (cga.settings), the names of one run (cga.run), the baseline (cga.baseline), the jobs (cga.jobs) and the
 # tables (cga.summary) are re-exported: they were this module's before it was split.
 __all__ = [
     "ExperimentConfig", "Plan", "load_settings", "plan", "open_folder", "claimed_tasks", "plan_claimed", "execute", "reproduce",
@@ -60,70 +70,6 @@ __all__ = [
     "BaselineResult", "BASELINE_PARTS", "random_baseline", "merge_baselines",
     "Job", "WorkerFailure", "gather", "LAYOUT_COLUMNS", "by_layout", "layout_row", "write_summary",
 ]
-
-
-@dataclass(frozen=True, slots=True)
-class ExperimentConfig:
-    """Everything that defines an experiment; the defaults are the paper's.
-
-    Attributes:
-        seed: the one seed at the top.
-        runs: runs per configuration (§IV.D: 5).
-        layouts: built-in layout numbers (``"1"``) or layout file paths.
-        tasks: built-in task names or task files (:mod:`cga.tasks`), run after the
-            layouts (the paper's tasks ``paper-1`` .. ``paper-3`` are the layouts
-            ``"1"`` .. ``"3"``, and the command line gives them as such).
-        evaluator: ``"fast"`` or ``"reference"``.
-        baseline_programs: random programs evaluated per configuration (0: none).
-        checkpoint_every: a checkpoint every this many generations (0: none);
-            50 generations are a few seconds' work.
-        job_timeout_s: a run or baseline on a local worker process that takes
-            longer is stopped with an error (0: no limit); a paper run takes ~10 s.
-        ga: the GA's parameters.
-        robot: the robot's physical constants.
-    """
-
-    seed: int = 1
-    runs: int = 5
-    layouts: tuple[str, ...] = ("1", "2", "3")
-    tasks: tuple[str, ...] = field(default=(), metadata={"omit_default": True})
-    evaluator: str = "fast"
-    baseline_programs: int = 22_400
-    checkpoint_every: int = 50
-    job_timeout_s: float = 3600.0
-    ga: GAConfig = field(default_factory=GAConfig)
-    robot: RobotModel = field(default_factory=RobotModel)
-
-    def __post_init__(self) -> None:
-        if not 0 <= self.seed < 2**128:
-            raise ValueError("seed must be a whole number from 0 to 2**128 - 1")
-        if not 1 <= self.runs <= 100_000:
-            raise ValueError("runs must be between 1 and 100,000")
-        if len(self.layouts) + len(self.tasks) > 1000:
-            raise ValueError("at most 1000 layouts and tasks")
-        if not self.layouts and not self.tasks:
-            raise ValueError("layouts must name at least one layout (or tasks a task)")
-        folders: dict[str, str] = {}
-        for layout in (*self.layouts, *self.tasks):
-            slug = layout_slug(layout)
-            if slug in folders:
-                raise ValueError(f"layouts {folders[slug]!r} and {layout!r} would share the folder {slug!r}; "
-                                 "give each layout once, and layout files distinct names")
-            folders[slug] = layout
-        if self.evaluator not in EVALUATORS:
-            raise ValueError(f"evaluator must be one of {', '.join(EVALUATORS)}")
-        if not 0 <= self.baseline_programs <= 10**9:
-            raise ValueError("baseline_programs must be between 0 and 10**9")
-        if not 0 <= self.checkpoint_every <= 10_000_000:
-            raise ValueError("checkpoint_every must be between 0 and 10,000,000")
-        if not self.job_timeout_s >= 0:
-            raise ValueError("job_timeout_s must not be negative")
-
-
-def load_settings(path: str | Path) -> ExperimentConfig:
-    """Read an experiment configuration (TOML; unknown keys rejected)."""
-    return build(ExperimentConfig, load_toml(path), str(path))
-
 
 
 def open_folder(config: ExperimentConfig, out: Path, kind: FolderKind = REPRODUCE, resume: bool = False,
@@ -192,7 +138,8 @@ def plan_claimed(config: ExperimentConfig, taken: Claim, arenas: dict[str, Arena
         for run in range(1, config.runs + 1)
     )
     todo = tuple(t for t in tasks if not (Path(t.folder) / "run.json").exists())
-    jobs = [Job(evolve_run, (t,), config.ga.generations + 1) for t in todo]
+    jobs = [Job(evolve_run, (t,), config.ga.generations + 1, f"run {t.run} of layout {t.layout} ({t.folder})")
+            for t in todo]
     if config.baseline_programs:
         batches = math.ceil(config.baseline_programs / 64)
         parts = min(BASELINE_PARTS, batches)
@@ -275,11 +222,3 @@ def run_folder_default(root: Path, seed: int, what: str) -> Path:
 
     stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     return root / f"{what}-seed{seed}-{stamp}"
-
-
-def replace_config(config: ExperimentConfig, **changes: Any) -> ExperimentConfig:
-    """A copy with some top-level fields and GA fields changed (``generations=...``)."""
-    ga_fields = {k: changes.pop(k) for k in list(changes) if k in GAConfig.__dataclass_fields__}
-    if ga_fields:
-        changes["ga"] = replace(config.ga, **ga_fields)
-    return replace(config, **changes)

@@ -1,4 +1,8 @@
-"""Writing results safely: a temporary file in the same folder, fsync, ``os.replace``,
+"""Files: a user's text file read safely, and results written safely.
+
+:func:`read_text_file` reads what a user passes in (a program, settings, a layout,
+a task) as UTF-8, refusing huge and binary files with one line naming the file.
+Results are written with a temporary file in the same folder, fsync, ``os.replace``,
 then fsync of the folder.
 
 A reader never sees a half-written file, and a crash (even ``kill -9`` or a power
@@ -23,7 +27,34 @@ from typing import IO, Any
 from cga.errors import InputError
 
 __all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_with", "append_line", "remove_stray_temporaries",
-           "fsync_folder", "read_record"]
+           "fsync_folder", "read_record", "read_text_file", "MAX_FILE_BYTES"]
+
+
+#: A user's files (programs, settings, layouts, tasks) are small; anything larger is refused before it is parsed.
+MAX_FILE_BYTES = 1 << 20
+
+
+def read_text_file(path: str | Path, limit: int = MAX_FILE_BYTES) -> str:
+    """Read a user's text file as UTF-8 (a BOM is allowed), refusing huge or binary files."""
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            raw = fh.read(limit + 1)
+    except IsADirectoryError:
+        raise InputError(str(path) or "''", "", "is a folder, not a file") from None
+    except OSError as exc:
+        raise InputError(str(path), "", exc.strerror or "cannot be read") from None
+    if len(raw) > limit:
+        raise InputError(str(path), "", f"larger than {limit} bytes; not a file of this kind")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise InputError(str(path), f"line {line}", "not UTF-8 text") from None
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise InputError(str(path), f"line {line}", "contains a NUL byte; not a text file")
+    return text
 
 
 def fsync_folder(folder: Path) -> None:
@@ -66,7 +97,7 @@ def _file_mode() -> int:
 FAULT_WRITE_DELAY = "CGA_FAULT_WRITE_DELAY"
 
 
-def atomic_write_with(path: str | Path, write: Callable[[IO[bytes]], None]) -> None:
+def atomic_write_with(path: str | Path, write: Callable[[IO[bytes]], object]) -> None:
     """Create ``path`` atomically from what ``write`` puts into a binary file object.
 
     Raises:

@@ -44,7 +44,7 @@ from cga.errors import InputError
 from cga.files import atomic_write_text, read_record, remove_stray_temporaries
 
 __all__ = ["MARKER", "FolderKind", "KINDS", "register_kind", "REPRODUCE", "EVOLVE", "SWEEP", "SWEEP_POINT",
-           "STUDY", "Marker", "read_marker", "sha256_text", "Claim", "claim", "expect_kind", "describe"]
+           "STUDY", "Marker", "read_marker", "sha256_text", "Claim", "claim", "expect_kind"]
 
 MARKER = "cga-folder.json"
 _VERSION = 1
@@ -64,6 +64,10 @@ class FolderKind:
     name: str
     finished: str
     resume: str
+
+    def resume_command(self, folder: Path) -> str:
+        """The command that continues the unfinished ``folder`` of this kind."""
+        return self.resume.format(dir=folder)
 
 
 #: Every kind of folder, by name.  Register new ones with :func:`register_kind`.
@@ -162,10 +166,6 @@ def _empty(folder: Path) -> bool:
     return all(p.is_file() and p.name.startswith(".") and p.name.endswith(".tmp") for p in folder.iterdir())
 
 
-def _describe(folder: Path, kind: FolderKind) -> str:
-    return kind.resume.format(dir=folder)
-
-
 def expect_kind(folder: Path, kind: FolderKind) -> Marker:
     """For ``--resume DIR``: the marker of ``folder``, which must be an unfinished ``kind``.
 
@@ -183,7 +183,7 @@ def expect_kind(folder: Path, kind: FolderKind) -> Marker:
     if marker.kind != kind.name:
         theirs = KINDS[marker.kind]
         raise InputError(str(folder), "", f"holds results of kind {marker.kind!r}, not {kind.name!r}; "
-                                          f"continue it with: {_describe(folder, theirs)}")
+                                          f"continue it with: {theirs.resume_command(folder)}")
     if (folder / kind.finished).exists():
         raise InputError(str(folder), "", f"is finished ({kind.finished} is written; kind {kind.name!r}): "
                                           "there is nothing to resume, and results are never overwritten")
@@ -284,7 +284,7 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
         if marker.kind != kind.name:
             raise InputError(where, "", f"holds results of kind {marker.kind!r}, which are never mixed with "
                                         f"{kind.name!r} ones; choose another --out (continue it with: "
-                                        f"{_describe(folder, KINDS[marker.kind])})")
+                                        f"{KINDS[marker.kind].resume_command(folder)})")
         if (folder / kind.finished).exists() and not finished_ok:
             if force:
                 return Claim(folder, started_now(), fresh=False, replace=True)
@@ -293,7 +293,7 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
     if marker.settings_sha256 != sha256_text(settings):
         raise InputError(where, "", f"holds unfinished results (kind {kind.name!r}) started with other settings; "
                                     "choose another --out (or continue it with its own settings: "
-                                    f"{_describe(folder, kind)})")
+                                    f"{kind.resume_command(folder)})")
     for key, given, kept in (("layout", layouts, marker.layouts), ("task", tasks, marker.tasks)):
         for name, text in given.items():
             recorded = kept.get(name)
@@ -304,130 +304,3 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
                 raise InputError(name, "", f"differs from the {key} {where} was started with "
                                            f"(recorded in {MARKER}); restore it or choose another --out")
     return Claim(folder, marker, fresh=False)
-
-
-def _run_progress(run: Path, generations: int | None) -> str:
-    """Where one run folder stands: finished, or how far its log and checkpoint got
-    (``generations``: of the run; None for a study's cell, whose steps vary by method)."""
-    record = run / "run.json"
-    if record.is_file():
-        try:
-            data = json.loads(record.read_text(encoding="utf-8"))
-            if data.get("format") == "cga-study-run":  # a study's cell (cga.study)
-                return (f"finished, fitness {float(data['fitness']):.1f}, judged success "
-                        f"{float(data['success_probability']):.0%}")
-            return f"finished, fitness {float(data['fitness']):.1f}, reached the light: " \
-                   f"{'yes' if data['reached'] else 'no'}"
-        except (OSError, ValueError, KeyError, TypeError):
-            return "finished (run.json unreadable)"
-    parts = []
-    log = run / "log.csv"
-    if log.is_file():
-        rows = log.read_bytes().count(b"\n") - 1
-        if rows > 0:
-            parts.append(f"generation {rows - 1} of {generations} logged" if generations is not None
-                         else f"step {rows - 1} logged")
-    manifest = run / "checkpoint.json"
-    if manifest.is_file():
-        try:
-            parts.append(f"checkpoint at generation {int(json.loads(manifest.read_text())['generation'])}")
-        except (OSError, ValueError, KeyError, TypeError):
-            parts.append("checkpoint unreadable")
-    return ", ".join(parts) if parts else "not started"
-
-
-def _holdings(folder: Path) -> str:
-    files = [p for p in folder.rglob("*") if p.is_file()]
-    size = sum(p.stat().st_size for p in files)
-    top = sorted(p.name + ("/" if p.is_dir() else "") for p in folder.iterdir())
-    return f"{len(files)} files, {size / 1024:.0f} KiB: {', '.join(top)}"
-
-
-def _run_of(folder: Path) -> Path | None:
-    """The results folder (one with a marker) a run folder lies in, up to three levels
-    up (a reproduce's ``OUT/config1/run-1``, a sweep's point, a study's
-    ``OUT/task/method/run-01``); None if ``folder`` is no such run folder."""
-    if not any((folder / name).is_file() for name in ("run.json", "log.csv", "checkpoint.json")):
-        return None
-    for parent in list(folder.parents)[:3]:
-        if (parent / MARKER).is_file():
-            return parent
-    return None
-
-
-def _describe_run(folder: Path, results: Path) -> list[str]:
-    """``cga show`` of a run folder inside a results folder."""
-    marker = read_marker(results)
-    assert marker is not None
-    record = folder / "run.json"
-    lines = [f"{folder}: a run folder of the {marker.kind} folder {results}, "
-             f"{_run_progress(folder, None)}"]
-    if record.is_file():
-        try:
-            data = json.loads(record.read_text(encoding="utf-8"))
-            what = {k: data[k] for k in ("layout", "task", "method", "kind", "run", "seed", "generations", "steps",
-                                        "evaluations") if k in data}
-            lines.append("run: " + ", ".join(f"{k} {v}" for k, v in what.items()))
-        except (OSError, ValueError):
-            lines.append("run: run.json unreadable")
-    if (folder / "task.toml").is_file():
-        lines.append("task: task.toml (the task as it ran, its layout inside)")
-    lines.append(f"holds: {_holdings(folder)}")
-    return lines
-
-
-def describe(folder: Path) -> list[str]:
-    """``cga show DIR``: what a results folder is, how far it got, and what it holds.
-
-    Raises:
-        InputError: the folder does not exist or has no (or a bad) marker.
-    """
-    from cga.experiment import layout_slug, load_settings
-
-    folder = Path(folder)
-    if not folder.is_dir():
-        raise InputError(str(folder), "", "is not a folder")
-    marker = read_marker(folder)
-    if marker is None:
-        inside = _run_of(folder)
-        if inside is None:
-            raise InputError(str(folder), "", f"holds no {MARKER}: not a results folder of this cga, nor a run "
-                                              "folder inside one")
-        return _describe_run(folder, inside)
-    kind = KINDS[marker.kind]
-    finished = (folder / kind.finished).exists()
-    lines = [f"{folder}: {kind.name}, {'finished' if finished else 'unfinished'}"
-             + ("" if finished else f" (continue: {_describe(folder, kind)})")]
-    if kind is SWEEP:
-        points = sorted(p for p in folder.glob("point-*") if p.is_dir())
-        done = sum((p / SWEEP_POINT.finished).exists() for p in points)
-        lines.append(f"settings: sweep.toml; {len(points)} point folders, {done} finished")
-        for p in points:
-            state = "finished" if (p / SWEEP_POINT.finished).exists() else "unfinished"
-            lines += [f"{p.name}: {state}", *("  " + line for line in describe(p)[1:-1])]
-    elif kind is STUDY and (folder / "study.toml").is_file():
-        cells = sorted(p for p in folder.glob("*/*/run-*") if p.is_dir())
-        done = sum((p / "run.json").is_file() for p in cells)
-        lines.append(f"settings: study.toml; {len(cells)} cell folders begun, {done} finished")
-        lines += [f"{p.relative_to(folder)}: {_run_progress(p, None)}" for p in cells]
-    elif (folder / "settings.toml").is_file():
-        config = load_settings(folder / "settings.toml")
-        where = ", ".join(([f"layouts {', '.join(config.layouts)}"] if config.layouts else [])
-                          + ([f"tasks {', '.join(config.tasks)}"] if config.tasks else []))
-        lines.append(f"settings: settings.toml: seed {config.seed}, {where}, "
-                     f"{config.runs} runs, {config.ga.generations} generations, population {config.ga.population}")
-        if kind is EVOLVE:
-            lines.append(f"run: {_run_progress(folder, config.ga.generations)}")
-        else:
-            for layout in config.layouts:
-                for r in range(1, config.runs + 1):
-                    run = folder / layout_slug(layout) / f"run-{r}"
-                    lines.append(f"{layout_slug(layout)}/run-{r}: {_run_progress(run, config.ga.generations)}")
-    else:
-        lines.append("settings: none yet (stopped before it began)")
-    for name in marker.layouts:
-        lines.append(f"layout {name}: recorded in {MARKER}")
-    for name in marker.tasks:
-        lines.append(f"task {name}: recorded in {MARKER}")
-    lines.append(f"holds: {_holdings(folder)}")
-    return lines

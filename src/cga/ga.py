@@ -22,15 +22,16 @@ generator of spawn key ``(g,)``, so any generation can be redone on its own.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import NamedTuple, Protocol
+from typing import Protocol
 
 import numpy as np
 
 from cga.isa import CODE_BITS, POOL
 from cga.program import GENE_LENGTH, N_GENES, REPEAT_BITS
 from cga.randomness import draw_keys
+from cga.trials import Evaluate, Scores
 
 __all__ = [
     "GAConfig",
@@ -40,8 +41,8 @@ __all__ = [
     "Observer",
     "CyclicGA",
     "Chromosome",
-    "MachineCode",
-    "MACHINE_CODE",
+    "MachineCodeChromosome",
+    "MACHINE_CODE_CHROMOSOME",
     "random_population",
     "random_instructions",
     "roulette",
@@ -84,24 +85,6 @@ class GAConfig:
                 raise ValueError(f"{name} must be a probability in [0, 1]")
         if not 0 <= self.elites < self.population:
             raise ValueError("elites must be at least 0 and less than the population")
-
-
-class Scores(NamedTuple):
-    """What an evaluator returns for a population: arrays of shape ``(n,)``.
-
-    ``time_to_light`` is in ticks, NaN where the robot never reached the light.
-    """
-
-    fitness: np.ndarray
-    min_distance: np.ndarray
-    time_to_light: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-
-
-#: An evaluator: ``(population (n, *chromosome.shape) int16, keys (n,) uint64) -> Scores``
-#: (``(n, 7, 7)`` for the machine code).
-Evaluate = Callable[[np.ndarray, np.ndarray], Scores]
 
 
 @dataclass(frozen=True, slots=True)
@@ -231,7 +214,7 @@ class Chromosome(Protocol):
 
 
 @dataclass(frozen=True, slots=True)
-class MachineCode:
+class MachineCodeChromosome:
     """The paper's chromosome (§IV.B): 7 genes of a loop count and 6 instructions."""
 
     @property
@@ -247,11 +230,11 @@ class MachineCode:
 
 
 #: The paper's chromosome.
-MACHINE_CODE = MachineCode()
+MACHINE_CODE_CHROMOSOME = MachineCodeChromosome()
 
 
 def breed(rng: np.random.Generator, population: np.ndarray, selection: np.ndarray, n: int,
-          config: GAConfig, chromosome: Chromosome = MACHINE_CODE) -> np.ndarray:
+          config: GAConfig, chromosome: Chromosome = MACHINE_CODE_CHROMOSOME) -> np.ndarray:
     """The next generation of ``n`` chromosomes from an evaluated one (§IV.B).
 
     The ``config.elites`` best by ``selection`` (the first of equals) are copied;
@@ -283,7 +266,7 @@ class CyclicGA:
     """
 
     def __init__(self, config: GAConfig, evaluate: Evaluate, seed: np.random.SeedSequence,
-                 observers: Sequence[object] = (), chromosome: Chromosome = MACHINE_CODE) -> None:
+                 observers: Sequence[object] = (), chromosome: Chromosome = MACHINE_CODE_CHROMOSOME) -> None:
         self.config = config
         self.evaluate = evaluate
         self.seed = seed

@@ -78,6 +78,7 @@ from cga.controllers.reactive import CONTROL_PERIOD_TICKS, LIGHT_LEVELS, MOTOR_S
 from cga.controllers.reactive_executor import ControlLoop
 from cga.evaluation import MAX_FITNESS, Evaluation
 from cga.randomness import MASK64, trial_key
+from cga.report import draw_arena, path_points
 from cga.tasks import Task, load_task
 from cga.trials import Trials
 from cga.world.noise import Noise
@@ -235,8 +236,6 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
             raise RuntimeError("call reset() before render()")
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
-
-        from cga.report import draw_arena, path_points
 
         sim = self._loop.sim
         fig = Figure(figsize=(FRAME_INCHES, FRAME_INCHES), dpi=FRAME_DPI)

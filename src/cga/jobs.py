@@ -1,6 +1,6 @@
 """Jobs and where they run: in this process, local worker processes (dead workers
 retried, a time limit per job, progress through a queue) or any
-``concurrent.futures.Executor`` (a Dask cluster's, :mod:`cga.executors`).
+``concurrent.futures.Executor`` (a Dask cluster's, :mod:`cga.pools`).
 """
 
 from __future__ import annotations
@@ -10,17 +10,19 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from typing import Any, NamedTuple
 
-from cga.executors import local_pool
-from cga.run import RunTask
+from cga.pools import die_with_parent, local_pool
 
 __all__ = ["Job", "WorkerFailure", "gather"]
 
+
 class Job(NamedTuple):
-    """A unit of work for an executor: ``fn(*args, tick=...)``, worth ``units`` of progress."""
+    """A unit of work for an executor: ``fn(*args, tick=...)``, worth ``units`` of progress;
+    ``label`` names it in messages (``"run 2 of layout 1 (OUT/config1/run-2)"``)."""
 
     fn: Callable[..., Any]
     args: tuple[Any, ...]
     units: int
+    label: str = ""
 
 
 def _call_with_queue(fn: Callable[..., Any], args: tuple[Any, ...], q: Any) -> Any:
@@ -33,10 +35,7 @@ class WorkerFailure(RuntimeError):
 
 
 def _describe(job: Job) -> str:
-    arg = job.args[0] if job.args else None
-    if isinstance(arg, RunTask):
-        return f"run {arg.run} of layout {arg.layout} ({arg.folder})"
-    return f"{getattr(job.fn, '__name__', 'job')}{job.args[:2]!r}"
+    return job.label or f"{getattr(job.fn, '__name__', 'job')}{job.args[:2]!r}"
 
 
 def _gather_local(jobs: Sequence[Job], make_pool: Callable[[], ProcessPoolExecutor],
@@ -52,8 +51,6 @@ def _gather_local(jobs: Sequence[Job], make_pool: Callable[[], ProcessPoolExecut
     import time
     from concurrent.futures.process import BrokenProcessPool
     from multiprocessing.managers import SyncManager
-
-    from cga.executors import die_with_parent
 
     results: list[Any] = [None] * len(jobs)
     left = set(range(len(jobs)))

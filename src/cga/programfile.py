@@ -27,13 +27,13 @@ from typing import Any
 
 from cga.assembly import parse_text, to_text
 from cga.errors import InputError, last_line
+from cga.files import read_text_file
 from cga.isa import CODE_BITS, format_bits
 from cga.program import GENE_LENGTH, N_GENES, REPEAT_BITS, Gene, Program
 from cga.world.robot import LIGHT_TESTS
 
 __all__ = [
     "FORMAT_VERSION",
-    "MAX_FILE_BYTES",
     "META_KEYS",
     "check_meta",
     "to_scheme",
@@ -41,15 +41,12 @@ __all__ = [
     "parse_scheme_many",
     "to_json",
     "parse_json",
-    "read_text_file",
     "load_program",
     "load_program_meta",
     "stamp_words",
 ]
 
 FORMAT_VERSION = 1
-#: Program files are small; anything larger is refused before it is parsed.
-MAX_FILE_BYTES = 1 << 20
 
 Meta = dict[str, Any]
 
@@ -261,30 +258,6 @@ def parse_json(text: str, path: str = "<json>") -> Program:
             )
         )
     return Program(tuple(out))
-
-
-# ------------------------------------------------------------------ files
-def read_text_file(path: str | Path, limit: int = MAX_FILE_BYTES) -> str:
-    """Read a user's text file as UTF-8 (a BOM is allowed), refusing huge or binary files."""
-    p = Path(path)
-    try:
-        with p.open("rb") as fh:
-            raw = fh.read(limit + 1)
-    except IsADirectoryError:
-        raise InputError(str(path) or "''", "", "is a folder, not a file") from None
-    except OSError as exc:
-        raise InputError(str(path), "", exc.strerror or "cannot be read") from None
-    if len(raw) > limit:
-        raise InputError(str(path), "", f"larger than {limit} bytes; not a file of this kind")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise InputError(str(path), f"line {line}", "not UTF-8 text") from None
-    if "\x00" in text:
-        line = text[: text.index("\x00")].count("\n") + 1
-        raise InputError(str(path), f"line {line}", "contains a NUL byte; not a text file")
-    return text
 
 
 def load_program(path: str | Path) -> Program:

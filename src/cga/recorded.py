@@ -37,11 +37,17 @@ from typing import Any
 
 import numpy as np
 
+from cga.config import build, load_toml
 from cga.controllers.reactive import ReactiveController
+from cga.controllers.reactive_kind import REACTIVE_FORMAT, load_reactive
 from cga.errors import InputError
 from cga.evaluation import Evaluation
+from cga.files import read_text_file
+from cga.folder import MARKER, read_marker
 from cga.program import Program
-from cga.tasks import Task
+from cga.programfile import load_program_meta
+from cga.settings import load_settings
+from cga.tasks import BUILTIN_TASKS, Task, load_task, task_from_text
 from cga.trials import Trials, run_trials, trial_table
 from cga.world.arena import Arena, builtin_layout, layout_from_text, load_layout
 from cga.world.noise import Noise
@@ -157,8 +163,6 @@ def seed_key(seed: int) -> int:
 
 def load_robot(path: str | Path) -> RobotModel:
     """The robot model in a TOML file (unknown keys rejected)."""
-    from cga.config import build, load_toml
-
     return build(RobotModel, load_toml(path), str(path))
 
 
@@ -168,7 +172,6 @@ def _program_file(path: Path) -> Path:
     for name in _RUN_PROGRAMS:
         if (path / name).is_file():
             return path / name
-    from cga.folder import MARKER, read_marker
 
     marker = read_marker(path) if (path / MARKER).is_file() else None
     what = f"a {marker.kind} folder, not a run folder; give one of its run folders" if marker else \
@@ -178,9 +181,6 @@ def _program_file(path: Path) -> Path:
 
 def _load_controller(source: Path) -> tuple[Program | ReactiveController, dict[str, Any]]:
     """A program file's program and stamp, or a reactive ``best.json``'s controller and record."""
-    from cga.controllers.reactive_kind import REACTIVE_FORMAT, load_reactive
-    from cga.programfile import load_program_meta
-
     if source.suffix.lower() == ".json" and source.is_file():
         import json
 
@@ -198,8 +198,6 @@ def _load_controller(source: Path) -> tuple[Program | ReactiveController, dict[s
 def _recorded_layout(source: Path, folder: Path, layout: str) -> Arena | None:
     """The layout file ``layout`` as the results folder holding ``folder`` recorded
     it (its marker, in ``folder`` or up to two levels above), or None."""
-    from cga.folder import MARKER, read_marker
-
     for parent in [folder, *folder.parents][:_SETTINGS_DEPTH]:
         if (parent / MARKER).is_file():
             marker = read_marker(parent)
@@ -211,8 +209,6 @@ def _recorded_layout(source: Path, folder: Path, layout: str) -> Arena | None:
 def _stamped(source: Path, folder: Path | None, layout: str) -> Arena | Task:
     """What a stamp's ``layout`` names: a built-in layout, a built-in task, the
     recorded copy of a layout file, or the file; anything else is refused."""
-    from cga.tasks import BUILTIN_TASKS, load_task
-
     if builtin_layout(layout) is not None:
         return load_layout(layout)
     if layout in BUILTIN_TASKS:
@@ -230,8 +226,6 @@ def _stamped(source: Path, folder: Path | None, layout: str) -> Arena | Task:
 
 def _settings_robot(folder: Path) -> RobotModel | None:
     """The robot of the experiment whose run ``folder`` is, if its settings are found."""
-    from cga.experiment import load_settings
-
     for parent in [folder, *folder.parents][:_SETTINGS_DEPTH]:
         settings = parent / "settings.toml"
         if settings.is_file():
@@ -245,9 +239,6 @@ TASK_FILE = "task.toml"
 
 def recorded_task(folder: Path) -> Task:
     """The task recorded in a task's run folder (:data:`TASK_FILE`: its layout's content inside)."""
-    from cga.programfile import read_text_file
-    from cga.tasks import task_from_text
-
     path = folder / TASK_FILE
     return task_from_text(read_text_file(path), str(path))
 

@@ -16,12 +16,12 @@ import io
 import math
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-
 from types import ModuleType
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from cga.controllers.reactive import LIGHT_LEVELS, MOTOR_SIGNS, MOTOR_WORDS
 from cga.evaluation import MAX_FITNESS, Evaluation, EventKind
 from cga.files import atomic_write_bytes, atomic_write_text
 from cga.world.arena import Arena
@@ -234,8 +234,6 @@ def render_policy(table: np.ndarray, title: str = "") -> bytes:
         title: the figure's title.
     """
     from matplotlib.colors import ListedColormap
-
-    from cga.controllers.reactive import LIGHT_LEVELS, MOTOR_SIGNS, MOTOR_WORDS
 
     grid = np.asarray(table).reshape(LIGHT_LEVELS, LIGHT_LEVELS, 2)
     colours = ["#7f0000", "#d7301f", "#fc8d59", "#2166ac", "#f0f0f0", "#67a9cf", "#fdd49e", "#1a9850", "#006837"]

@@ -22,13 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from cga.controllers.reactive import ReactiveController
-from cga.fast.evaluator import OUT_FIELDS, FastEvaluator, ReactiveEvaluator
 from cga.program import Program
 from cga.randomness import draw_keys
 from cga.stats import SuccessRate, median_iqr
 from cga.tasks import Task
 from cga.trials import Trials, run_trials, trial_table
-from cga.world.arena import Arena, LIGHT
+from cga.world.arena import LIGHT, Arena
 from cga.world.robot import RobotModel
 
 __all__ = ["Assessment", "assess", "assessment_key", "assessment_trials", "hidden_success", "ASSESS_KEY",
@@ -113,6 +112,8 @@ def _outcomes(program: Program | ReactiveController, spec: Trials, keys: Sequenc
     row per key: ``(len(keys), trials)`` (the fast evaluator runs them in one call)."""
     batch = np.array(keys, dtype=np.uint64)
     if evaluator == "fast":
+        from cga.fast.evaluator import OUT_FIELDS, FastEvaluator, ReactiveEvaluator  # numba: loaded when used
+
         if isinstance(program, ReactiveController):
             n = len(batch)
             out = ReactiveEvaluator(spec, program.sensing).raw(np.repeat(program.actions[None], n, axis=0),

@@ -23,7 +23,7 @@ import json
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -31,21 +31,20 @@ from cga.checkpoint import MANIFEST, Checkpointer, load_checkpoint
 from cga.config import to_toml
 from cga.controllers.machine_code import best_files, recorded_best
 from cga.evaluator import PooledEvaluator, ReferenceEvaluator, make_evaluator
-from cga.executors import local_pool
+from cga.pools import local_pool
 from cga.files import append_line, atomic_write_bytes, atomic_write_text, remove_stray_temporaries
 from cga.ga import CyclicGA, GenerationRecord
+from cga.methods.method import Method
 from cga.program import Program
 from cga.programfile import FORMAT_VERSION, to_scheme
-from cga.recorded import TASK_FILE
+from cga.recorded import TASK_FILE, replayed
 from cga.report import csv_line, csv_table
+from cga.robustness import assess
+from cga.settings import ExperimentConfig
 from cga.tasks import Task, load_task
 from cga.trials import Trials
 from cga.view.replay import run_title
-from cga.world.arena import Arena, builtin_layout, load_layout
-
-if TYPE_CHECKING:
-    from cga.experiment import ExperimentConfig
-    from cga.methods.method import Method
+from cga.world.arena import Arena, layout_slug, load_layout
 
 __all__ = ["RunTask", "RunResult", "RunOutput", "MemoTally", "DEFAULT_TRIALS", "ROBUSTNESS_TRIALS",
            "layout_slug", "run_seed", "LogAppender", "log_csv", "run_identity", "resume", "evolve_run", "write_run",
@@ -53,11 +52,6 @@ __all__ = ["RunTask", "RunResult", "RunOutput", "MemoTally", "DEFAULT_TRIALS", "
 
 #: Trials a task's run is judged on at its end (``task.json``; :mod:`cga.robustness`).
 DEFAULT_TRIALS = 200
-
-
-def layout_slug(layout: str) -> str:
-    """Folder name of a layout: ``config1`` for ``"1"``, the file stem otherwise."""
-    return builtin_layout(layout) or Path(layout).stem
 
 
 def run_seed(seed: int, slot: int, run: int) -> np.random.SeedSequence:
@@ -268,8 +262,6 @@ _TRIAL_FIGURES = ("x", "y", "min_distance", "reached", "time_to_light_s", "elaps
 
 def _trial_figures(program: Program, trials: Trials, key: int) -> list[dict[str, Any]]:
     """Each trial's figures (the reference executor's, with the trial's key) and its fitness and success."""
-    from cga.recorded import replayed
-
     done = replayed(program, trials, key)
     return [{"trial": t + 1, **{k: getattr(r, k) for k in _TRIAL_FIGURES}, "fitness": f, "success": ok}
             for t, (r, f, ok) in enumerate(zip(done.runs, done.trial_fitness, done.success))]
@@ -279,8 +271,6 @@ def _task_record(task: Task, program: Program, config: ExperimentConfig, trainin
     """``task.json`` of a task's run: the training fitness, and the final best judged
     on trials it was not scored on (:func:`cga.robustness.assess`: the hidden test
     layouts of a generator task, fresh noise of any other)."""
-    from cga.robustness import assess
-
     trials = min(DEFAULT_TRIALS, len(task.test_arenas())) if task.generator is not None else DEFAULT_TRIALS
     judged = assess(program, task, config.robot, trials, seed=config.seed, evaluator=config.evaluator)[0]
     return {"format": "cga-task-run", "version": FORMAT_VERSION, "task": task.name,
@@ -352,8 +342,6 @@ def robustness_cells(program: Program, own: Arena, config: ExperimentConfig) -> 
     with the 95 % Wilson interval (:mod:`cga.robustness`, seeded with the experiment's
     seed).  A run's worker computes them as the run ends (:attr:`RunOutput.robustness`);
     the summary computes those of runs finished before, with the same result."""
-    from cga.robustness import assess
-
     noisy, unseen = (assess(program, load_task(name), config.robot, ROBUSTNESS_TRIALS, config.seed, layout,
                             config.evaluator)[0].success.cell()
                      for name, layout in (("noisy", own), ("unseen", None)))

@@ -65,7 +65,6 @@ import json
 import math
 import time
 from collections.abc import Callable, Mapping
-from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -74,28 +73,26 @@ import numpy as np
 
 from cga.checkpoint import Checkpointer
 from cga.config import build, load_toml, to_toml
+from cga.controllers.kind import ControllerKind
 from cga.errors import InputError
 from cga.evaluator import EVALUATORS
-from cga.files import append_line, atomic_write_text
-from cga.folder import STUDY, claim
-from cga.controllers.kind import ControllerKind
+from cga.files import atomic_write_text
+from cga.folder import STUDY
 from cga.ga import Evaluate, GenerationRecord, Scores
-from cga.jobs import Job, gather
 from cga.methods import PAPER_BUDGET, run
 from cga.methods.method import Reporting
 from cga.methods.registry import method_entry, method_settings
 from cga.programfile import FORMAT_VERSION
 from cga.randomness import draw_keys
 from cga.recorded import TASK_FILE
-from cga.run import LogAppender, layout_slug, log_csv, resume, write_run_files
+from cga.run import LogAppender, layout_slug, log_csv, resume
 from cga.tasks import Task, load_task
 from cga.tasks.task import BUILTIN_TASKS
 from cga.trials import WALL_SUCCESS, Trials
-from cga.view.frontpage import write_front_page
 from cga.view.replay import run_title
 
 __all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "Judgement", "load_study", "quick", "task_key",
-           "cell_seed", "judge_keys", "judge", "success_flags", "study_text", "evolve_cell", "study_cells", "compare",
+           "cell_seed", "judge_keys", "judge", "success_flags", "study_text", "evolve_cell", "study_cells",
            "succeeded", "QUICK_RUNS", "QUICK_BUDGET", "QUICK_JUDGE_KEYS", "JUDGE_KEY", "SEARCH_FILE"]
 
 #: ``--quick``: runs per cell, the evaluation budget of a run (two GA generations of 64)
@@ -496,41 +493,3 @@ def study_cells(config: StudyConfig, out: Path, memo: bool = True) -> list[Cell]
                             config.budget, config.evaluator, config.checkpoint_every, "", memo, config.judge_keys)
                 cells.append(dataclasses.replace(cell, folder=str(out / cell.where)))
     return cells
-
-
-def compare(config: StudyConfig, out: Path, workers: int = 1,
-            progress: Callable[[int, int], Callable[[int], None]] | None = None,
-            executor: Executor | None = None, resume: bool = False, memo: bool = True) -> Path:
-    """Run the study into ``out`` (claimed first: a new folder, or with ``resume`` an
-    unfinished study with the same settings), then write the report; returns the
-    report's path (``comparison.md``).
-
-    Raises:
-        InputError: before anything is written, when ``out`` may not hold this study.
-    """
-    from cga.comparison import write_report
-
-    t0 = time.monotonic()
-    text = study_text(config)
-    taken = claim(Path(out), STUDY, text, resume=resume)
-    taken.take()
-    out = taken.folder
-    atomic_write_text(out / "study.toml", text)
-    cells = study_cells(config, out, memo)
-    todo = [c for c in cells if not (Path(c.folder) / "run.json").exists()]
-    tick = progress(config.budget * len(todo), len(todo)) if progress else (lambda n: None)
-    timing = out / "timing.csv"
-    if not timing.exists():
-        append_line(timing, "what,task,method,run,wall_s\n")
-
-    def on_done(i: int, result: CellOutput) -> None:
-        cell = todo[i]
-        Path(cell.folder).mkdir(parents=True, exist_ok=True)
-        write_run_files(Path(cell.folder), result.files)
-        append_line(timing, f"cell,{cell.task_name},{cell.method},{cell.run},{result.wall_s:.3f}\n")
-
-    gather([Job(evolve_cell, (c,), config.budget) for c in todo], executor, tick, on_done, workers=workers)
-    report = write_report(config, out, cells)
-    write_front_page(out)  # the report's tables and plots, a link to every cell's replay
-    append_line(timing, f"invocation,,,,{time.monotonic() - t0:.3f}\n")
-    return report

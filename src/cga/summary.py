@@ -7,19 +7,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cga.baseline import BaselineResult
 from cga.programfile import load_program
+from cga.replays import write_layout_replay
 from cga.report import count, plot_fitness, write_tables
 from cga.run import ROBUSTNESS_TRIALS, RunResult, layout_slug, robustness_cells
-from cga.view.frontpage import write_front_page, write_layout_replay
+from cga.settings import ExperimentConfig
+from cga.view.frontpage import write_front_page
 from cga.world.arena import Arena, load_layout
-
-if TYPE_CHECKING:
-    from cga.experiment import ExperimentConfig
 
 __all__ = ["LAYOUT_COLUMNS", "by_layout", "layout_row", "write_summary"]
 

@@ -42,7 +42,7 @@ from cga.experiment import (LAYOUT_COLUMNS, ExperimentConfig, by_layout, execute
                             open_folder, plan_claimed)
 from cga.files import atomic_write_text
 from cga.folder import SWEEP, SWEEP_POINT, claim
-from cga.programfile import read_text_file
+from cga.files import read_text_file
 from cga.report import count, write_tables
 from cga.view.frontpage import write_front_page
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -28,7 +29,6 @@ from cga.controllers.reactive import ReactiveController
 from cga.controllers.reactive_executor import run_reactive
 from cga.evaluation import Evaluation, fitness
 from cga.executor import run_program
-from cga.ga import Scores
 from cga.program import Program
 from cga.randomness import trial_key
 from cga.trace import Trace
@@ -37,7 +37,7 @@ from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import SAMPLE_QUANTA
 
-__all__ = ["Trials", "run_trials", "trial_table", "FITNESS_FUNCTIONS", "COMBINE", "WALL_SUCCESS"]
+__all__ = ["Trials", "Scores", "Evaluate", "as_trials", "run_trials", "trial_table", "FITNESS_FUNCTIONS", "COMBINE", "WALL_SUCCESS"]
 
 #: Fitness functions: ``paper`` is Equation (1) at the final position (§IV.B);
 #: ``wall-following`` the ticks spent moving in the band along the walls
@@ -47,6 +47,24 @@ FITNESS_FUNCTIONS = ("paper", "wall-following")
 COMBINE = ("mean", "min", "quantile")
 #: A wall-following trial succeeds when the robot follows a wall for this part of the timer.
 WALL_SUCCESS = 0.5
+
+
+class Scores(NamedTuple):
+    """What an evaluator returns for a population: arrays of shape ``(n,)``.
+
+    ``time_to_light`` is in ticks, NaN where the robot never reached the light.
+    """
+
+    fitness: np.ndarray
+    min_distance: np.ndarray
+    time_to_light: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+
+
+#: An evaluator: ``(population (n, *chromosome.shape) int16, keys (n,) uint64) -> Scores``
+#: (``(n, 7, 7)`` for the machine code).
+Evaluate = Callable[[np.ndarray, np.ndarray], Scores]
 
 
 @dataclass(frozen=True, slots=True)
@@ -148,6 +166,15 @@ def trial_table(runs: list[list[Evaluation]]) -> dict[str, np.ndarray]:
     return {"x": column(lambda r: r.x), "y": column(lambda r: r.y), "min_distance": column(lambda r: r.min_distance),
             "time_to_light": column(lambda r: -1.0 if r.time_to_light is None else r.time_to_light),
             "band_samples": column(lambda r: r.band_samples)}
+
+
+def as_trials(trials: Trials | Arena, robot: RobotModel | None = None) -> Trials:
+    """``trials`` itself, or the one trial of the paper's evaluation in an arena."""
+    if isinstance(trials, Arena):
+        return Trials((trials,), robot or RobotModel())
+    if robot is not None:
+        raise ValueError("trials carry their robot; give a robot only with an arena")
+    return trials
 
 
 def run_trials(controller: Program | ReactiveController, trials: Trials, key: int = 0, record: bool = False,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from cga.controllers.kind import ControllerKind
-from cga.controllers.machine_code import MACHINE_CODE
+from cga.controllers.machine_code import MACHINE_CODE_KIND
 from cga.experiment import replace_config
 from cga.ga import random_population
 from cga.program import Program
@@ -21,15 +21,15 @@ from tests.helpers import small_experiment
 
 
 def test_it_is_a_controller_kind() -> None:
-    assert isinstance(MACHINE_CODE, ControllerKind) and MACHINE_CODE.name == "machine-code"
+    assert isinstance(MACHINE_CODE_KIND, ControllerKind) and MACHINE_CODE_KIND.name == "machine-code"
 
 
 def test_the_fast_evaluator_and_the_reference_fitness_agree() -> None:
     trials = load_task("paper-2").trials(RobotModel(timer_ticks=2500.0))
     rng = np.random.default_rng(11)
     pop, keys = random_population(rng, 12), draw_keys(rng, 12)
-    fast = MACHINE_CODE.evaluator(trials, memo=False)(pop, keys).fitness
-    reference = [MACHINE_CODE.reference_fitness(p, trials, int(k)) for p, k in zip(pop, keys)]
+    fast = MACHINE_CODE_KIND.evaluator(trials, memo=False)(pop, keys).fitness
+    reference = [MACHINE_CODE_KIND.reference_fitness(p, trials, int(k)) for p, k in zip(pop, keys)]
     assert len(set(reference)) > 1
     assert np.array_equal(fast, np.array(reference))
 
@@ -40,7 +40,7 @@ def test_its_files_are_the_best_files_of_a_reproduce_run(tmp_path) -> None:
     (tmp_path / "best.json").write_bytes(out.files["best.json"])
     program, stamp = load_program_meta(tmp_path / "best.json")
     meta = {k: stamp[k] for k in ("seed", "spawn_key", "layout", "generation", "fitness", "key")}  # the run's order
-    files = MACHINE_CODE.files(program.to_array(), meta, trials=RunTask("2", 1, 1, config, "").trials(),
+    files = MACHINE_CODE_KIND.files(program.to_array(), meta, trials=RunTask("2", 1, 1, config, "").trials(),
                                key=int(meta["key"]), title=run_title(load_layout("2"), 1, 2), label="run 1")
     assert set(files) == {"best.scm", "best.json", "best.txt", "best.nqc", "trajectory.csv", "trajectory.png",
                           "replay.html"}
@@ -52,7 +52,7 @@ def test_test_success_is_the_assessment_on_hidden_layouts_and_none_without_them(
     rng = np.random.default_rng(2)
     program = random_population(rng, 1)[0]
     unseen = load_task("unseen")
-    rates = MACHINE_CODE.test_success(program, unseen, RobotModel(), [9, 10, 9])
+    rates = MACHINE_CODE_KIND.test_success(program, unseen, RobotModel(), [9, 10, 9])
     assert rates == [assess(Program.from_array(program), unseen, RobotModel(), 200, seed=s)[0].success.rate
                      for s in (9, 10, 9)]
-    assert MACHINE_CODE.test_success(program, load_task("paper-2"), RobotModel(), [9]) is None
+    assert MACHINE_CODE_KIND.test_success(program, load_task("paper-2"), RobotModel(), [9]) is None

@@ -21,13 +21,11 @@ FIGURE1 = Path(__file__).parents[1] / "data" / "figure1.scm"
 PYTHON_ONLY = {
     "cga.controllers.reactive",  # STATES, the controllers' classes (the batch's shapes)
     "cga.evaluation",  # Evaluation, Event, fitness: the Python result objects
-    "cga.evaluator",  # as_trials
     "cga.executor",  # STARTUP_OPCODES, passed to the kernel as an argument
     "cga.fast.memo",  # the memo, a Python dict
-    "cga.ga",  # Scores
     "cga.isa",  # decode_table, passed as an argument
     "cga.program",  # Program
-    "cga.trials",  # Trials
+    "cga.trials",  # Trials, Scores, as_trials
     "cga.world.arena",  # Arena, load_layout: the arrays are passed as arguments
 }
 

@@ -17,7 +17,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from cga.ga import Evaluate
+from cga.trials import Evaluate
 from cga.tasks import Task
 from cga.trials import Trials
 from cga.world.robot import RobotModel

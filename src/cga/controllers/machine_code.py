@@ -1,6 +1,6 @@
 """The paper's controller: the 7 x 7 multi-loop machine-code chromosome (§IV.B, §IV.C).
 
-:data:`MACHINE_CODE` is its :class:`cga.controllers.kind.ControllerKind`: the compiled
+:data:`MACHINE_CODE_KIND` is its :class:`cga.controllers.kind.ControllerKind`: the compiled
 evaluator (:mod:`cga.fast`) or the reference executor (:mod:`cga.executor`) score it;
 a run folder holds the final best as Scheme, JSON and text (:mod:`cga.programfile`),
 as NQC for the RCX (:mod:`cga.export.nqc`), and its trajectory (CSV, plot, replay
@@ -18,18 +18,18 @@ import numpy as np
 from cga.evaluation import Evaluation
 from cga.evaluator import ReferenceEvaluator, make_evaluator
 from cga.export.nqc import to_nqc
-from cga.ga import Evaluate
 from cga.program import Program
 from cga.programfile import save_formats
 from cga.report import render_trajectory, trajectory_csv
+from cga.robustness import hidden_success
 from cga.tasks import Task
 from cga.trace import Trace
-from cga.trials import Trials, run_trials
+from cga.trials import Evaluate, Trials, run_trials
 from cga.view.frontpage import RUN_REPLAY
 from cga.view.replay import Replay, replay_page, task_words
 from cga.world.robot import RobotModel
 
-__all__ = ["MachineCode", "MACHINE_CODE", "best_files", "recorded_best"]
+__all__ = ["MachineCodeKind", "MACHINE_CODE_KIND", "best_files", "recorded_best"]
 
 
 def recorded_best(program: Program, trials: Trials, key: int) -> tuple[Evaluation, Trace]:
@@ -57,7 +57,7 @@ def best_files(program: Program, meta: Mapping[str, Any], trials: Trials, evalua
     return files
 
 
-class MachineCode:
+class MachineCodeKind:
     """The machine code as a controller kind; arrays are ``(7, 7)`` int16 (§IV.B)."""
 
     name = "machine-code"
@@ -82,10 +82,8 @@ class MachineCode:
                      keys: Sequence[int]) -> list[float] | None:
         """Per key, :func:`cga.robustness.assess`'s rate on the task's first 200 hidden test
         layouts (fewer if it has fewer) with the key as seed; None for a task without a generator."""
-        from cga.robustness import hidden_success
-
         return hidden_success(Program.from_array(np.asarray(controller)), task, robot, keys)
 
 
 #: The machine code's kind.
-MACHINE_CODE = MachineCode()
+MACHINE_CODE_KIND = MachineCodeKind()

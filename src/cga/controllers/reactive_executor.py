@@ -27,18 +27,14 @@ for statement (``tests/fast/test_evaluator.py``).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from cga.controllers.reactive import ReactiveController, Sensing, state_of, trace_position
 from cga.evaluation import Evaluation
 from cga.executor import STARTUP_OPCODES
+from cga.trace import Trace
 from cga.world.arena import Arena
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
 from cga.world.simulation import Simulation
-
-if TYPE_CHECKING:
-    from cga.trace import Trace
 
 __all__ = ["ControlLoop", "run_reactive"]
 

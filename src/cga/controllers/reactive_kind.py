@@ -23,10 +23,8 @@ A run folder holds the final best as:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,10 +36,13 @@ from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
 from cga.errors import InputError
 from cga.evaluator import ReactiveReferenceEvaluator
 from cga.files import read_record
-from cga.ga import Evaluate, Scores
+from cga.report import render_policy, render_trajectory, trajectory_csv
+from cga.robustness import hidden_success
 from cga.tasks import Task
 from cga.trace import Trace
-from cga.trials import Trials, run_trials
+from cga.trials import Evaluate, Scores, Trials, run_trials
+from cga.view.frontpage import RUN_REPLAY
+from cga.view.replay import Replay, replay_page, task_words
 from cga.world.robot import RobotModel
 
 __all__ = ["ReactiveKind", "Decode", "load_reactive", "REACTIVE_FORMAT", "REACTIVE_VERSION", "SINGLE_LOOP_KIND",
@@ -108,10 +109,6 @@ class ReactiveKind:
     def files(self, controller: np.ndarray, meta: Mapping[str, Any], *, trials: Trials, key: int,
               title: str, label: str, task: str = "") -> dict[str, bytes]:
         """``best.json``, ``best.txt``, ``policy.png`` (a policy table), the trajectory and the replay page."""
-        from cga.report import render_policy, render_trajectory, trajectory_csv
-        from cga.view.frontpage import RUN_REPLAY
-        from cga.view.replay import Replay, replay_page, task_words
-
         array = np.asarray(controller)
         decoded = self.controller(array)
         record = {"format": REACTIVE_FORMAT, "version": REACTIVE_VERSION, "kind": self.name,
@@ -137,8 +134,6 @@ class ReactiveKind:
                      keys: Sequence[int]) -> list[float] | None:
         """Per key, :func:`cga.robustness.assess`'s rate on the task's first 200 hidden test
         layouts (fewer if it has fewer) with the key as seed; None for a task without a generator."""
-        from cga.robustness import hidden_success
-
         return hidden_success(self.controller(controller), task, robot, keys)
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from cga.config import build
 from cga.errors import InputError
 from cga.export.blocks import GeneBlock, blocks, code_comment, turn_ticks
 from cga.export.dialect import header_words
@@ -99,8 +100,6 @@ class PybricksSetup:
 
 def setup_for(hub: str, overrides: dict[str, Any] | None = None, path: str = "<ports>") -> PybricksSetup:
     """The default wiring of ``hub``, with ``overrides`` (from a TOML file) applied."""
-    from cga.config import build
-
     if hub == "ev3":
         base: dict[str, Any] = {"hub": "ev3", "left_motor": "B", "right_motor": "C", "left_reversed": False,
                                 "left_light": "S1", "right_light": "S3", "bumper": "S2", "bumper_kind": "touch"}

@@ -30,13 +30,11 @@ from cga.executor import STARTUP_OPCODES
 from cga.fast.cache import kernel_jit
 from cga.fast.kernels import L, M, N, W
 from cga.fast.memo import EvaluationMemo
-from cga.ga import Scores
 from cga.isa import decode_table
 from cga.program import Program
 from cga.randomness import NOISE_OFFSET, TRIAL_STRIDE, trial_key
-from cga.trials import Trials
-from cga.evaluator import as_trials
-from cga.world.arena import Arena
+from cga.trials import Scores, Trials, as_trials
+from cga.world.arena import Arena, load_layout
 from cga.world.light import NO_READING
 from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
@@ -954,8 +952,6 @@ def run_program_fast(program: Program, arena: Arena, robot: RobotModel | None = 
 
 def warm_up() -> float:
     """Compile (or load from the cache) every kernel; seconds it took."""
-    from cga.world.arena import load_layout
-
     t0 = time.perf_counter()
     ev = FastEvaluator(load_layout(1))
     ev(np.zeros((1, 7, 7), dtype=np.int16), np.zeros(1, dtype=np.uint64))

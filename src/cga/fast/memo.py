@@ -84,9 +84,9 @@ class EvaluationMemo:
             if node != slot:
                 raise AssertionError(f"read order differs at slot {slot} (stored {node})")
             path += (slots[slot],)
-        node = tree.get(path)
-        if type(node) is int:
+        last = tree.get(path)
+        if type(last) is int:
             raise AssertionError("an evaluation stopped where a stored one read on")
-        if node is None:
+        if last is None:
             self._size += 1
         tree[path] = result.copy()

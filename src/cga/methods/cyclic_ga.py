@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from cga.checkpoint import ga_arrays, restore_ga
-from cga.ga import MACHINE_CODE, Chromosome, CyclicGA, GAConfig, GenerationRecord, Scores
+from cga.ga import MACHINE_CODE_CHROMOSOME, Chromosome, CyclicGA, GAConfig, GenerationRecord, Scores
 from cga.methods.method import State, budget_of
 
 __all__ = ["CyclicGAMethod"]
@@ -34,7 +34,7 @@ class CyclicGAMethod:
     """
 
     def __init__(self, config: GAConfig, seed: np.random.SeedSequence,
-                 chromosome: Chromosome = MACHINE_CODE) -> None:
+                 chromosome: Chromosome = MACHINE_CODE_CHROMOSOME) -> None:
         self.config = config
         self.seed = seed
         #: The GA itself; its ``step()`` is not for use here (the caller evaluates).

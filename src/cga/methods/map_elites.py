@@ -44,16 +44,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cga.errors import InputError
+from cga.files import atomic_write_bytes
 from cga.ga import GAConfig, GenerationRecord, Scores
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.novelty_search import behaviour
 from cga.methods.replayed import ReplayedSearch
-from cga.world.arena import ARENA_SIZE
+from cga.report import draw_arena, figure_bytes
+from cga.trials import Trials
+from cga.world.arena import ARENA_SIZE, layout_slug
 
 if TYPE_CHECKING:
     import matplotlib.pyplot as plt
 
-    from cga.trials import Trials
 
 __all__ = ["MapElitesConfig", "MapElites", "archive_grid", "read_archive", "draw_archive", "archive_figure",
            "report_archives"]
@@ -160,8 +162,6 @@ class MapElites(ReplayedSearch[MapElitesConfig]):
 
     def files(self, trials: Trials, title: str = "") -> dict[str, bytes]:
         """``archive.csv`` (one elite a line) and ``archive.png`` (its heatmap over trial 0's arena)."""
-        from cga.report import figure_bytes
-
         elites = self.elites()
         lines = ["cell_x,cell_y,fitness,x,y,program"]
         for (cx, cy), f, (x, y), p in zip(elites["cell"], elites["fitness"], elites["position"], elites["program"]):
@@ -223,8 +223,6 @@ def archive_figure(grid: np.ndarray, extent: float, trials: Trials, title: str =
     side by side, one colour scale (the report draws several runs with ``more``)."""
     import matplotlib.pyplot as plt
 
-    from cga.report import draw_arena
-
     panels = [(title, grid), *more]
     vmax = max([float(np.nanmax(g)) for _, g in panels if np.isfinite(g).any()] or [1.0])
     fig, axes = plt.subplots(1, len(panels), figsize=(5.0 * len(panels), 5.0), squeeze=False)
@@ -247,10 +245,6 @@ def report_archives(out: Path, runs: Sequence[tuple[str, Trials, Path]]) -> list
     of every MAP-Elites run.  Returns the report's Markdown lines (none without runs).
     """
     import matplotlib.pyplot as plt
-
-    from cga.files import atomic_write_bytes
-    from cga.report import draw_arena, figure_bytes
-    from cga.run import layout_slug
 
     lines: list[str] = []
     for task in dict.fromkeys(name for name, _, _ in runs):

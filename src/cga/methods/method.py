@@ -35,7 +35,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Generic, Protocol, TypeVar, runtime_checkable
+from typing import Generic, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -43,9 +43,7 @@ from cga.checkpoint import Resumable, State, history_arrays, history_records, sc
 from cga.ga import Evaluate, GAConfig, GenerationRecord, Scores, generation_rng, notify
 from cga.program import GENE_LENGTH, N_GENES
 from cga.randomness import draw_keys
-
-if TYPE_CHECKING:
-    from cga.trials import Trials
+from cga.trials import Trials
 
 __all__ = ["PAPER_BUDGET", "State", "Method", "Reporting", "Budgeted", "Incumbent", "IncumbentSearch", "best_so_far",
            "check_budget", "budget_of", "run"]

@@ -222,7 +222,7 @@ def private_random(rnd: random.Random) -> Iterator[None]:
     function of the global generator imported by name (``from random import gauss``)
     becomes ``rnd``'s method of that name.  All are put back on leaving.
     """
-    shared = getattr(random, "_inst")
+    shared = getattr(random, "_inst")  # noqa: B009  (private: mypy knows no random._inst)
     saved: list[tuple[Any, str, Any]] = []
     try:
         for name, module in list(sys.modules.items()):

@@ -35,16 +35,14 @@ same bytes.  Every draw comes from the step's generator
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cga.checkpoint import State
 from cga.ga import GAConfig, GenerationRecord, Scores, breed, random_population
 from cga.methods.method import PAPER_BUDGET, IncumbentSearch, best_so_far, check_budget
-
-if TYPE_CHECKING:
-    from cga.trials import Trials
+from cga.report import draw_arena, figure_bytes
+from cga.trials import Trials
 
 __all__ = ["NoveltySearchConfig", "NoveltySearch", "behaviour", "novelty"]
 
@@ -189,8 +187,6 @@ class NoveltySearch(IncumbentSearch[NoveltySearchConfig]):
     def files(self, trials: Trials, title: str = "") -> dict[str, bytes]:
         """``novelty.png``: the archived final positions over trial 0's arena, in the order they joined."""
         import matplotlib.pyplot as plt
-
-        from cga.report import draw_arena, figure_bytes
 
         fig, ax = plt.subplots(figsize=(5.5, 5.5))
         draw_arena(ax, trials.arenas[0], trials.robot)

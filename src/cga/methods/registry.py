@@ -9,10 +9,15 @@ the study's evaluation budget, and on which controller kind
 chromosome joins a study by one :func:`register_method` call in this module (or in
 a module this one imports: worker processes see what importing it registers).
 
-Built in: ``cyclic-ga`` (the paper's GA, §IV.B, :class:`cga.ga.GAConfig`; the budget
-sets its generations, ``budget / population - 1``, so the budget must be a multiple of
-its population), ``random-search``, ``one-plus-lambda``, ``novelty-search`` and
-``map-elites`` (their ``budget`` is the study's).
+Built in, on the machine code: ``cyclic-ga`` (the paper's GA, §IV.B,
+:class:`cga.ga.GAConfig`; the budget sets its generations, ``budget / population - 1``,
+so the budget must be a multiple of its population), ``random-search``,
+``one-plus-lambda``, ``novelty-search`` and ``map-elites``; the paper's GA on the
+chromosomes of Parker's earlier CGAs, ``single-loop-cga`` and ``segment-cga``
+(:mod:`cga.controllers.segments`); and on reactive controllers, ``cma-es`` (a network's
+weights) and ``neat`` (a policy table's topology and weights).  The ``budget`` of
+every method but the GAs' is the study's.  A method whose library is an optional
+extra names it, and a study that names the method says how to install it.
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ import numpy as np
 
 from cga.config import build
 from cga.controllers.kind import ControllerKind
-from cga.controllers.machine_code import MACHINE_CODE
+from cga.controllers.machine_code import MACHINE_CODE_KIND
 from cga.controllers.reactive import Sensing
 from cga.controllers.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND, ReactiveKind
 from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
@@ -139,10 +144,10 @@ def _own_budget(config: Any, budget: int) -> Any:
     return dataclasses.replace(config, budget=budget)
 
 
-register_method(MethodEntry("cyclic-ga", GAConfig, _ga_budget, CyclicGAMethod, MACHINE_CODE, ("generations",)))
-register_method(MethodEntry("random-search", RandomSearchConfig, _own_budget, RandomSearch, MACHINE_CODE,
+register_method(MethodEntry("cyclic-ga", GAConfig, _ga_budget, CyclicGAMethod, MACHINE_CODE_KIND, ("generations",)))
+register_method(MethodEntry("random-search", RandomSearchConfig, _own_budget, RandomSearch, MACHINE_CODE_KIND,
                             ("budget",)))
-register_method(MethodEntry("one-plus-lambda", OnePlusLambdaConfig, _own_budget, OnePlusLambda, MACHINE_CODE,
+register_method(MethodEntry("one-plus-lambda", OnePlusLambdaConfig, _own_budget, OnePlusLambda, MACHINE_CODE_KIND,
                             ("budget",)))
 # The paper's GA, operators and rates unchanged, on the chromosomes of Parker's earlier CGAs (seed §II).
 register_method(MethodEntry("single-loop-cga", GAConfig, _ga_budget, partial(CyclicGAMethod, chromosome=SINGLE_LOOP),
@@ -164,7 +169,7 @@ register_method(MethodEntry("cma-es", CMAESConfig, _own_budget, CMAESMethod, _ne
 register_method(MethodEntry("neat", NEATConfig, _own_budget, NEATMethod, _table_kind, ("budget",), ("neat",)))
 # Methods of the field for deceptive tasks (issue 24): the paper's GA selecting on novelty
 # (Lehman and Stanley), and MAP-Elites over the final position with pyribs.
-register_method(MethodEntry("novelty-search", NoveltySearchConfig, _own_budget, NoveltySearch, MACHINE_CODE,
+register_method(MethodEntry("novelty-search", NoveltySearchConfig, _own_budget, NoveltySearch, MACHINE_CODE_KIND,
                             ("budget",)))
-register_method(MethodEntry("map-elites", MapElitesConfig, _own_budget, MapElites, MACHINE_CODE, ("budget",),
+register_method(MethodEntry("map-elites", MapElitesConfig, _own_budget, MapElites, MACHINE_CODE_KIND, ("budget",),
                             ("ribs",), "qd"))

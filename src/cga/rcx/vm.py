@@ -145,7 +145,6 @@ class VirtualRCX:
         except KeyError:
             raise VMError(0, None, f"the image has no task {task}") from None
         self._code = code
-        cost = self.sim.robot.opcode_quanta
         pc = 0
         while not self.sim.expired:
             if pc == len(code):

@@ -46,11 +46,11 @@ from pathlib import Path
 
 from cga.config import build, load_toml, parse_toml
 from cga.errors import InputError
+from cga.files import read_text_file
 from cga.trials import COMBINE, FITNESS_FUNCTIONS, Trials
-from cga.world.noise import Noise
-from cga.world.arena import (ARENA_SIZE, START, Arena, builtin_layout, builtin_layout_text, layout_from_text,
-                             load_layout)
+from cga.world.arena import ARENA_SIZE, START, Arena, builtin_layout, builtin_layout_text, layout_from_text, load_layout
 from cga.world.generator import LayoutGenerator
+from cga.world.noise import Noise
 from cga.world.robot import LIGHT_TESTS, RobotModel
 
 __all__ = [
@@ -239,7 +239,6 @@ def load_task(name_or_path: str | Path) -> Task:
             if not found.is_file():
                 raise InputError(source, "key 'layout'", f"no such layout file {layout!r} "
                                  "(built-in layouts: 1, 2, 3, trap)")
-            from cga.programfile import read_text_file
 
             data = {**data, "layout_text": read_text_file(found)}
     return _checked(data, source)

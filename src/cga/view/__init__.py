@@ -4,10 +4,12 @@
   inline) that replays one or several evaluations in simulated time.
 * :mod:`cga.view.frontpage`: ``index.html`` at the root of a results folder: its
   tables, fitness plots and a link to each run's replay.
+
+The replays of a folder made before are written from its records by
+:mod:`cga.replays` (``cga view``).
 """
 
-from cga.view.frontpage import front_page, view_folder, write_front_page
+from cga.view.frontpage import front_page, write_front_page
 from cga.view.replay import Replay, record_replay, replay_page, tracks_of_page
 
-__all__ = ["Replay", "record_replay", "replay_page", "tracks_of_page", "front_page", "write_front_page",
-           "view_folder"]
+__all__ = ["Replay", "record_replay", "replay_page", "tracks_of_page", "front_page", "write_front_page"]

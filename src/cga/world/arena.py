@@ -39,6 +39,7 @@ __all__ = [
     "START",
     "PAPER_LAYOUTS",
     "builtin_layout_text",
+    "layout_slug",
     "LIGHT",
     "OBSTACLE_SIZE",
     "Obstacle",
@@ -135,6 +136,11 @@ def builtin_layout(name: str | int | Path) -> str | None:
     text = str(name)
     text = {"1": "config1", "2": "config2", "3": "config3"}.get(text, text)
     return text if text in BUILTIN_LAYOUTS else None
+
+
+def layout_slug(layout: str) -> str:
+    """Folder name of a layout: ``config1`` for ``"1"``, the file stem otherwise."""
+    return builtin_layout(layout) or Path(layout).stem
 
 
 #: The paper's three layouts (§IV.D, Figure 2): fixed, so results folders do not copy them.

@@ -46,8 +46,9 @@ EPS = 1e-9
 _TWO_PI = 2.0 * math.pi
 
 
-def wheel_motion(left: int, right: int, wheel_speed: float, track: float) -> tuple[float, float]:
-    """``(v, w)`` for motor signs ``left``, ``right`` in {-1, 0, 1}."""
+def wheel_motion(left: float, right: float, wheel_speed: float, track: float) -> tuple[float, float]:
+    """``(v, w)`` for motor signs ``left``, ``right`` in {-1, 0, 1}, each times its wheel's
+    gain (1 for the model robot; a noisy robot's differ, :mod:`cga.world.noise`)."""
     vl = left * wheel_speed
     vr = right * wheel_speed
     return 0.5 * (vl + vr), (vr - vl) / track
