@@ -19,14 +19,7 @@ FIGURE1 = Path(__file__).parents[1] / "data" / "figure1.scm"
 #: cga modules the kernel modules import for their Python code only: nothing of
 #: them is compiled in, so an edit of them needs no new kernel.
 PYTHON_ONLY = {
-    "cga.controllers.reactive",  # STATES, the controllers' classes (the batch's shapes)
-    "cga.evaluation",  # Evaluation, Event, fitness: the Python result objects
-    "cga.executor",  # STARTUP_OPCODES, passed to the kernel as an argument
-    "cga.fast.memo",  # the memo, a Python dict
-    "cga.isa",  # decode_table, passed as an argument
-    "cga.program",  # Program
-    "cga.trials",  # Trials, Scores, as_trials
-    "cga.world.arena",  # Arena, load_layout: the arrays are passed as arguments
+    "cga.executor",  # STARTUP_OPCODES, laid into the kernel's arguments (world_params)
 }
 
 #: Runs the kernel and the reference on Figure 1's program in an empty arena, and reports both end poses and whether the kernel came from the cache.
@@ -34,7 +27,8 @@ SCRIPT = """
 import json, sys
 import cga
 from cga.executor import run_program
-from cga.fast.evaluator import _run, run_program_fast
+from cga.fast.evaluator import run_program_fast
+from cga.fast.kernel import _run
 from cga.programfile import load_program
 from cga.world.arena import Arena
 program = load_program(sys.argv[1])

@@ -1,8 +1,8 @@
 """The kernels' compile cache, keyed by the source of everything compiled into them.
 
 numba's own cache (``cache=True``) checks one file's stamp: the file that defines
-the function it compiles.  The kernel (:mod:`cga.fast.evaluator`) compiles in the
-world's functions (:mod:`cga.fast.kernels`) and the constants of other modules, so
+the function it compiles.  The kernel (:mod:`cga.fast.kernel`) compiles in the
+world's functions (:mod:`cga.fast.world`) and the constants of other modules, so
 after an edit of :mod:`cga.world.motion` numba would load the old kernel and run
 stale code without a word.  :func:`kernel_jit` compiles like ``numba.njit(cache=True)``
 but stamps each cache index with :func:`source_digest`, a hash of every module the
@@ -28,8 +28,8 @@ __all__ = ["KERNEL_MODULES", "source_digest", "kernel_jit"]
 #: ``tests/fast/test_cache.py`` as used by Python code only, fails that test.
 KERNEL_MODULES = (
     "cga.fast.cache",
-    "cga.fast.evaluator",
-    "cga.fast.kernels",
+    "cga.fast.kernel",
+    "cga.fast.world",
     "cga.randomness",
     "cga.world.light",
     "cga.world.motion",

@@ -26,7 +26,12 @@ from __future__ import annotations
 import math
 
 __all__ = ["near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading", "sensor_readings", "NO_READING",
-           "readings_at"]
+           "readings_at", "LIGHT_CORNER", "KNEE", "KNEE_VALUE", "NEAR_CORNER", "FAR_CORNER", "ATTENUATION"]
+
+#: Positions in ``field`` (:meth:`cga.world.robot.LightField.as_tuple`): the light's
+#: corner, the knee's distance and value, the near and far corners (percent, units) and
+#: the attenuation away from the wall (percent a unit).
+LIGHT_CORNER, KNEE, KNEE_VALUE, NEAR_CORNER, FAR_CORNER, ATTENUATION = range(6)
 
 #: What :func:`readings_at` takes before the first reading: no pose equals its NaNs.
 NO_READING = (math.nan, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0, 0, 0)
@@ -34,7 +39,7 @@ NO_READING = (math.nan, math.nan, math.nan, 0.0, 0.0, 0.0, 0.0, 0, 0)
 
 def near_wall(d: float, size: float, field) -> float:  # type: ignore[no-untyped-def]
     """Percent on a wall that meets the light, ``d`` units from the light."""
-    light_corner, knee, knee_value, near_corner = field[0], field[1], field[2], field[3]
+    light_corner, knee, knee_value, near_corner = field[LIGHT_CORNER], field[KNEE], field[KNEE_VALUE], field[NEAR_CORNER]
     if d <= knee:
         return light_corner + (knee_value - light_corner) * d / knee
     return knee_value + (near_corner - knee_value) * (d - knee) / (size - knee)
@@ -42,7 +47,7 @@ def near_wall(d: float, size: float, field) -> float:  # type: ignore[no-untyped
 
 def far_wall(d: float, size: float, field) -> float:  # type: ignore[no-untyped-def]
     """Percent on a far wall, ``d`` units from its corner nearer the light."""
-    return field[3] + (field[4] - field[3]) * d / size
+    return field[NEAR_CORNER] + (field[FAR_CORNER] - field[NEAR_CORNER]) * d / size
 
 
 def beam_directions(th: float, beam_angle: float) -> tuple[float, float, float, float]:
@@ -94,7 +99,7 @@ def beam_reading(x: float, y: float, c: float, s: float, width: float, height: f
         lum = far_wall(hy, height, field)
     else:
         lum = far_wall(hx, width, field)
-    value = lum - field[5] * length
+    value = lum - field[ATTENUATION] * length
     if value < 0.0:
         value = 0.0
     if value > 100.0:

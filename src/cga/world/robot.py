@@ -70,7 +70,8 @@ class LightField:
             raise ValueError("attenuation must not be negative")
 
     def as_tuple(self) -> tuple[float, float, float, float, float, float]:
-        """The parameters in the order the pure functions of :mod:`cga.world.light` take."""
+        """The parameters in the order the pure functions of :mod:`cga.world.light` take
+        (its positions :data:`~cga.world.light.LIGHT_CORNER` ...)."""
         return (
             self.light_corner,
             self.knee,

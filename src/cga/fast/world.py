@@ -1,4 +1,4 @@
-"""Numba versions of the world's pure functions, compiled from the same source.
+"""The world's pure functions compiled by numba, from the same source (:mod:`cga.world`).
 
 :func:`compile_module` re-creates each named function of a module with a
 globals table in which its helpers are the compiled ones, then compiles it with
