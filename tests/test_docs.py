@@ -56,3 +56,17 @@ def test_the_results_rule_ignores_the_top_folder_only() -> None:
     check = subprocess.run([git, "check-ignore", "--no-index", "results/x/run.json", "docs/results/x/run.json"],
                            cwd=ROOT, capture_output=True, text=True)
     assert check.stdout.split() == ["results/x/run.json"]
+
+
+def _readme_test_command() -> str:
+    """The command in the README's fenced block after "Run the tests"."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    after = text[text.index("Run the tests"):]
+    return re.search(r"^```\n(.+?)\n```", after, flags=re.M | re.S).group(1).strip()  # type: ignore[union-attr]
+
+
+def test_ci_runs_the_readme_test_command_with_the_type_check_and_the_linter() -> None:
+    command = _readme_test_command()
+    ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines() if line.startswith("apt-get")]
+    assert ci == [command]
+    assert "pytest" in command and "mypy -p cga" in command and "ruff check" in command
