@@ -88,12 +88,13 @@ def test_a_copied_cell_program_replays_in_its_stamped_task(quick_study, capsys, 
 
 
 def test_every_cell_works_with_verify_export_view_and_robustness(quick_study, capsys, tmp_path) -> None:
-    """Item 7: machine code verifies and exports; a reactive cell's export and verify
-    say in one line why not (exit 2); every cell's replay page is written and
-    robustness runs on each."""
+    """Item 7: machine code and the single-loop and segment controllers verify and export
+    (issue 23); a network's cell exports to NXC, and its NQC export and verify say in
+    one line why not (exit 2); every cell's replay page is written and robustness runs
+    on each."""
     for cell in _cells(quick_study):
         record = json.loads((cell / "run.json").read_text())
-        if record["kind"] == "machine-code":
+        if record["kind"] in ("machine-code", "single-loop", "segment-per-state"):
             status, out, err = _run(["verify", str(cell), "--trial", "1"], capsys)
             assert status == 0 and "agree" in out, (cell, out, err)
             status, out, err = _run(["export", str(cell)], capsys)
@@ -103,6 +104,8 @@ def test_every_cell_works_with_verify_export_view_and_robustness(quick_study, ca
                 status, out, err = _run([command, str(cell)], capsys)
                 assert status == 2 and err.count("\n") == 1 and "reactive controller" in err, (cell, err)
                 assert "Traceback" not in err and "unknown key" not in err
+            status, out, err = _run(["export", str(cell), "--target", "nxc"], capsys)
+            assert status == 0 and "byte POLICY[]" in out, (cell, err)
         page = tmp_path / f"{record['method']}-{record['task']}.html"
         status, out, err = _run(["view", str(cell), "-o", str(page)], capsys)
         assert status == 0, (cell, err)
@@ -149,7 +152,7 @@ def test_a_tasks_run_replays_the_tasks_fitness_then_each_trial(task_runs, capsys
     assert len(trials) == (1 if task == "wall-following" else 5)
     got = _simulate(run, capsys)
     assert got["fitness"] == pytest.approx(record["fitness"], abs=1e-6)
-    assert [t["trial_fitness"] for t in got["trials"]] == pytest.approx([t["fitness"] for t in trials], abs=1e-6)
+    assert [t["fitness"] for t in got["trials"]] == pytest.approx([t["fitness"] for t in trials], abs=1e-6)
     assert [(t["x"], t["y"]) for t in got["trials"]] == [(t["x"], t["y"]) for t in trials]
     status, out, err = _run(["simulate", str(run)], capsys)
     first, *rest = out.splitlines()

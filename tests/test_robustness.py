@@ -86,3 +86,58 @@ def test_bad_robustness_input_gets_one_line_and_status_2(tmp_path: Path, args: l
     program = Path(__file__).parent / "data" / "figure1.scm"
     r = _cga("robustness", str(program), *args)
     assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+# ------------------------------------------------------------------ issue 20, item 14
+_RECORDED = Path(__file__).parent / "data" / "evolved_config2.json"   # its stamp records seed 1
+
+
+@pytest.mark.parametrize("args, flag, words", [
+    (["--task", "noisy", "--seed", "-1"], "--seed", "negative"),
+    (["--task", "unseen", "--own-layout", "--trials", "3"], "--own-layout", "hidden test layouts"),
+])
+def test_robustness_errors_name_the_option_that_is_wrong(capsys, args: list[str], flag: str, words: str) -> None:
+    from cga.cli import main
+
+    assert main(["robustness", str(_RECORDED), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"command line: {flag}: " in err and words in err, err
+
+
+def test_robustness_seeds_with_the_programs_recorded_seed_by_default(capsys) -> None:
+    from cga.cli import main
+
+    runs = {}
+    for extra in ([], ["--seed", "1"], ["--seed", "0"]):
+        assert main(["robustness", str(_RECORDED), "--task", "noisy", "--trials", "4", "--json", *extra]) == 0
+        runs[tuple(extra)] = json.loads(capsys.readouterr().out)
+    assert runs[()]["seed"] == 1 and runs[()] == runs[("--seed", "1")]
+    assert runs[("--seed", "0")]["key"] != runs[()]["key"]
+
+
+def test_robustness_in_the_programs_own_layout_says_so(capsys) -> None:
+    from cga.cli import main
+
+    assert main(["robustness", str(_RECORDED), "--task", "paper-1", "--own-layout", "--trials", "2"]) == 0
+    assert capsys.readouterr().out.startswith("paper-1 in configuration 2: ")
+
+
+def test_the_check_before_download_runs_the_programs_own_trials_with_the_given_noise() -> None:
+    """Issue 23: each of the program's trials in turn, fresh draws of the noise each, judged
+    as the trials judge success; the fast path equals the reference trial by trial."""
+    import dataclasses
+
+    from cga.robustness import assessment_key, on_robot
+    from cga.trials import run_trials, trial_table
+    from cga.world.noise import Noise
+
+    program = EVOLVED[-3]
+    trials = load_task("paper-2-starts").trials()
+    noise = load_task("noisy").noise
+    judged = on_robot(program, trials, noise, 12, seed=6)
+    spec = dataclasses.replace(trials, arenas=trials.arenas * 3, noise=noise, combine="mean")
+    table = trial_table([run_trials(program, spec, assessment_key(6))])
+    ok = spec.trial_success(table["time_to_light"], table["band_samples"])[0]
+    assert judged.success.successes == int(ok.sum()) and judged.success.trials == 12
+    quiet = on_robot(program, trials, Noise(), 12, seed=6)  # the noise is the one given
+    assert quiet.final_distance != judged.final_distance

@@ -23,12 +23,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cga.errors import InputError, LimitError
+from cga.folder import holding
 from cga.pools import DependencyNotInstalled, open_executor
 
 if TYPE_CHECKING:  # for the annotations only: ``cga --help`` imports what parsing needs, no more
     from cga.folder import FolderKind
     from cga.program import Program
     from cga.recorded import Recorded
+    from cga.robustness import Assessment
     from cga.world.robot import RobotModel
 
 __all__ = ["main"]
@@ -36,7 +38,7 @@ __all__ = ["main"]
 
 def _robot(path: str | None) -> RobotModel:
     """The robot model in TOML file ``path``, or the paper's robot."""
-    from cga.recorded import load_robot
+    from cga.world.robotfile import load_robot
     from cga.world.robot import RobotModel
 
     return load_robot(path) if path else RobotModel()
@@ -109,7 +111,7 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (TOML) instead of the paper's robot")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="local worker processes, at least 1 (default: all cores)")
-    p.add_argument("--out", type=Path, help="results folder (default results/<what>-seed<S>-<time>)")
+    p.add_argument("--out", type=Path, help="results folder (default results/<what>-seed<S>-<time>-<process id>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="run on a Dask cluster (pip install 'cga[dask]'); see docs/cluster.md")
@@ -123,6 +125,13 @@ def _command(sub: argparse._SubParsersAction, name: str, summary: str, one: str)
     # (argparse %-formats each help string: a literal % in a summary is written %%)
     return sub.add_parser(name, help=summary.rstrip(".").replace("%", "%%"), description=summary,
                           epilog=_exits(one))
+
+
+def _add_check_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--check-trials", type=int, default=200, metavar="N",
+                   help="trials of the check before download: the program in its own trials on the robot model "
+                        "with noise (--robot's [noise] section from cga calibrate, else the noisy task's guesses); "
+                        "0 skips it (default 200)")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -144,7 +153,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="local worker processes, at least 1 (default: all cores)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
-    p.add_argument("--out", type=Path, help="results folder (default results/sweep-<time>)")
+    p.add_argument("--out", type=Path, help="results folder (default results/sweep-seed<S>-<time>-<process id>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in --out")
     p.add_argument("--force", action="store_true", help="replace a finished sweep folder given with --out")
@@ -152,13 +161,14 @@ def _parser() -> argparse.ArgumentParser:
     p = _command(sub, "compare", "A study: methods x tasks x runs at one budget, and its report (issue 12).",
                  _RUN_FAILED)
     p.add_argument("study", metavar="STUDY.toml", help="the study file (see cga.study, examples/compare/)")
-    p.add_argument("--out", type=Path, help="results folder (default results/compare-seed<S>-<time>)")
+    p.add_argument("--out", type=Path, help="results folder (default results/compare-seed<S>-<time>-<process id>)")
     p.add_argument("--resume", action="store_true", help="continue the interrupted study in --out")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="local worker processes, at least 1 (default: all cores)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
     p.add_argument("--quick", action="store_true",
-                   help="a small variant for tests and a first look: 2 runs of 128 evaluations per cell")
+                   help="a small variant for tests and a first look: 2 runs of 128 evaluations per cell "
+                   "(or the fewest above 128 that every method can spend exactly)")
     p.add_argument("--no-memo", action="store_true", help="simulate every evaluation (same results, slower)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -173,7 +183,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("program", help=_PROGRAM_HELP)
     p.add_argument("--task", required=True, help="task: noisy, unseen or any built-in name or task file")
     p.add_argument("--trials", type=int, default=200, help="trials, 1..100000 (default 200)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the trials' draws (default 0)")
+    p.add_argument("--seed", type=int,
+                   help="seed of the trials' draws (default: the seed the program's run recorded, else 0)")
     p.add_argument("--own-layout", action="store_true",
                    help="run in the program's recorded layout instead of the task's (a noisy task)")
     p.add_argument("--robot", metavar="FILE.toml", help="robot model (default: the recorded one)")
@@ -194,9 +205,10 @@ def _parser() -> argparse.ArgumentParser:
                  "page (index.html) of a results folder.", "the page could not be written")
     _add_recorded_options(p)
     p.add_argument("-o", "--output", metavar="FILE.html",
-                   help="write here (default: the run folder's replay.html, else PROGRAM's name with .html)")
+                   help="write here (default: the run folder's replay.html, else beside PROGRAM, its name "
+                   "with .html)")
 
-    p = _command(sub, "export", "The program as code for a real robot: NQC (RCX), NXC (NXT) or Pybricks.",
+    p = _command(sub, "export", "Any program or cell as code for a robot: NQC (RCX), NXC (NXT) or Pybricks.",
                  _STDOUT_FAILED)
     p.add_argument("program", help=_PROGRAM_HELP)
     p.add_argument("--target", choices=["nqc", "nxc", "pybricks"], default="nqc", help="language (default nqc)")
@@ -205,11 +217,15 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--hub", default="primehub",
                    help="pybricks: ev3, primehub or inventorhub (default primehub)")
     p.add_argument("--ports", metavar="FILE.toml", help="pybricks: ports and sensor kinds (see docs/deploy.md)")
+    _add_check_options(p)
+    p.add_argument("--min-success", type=float, metavar="P",
+                   help="refuse the export (exit 2, nothing written) if the check's success rate is below P (0..1)")
 
     p = _command(sub, "verify", "Check the NQC export: the virtual RCX's trajectory against the simulator's.",
                  "the trajectories differ, or nqc or the virtual RCX failed")
     _add_recorded_options(p)
     p.add_argument("--rcx", metavar="FILE.rcx", help="run this compiled file instead of compiling the export")
+    _add_check_options(p)
 
     p = _command(sub, "calibrate", "A robot model (TOML) from measurements of your robot (Section IV.A).",
                  _STDOUT_FAILED)
@@ -223,6 +239,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="angle between heading and each light sensor's beam, degrees (default 30)")
     p.add_argument("--timing-seconds", type=float,
                    help="seconds between timing.nqc's two tones (default: keep 3.2 ms per opcode)")
+    p.add_argument("--measurements", metavar="FILE.toml",
+                   help="repeated measurements (N straight runs, spins, light readings; see docs/deploy.md): the "
+                        "model from their means and a [noise] section estimated from their spreads")
     p.add_argument("-o", "--output", metavar="FILE.toml", help="write the robot model here (default: stdout)")
 
     p = _command(sub, "show", "What a results folder is: its kind, settings, how far it got, what it holds.",
@@ -242,8 +261,8 @@ def _check_flags(args: argparse.Namespace) -> None:
 
     for name, flag in (("output", "-o"), ("trajectory", "--trajectory"), ("plot", "--plot")):
         path = getattr(args, name, None)
-        if path and Path(path).is_dir():
-            raise InputError(path, "", f"is a folder; {flag} names the file to write")
+        if path:
+            _check_writable(path, flag)
     workers = getattr(args, "workers", None)
     if workers is not None and workers < 1:
         raise InputError("command line", "--workers", f"must be at least 1, got {workers}")
@@ -262,6 +281,29 @@ def _check_flags(args: argparse.Namespace) -> None:
             raise InputError("command line", "--plot", str(exc)) from None
 
 
+def _check_writable(path: str, flag: str) -> None:
+    """``path``, a file a flag names, can be written: not a folder, in a folder that
+    exists (none is made for it), and one that takes a new file (probed with a temporary
+    file, removed at once, as the atomic write will make one there).  Every output of a
+    command is checked so before any is written."""
+    import tempfile
+
+    target = Path(path)
+    if target.is_dir():
+        raise InputError(path, "", f"is a folder; {flag} names the file to write")
+    parent = target.parent
+    if not parent.is_dir():
+        raise InputError(path, "", f"cannot be written: the folder {str(parent)!r} does not exist "
+                                   "(create it first; cga makes no folder for a file it is given)")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".probe", dir=parent)
+    except OSError as exc:
+        raise InputError(path, "", f"cannot be written: {exc.strerror or exc} (no new file can be made "
+                                   f"in {str(parent)!r})") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
 _CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator", "robot", "runs", "layouts",
                    "baseline", "tasks", "task", "config")
 _TASKS_HELP = ("comma-separated tasks: built-in names (paper-1, paper-2, paper-3, trap, unseen, noisy, wall-following, "
@@ -278,6 +320,9 @@ def _tasks(text: str | None) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
     names = tuple(s.strip() for s in text.split(","))
     if not all(names):
         raise InputError("command line", "--tasks", f"{text!r} has an empty name; {_TASKS_HELP}")
+    twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+    if twice is not None:
+        raise InputError("command line", "--tasks", f"{twice!r} is given twice; give each task once")
     for name in names:
         load_task(name)  # a bad name or file: its one line now, before anything is written
     layouts = tuple(n.removeprefix("paper-") for n in names if n in ("paper-1", "paper-2", "paper-3"))
@@ -337,7 +382,7 @@ def _layouts(text: str | None) -> tuple[str, ...] | None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from cga.experiment import MemoTally, reproduce, run_folder_default
+    from cga.experiment import MemoTally, reproduce
     from cga.folder import REPRODUCE
 
     if args.tasks is not None and args.layouts is not None:
@@ -345,7 +390,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     tasks = _tasks(args.tasks)
     config = _settings(args, REPRODUCE, runs=args.runs, layouts=tasks[0] if tasks else _layouts(args.layouts),
                        tasks=tasks[1] if tasks else None, baseline_programs=args.baseline)
-    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "reproduce")
+    out = _results_folder(args, config.seed, "reproduce")
     t0 = time.perf_counter()
     tally = MemoTally()
     with open_executor(1, args.scheduler) as executor:
@@ -364,14 +409,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from cga.experiment import run_folder_default
     from cga.report import count
     from cga.sweep import load_sweep, run_sweep
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
     sweep = load_sweep(args.sweep)
-    out = args.out or run_folder_default(Path("results"), sweep.points[0].seed, "sweep")
+    out = _results_folder(args, sweep.points[0].seed, "sweep")
     with open_executor(1, args.scheduler) as executor:
         run_sweep(sweep, out, workers=max(1, args.workers),
                   progress=_progress(args.quiet, f"sweep of {count(len(sweep.points), 'point')}"), executor=executor,
@@ -381,9 +425,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+@holding
 def _cmd_evolve(args: argparse.Namespace) -> int:
     from cga.config import to_toml
-    from cga.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, run_folder_default, write_run
+    from cga.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, write_run
     from cga.files import atomic_write_text
     from cga.folder import EVOLVE
     from cga.progress import Progress
@@ -398,7 +443,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     config = _settings(args, EVOLVE, layouts=(args.config or "1",) if single else (),
                        tasks=(args.task,) if args.task else None, runs=1)
     name = (config.layouts or config.tasks)[0]
-    out = args.resume or args.out or run_folder_default(Path("results"), config.seed, "evolve")
+    out = _results_folder(args, config.seed, "evolve")
     taken, arenas = open_folder(config, out, EVOLVE, resume=args.resume is not None, force=args.force)
     taken.take()
     atomic_write_text(out / "settings.toml", to_toml(config))
@@ -423,8 +468,8 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
     if task.task is not None:
         record = json.loads(output.files["task.json"])
         test = record["test"]
-        print(f"task {task.task.name}: training fitness {result.fitness:.1f} (mean of "
-              f"{record['trials_per_evaluation']} trials' combined); test: {test['successes']}/{test['trials']} "
+        print(f"task {task.task.name}: training fitness {result.fitness:.1f} ({task.task.trials().combined}); "
+              f"test: {test['successes']}/{test['trials']} "
               f"trials succeeded ({test['success_rate']:.0%}, 95 % CI {test['wilson_95'][0]:.0%}-"
               f"{test['wilson_95'][1]:.0%}); results in {out}")
     else:
@@ -538,10 +583,10 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
     if args.json:
         print(json.dumps({"task": label, "fitness": done.fitness, "key": rec.key, "combine": trials.combine,
                           "fitness_function": trials.fitness, "successes": int(ok.sum()), "trials": [
-                              {**r.summary(), "trial_fitness": f, "success": s}
+                              {**r.summary(), "fitness": f, "success": s}
                               for r, f, s in zip(runs, done.trial_fitness, done.success)]}))
         return 0
-    many = f"{trials.combine} of {trials.count} trials, " if trials.count > 1 else ""
+    many = f"{trials.combined}, " if trials.count > 1 else ""
     what = "ticks along the walls" if trials.walls else "Equation (1)"
     print(f"{label}: fitness {done.fitness:.1f} ({many}{what}); {int(ok.sum())}/{trials.count} trials succeeded")
     for t, (r, f, s) in enumerate(zip(runs, done.trial_fitness, done.success)):
@@ -553,18 +598,30 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
+    import dataclasses
+
     from cga.robustness import assess
     from cga.tasks import load_task
 
     if not 1 <= args.trials <= 100_000:
         raise InputError("command line", "--trials", f"{args.trials} is not between 1 and 100,000")
+    if args.seed is not None and args.seed < 0:
+        raise InputError("command line", "--seed", f"{args.seed} is negative; a seed is a whole number from 0")
     rec = _recorded(argparse.Namespace(program=args.program, config=None, robot=args.robot, seed=None))
     task = load_task(args.task)
+    if args.own_layout and task.generator is not None:
+        raise InputError("command line", "--own-layout", f"task {args.task!r} is judged on its hidden test layouts, "
+                                                         "which --own-layout would replace; drop --own-layout")
+    if args.seed is None:  # the run's own seed, the one its summary's robustness columns used
+        recorded = rec.meta.get("seed")
+        args.seed = recorded if isinstance(recorded, int) and not isinstance(recorded, bool) and recorded >= 0 else 0
     try:
         judged, runs = assess(rec.program, task, rec.robot, args.trials, args.seed,
                               rec.arena if args.own_layout else None, record=bool(args.plot))
-    except ValueError as exc:
+    except ValueError as exc:  # more trials than the task has test layouts
         raise InputError("command line", "--trials", str(exc)) from None
+    if args.own_layout:
+        judged = dataclasses.replace(judged, task=f"{judged.task} in {rec.arena.name}")
     if args.plot:
         from cga.report import figure_format, plot_tracks
         from cga.robustness import assessment_trials
@@ -594,14 +651,24 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from cga.recorded import load_recorded
 
     rec = load_recorded(args.program, robot=args.robot)
-    program = _machine_code_only(rec, "export")
     setup = None
     if args.target == "pybricks":
         setup = setup_for(args.hub, load_toml(args.ports) if args.ports else None, args.ports or "--hub")
     elif args.ports or args.hub != "primehub":
         raise InputError("command line", "--hub/--ports", "only apply to --target pybricks")
+    if args.min_success is not None and not 0.0 <= args.min_success <= 1.0:
+        raise InputError("command line", "--min-success", f"{args.min_success:g} is not a share between 0 and 1")
     with _robot_limits(args.robot):
-        text = export(program, args.target, rec.meta, rec.robot, setup)
+        text = export(rec.program, args.target, rec.meta, rec.robot, setup, str(rec.source))
+    judged, words = _download_check(rec, args.robot, args.check_trials)
+    if args.min_success is not None:
+        if judged is None:
+            raise InputError("command line", "--min-success", "needs the check: drop --check-trials 0")
+        if judged.success.rate < args.min_success:
+            raise InputError(str(rec.source), "", f"{words}: below --min-success {args.min_success:g}; "
+                                                  "nothing written")
+    if judged is not None:
+        print(words, file=sys.stderr)  # standard output may be the program itself
     _emit(text, args.output)
     return 0
 
@@ -614,7 +681,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from cga.rcx.vm import VMError
 
     rec = _recorded(args)
-    program = _machine_code_only(rec, "verify")
+    _rcx_only(rec)
     image = load_rcx(args.rcx) if args.rcx else None
     trials, name = _task_trials(args, rec)
     picked = range(trials.count) if args.trial is None else (args.trial - 1,)
@@ -623,7 +690,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         arena, key = trials.arenas[t], trial_key(rec.key, t)
         try:
             with _robot_limits(args.robot):
-                v = verify(program, arena, trials.robot, key, image, trials.noise)
+                v = verify(rec.program, arena, trials.robot, key, image, trials.noise)
         except CompilerMissing as exc:
             print(f"cga: {exc}", file=sys.stderr)
             return 2
@@ -640,22 +707,56 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         if v.divergence:
             print(f"diverged: {v.divergence}")
         agree = agree and v.ok
+    judged, words = _download_check(rec, args.robot, args.check_trials)
+    if judged is not None:
+        print(words)
     print("agree" if agree else "DIFFER")
     return 0 if agree else 1
 
 
 def _machine_code_only(rec: Recorded, command: str) -> Program:
-    """The recorded machine-code program: ``export`` and ``verify`` need it (and ``simulate``
-    runs it where no task asks for the trials' runner); a study's reactive cell is
-    refused in one line."""
+    """The recorded machine-code program, for the runners that take machine code only
+    (``simulate``'s single trial and its fast evaluator); a reactive controller (a
+    study's cell) goes to the trials' reference runner instead, and is refused here in
+    one line."""
     from cga.controllers.reactive import ReactiveController
 
     if isinstance(rec.program, ReactiveController):
         raise InputError(str(rec.source), "", f"holds a reactive controller (a study cell of a method that "
-                                              f"evolves sensor-state segments or a network); cga {command} "
-                                              "translates the machine-code chromosome only, and reactive "
-                                              "controllers have no code translation yet")
+                                              f"evolves sensor-state segments or a network); this path of "
+                                              f"cga {command} runs the machine-code chromosome only")
     return rec.program
+
+
+def _download_check(rec: Recorded, robot: str | None, count: int) -> tuple[Assessment | None, str]:
+    """The check before download (issue 23): the success rate of ``rec`` in its own
+    trials on the robot model in use, with ``robot``'s measured noise, else the
+    ``noisy`` task's guesses; and the words that say which.  None for ``count`` 0."""
+    from cga.world.robotfile import load_robot_noise
+    from cga.robustness import on_robot
+    from cga.tasks import load_task
+
+    if not 0 <= count <= 100_000:
+        raise InputError("command line", "--check-trials", f"{count} is not between 0 and 100,000")
+    if count == 0:
+        return None, ""
+    noise = load_robot_noise(robot) if robot else None
+    words = f"the noise measured in {robot}" if noise is not None else \
+        "noise GUESSED (the noisy task's magnitudes, docs/model.md item 37; measure yours: cga calibrate)"
+    judged = on_robot(rec.program, rec.evaluated_in, noise or load_task("noisy").noise, count)
+    return judged, (f"check before download: {judged.success.text()} trials succeeded, in {rec.where()} on the "
+                    f"robot model with {words}")
+
+
+def _rcx_only(rec: Recorded) -> None:
+    """``verify`` runs NQC on the virtual RCX: a policy table (a network's cell) is refused in one line."""
+    from cga.controllers.reactive import ReactiveController
+    from cga.export.reactive import refusal
+
+    why = refusal(rec.program, "nqc") if isinstance(rec.program, ReactiveController) else None
+    if why is not None:
+        raise InputError(str(rec.source), "", f"holds a reactive controller that cga verify cannot check on the "
+                                              f"virtual RCX: {why}")
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
@@ -675,8 +776,9 @@ def _cmd_view(args: argparse.Namespace) -> int:
         print(f"wrote {page} in {time.perf_counter() - t0:.2f} s")
         return 0
     rec = _recorded(args)
-    if rec.folder is not None and folder.is_dir() and not overrides and not args.output:
-        # A run folder as recorded: the same page the run wrote, and a cga evolve folder's front page.
+    if rec.folder is not None and not overrides and not args.output:
+        # A run folder (or its best program) as recorded: the same page the run wrote, and a cga evolve
+        # folder's front page; never a new file in a results folder.
         print(f"wrote {write_run_replay(rec.folder)}")
         if (rec.folder / "settings.toml").is_file():
             print(f"wrote {write_front_page(rec.folder)}")
@@ -685,7 +787,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     from cga.view.replay import task_words
 
-    out = Path(args.output) if args.output else Path(rec.source.stem + ".html")
+    # Beside the program; but a results folder never gets a new file: a run's program seen with other
+    # settings goes to the current directory.
+    out = Path(args.output) if args.output else \
+        Path(rec.source.stem + ".html") if rec.folder is not None else rec.source.with_suffix(".html")
     name = rec.folder.name if rec.folder is not None else rec.source.name
     title = f"{name} in {rec.arena.name}, {_key_words(rec, args.seed)}"
     replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key, noise=rec.noise, walls=rec.walls)
@@ -696,11 +801,37 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _calibrate_measured(args: argparse.Namespace) -> int:
+    """``cga calibrate --measurements FILE``: the model and its estimated noise, each with its interval."""
+    from cga.calibration import calibrate_measured, load_measurements
+    from cga.config import to_toml
+    from cga.tasks import load_task
+
+    given = [f"--{f.replace('_', '-')}" for f in ("spin_degrees", "straight_cm", "timing_seconds", "programs")
+             if getattr(args, f) is not None]
+    if given:
+        raise InputError("command line", "--measurements", f"the file holds the measurements; drop {', '.join(given)}")
+    m = load_measurements(args.measurements)
+    robot, noise, estimates = calibrate_measured(m, load_task("noisy").noise, path=args.measurements)
+    lines = [f"# cga robot model from cga calibrate --measurements {args.measurements}: the means of "
+             f"{len(m.spin_degrees)} spins and {len(m.straight_cm)} straight runs;",
+             f"# forward speed {robot.forward_speed_cm_s:.2f} cm/s. Use it with --robot FILE (its [noise] is the "
+             "check before download's, and a task's with noise = \"FILE\").",
+             "# [noise]: standard deviations (docs/model.md item 81), each with its 95 % interval:"]
+    lines += [f"#   {k} = {e.value:.4g} ({e.low:.4g} to {e.high:.4g}): {e.how}" for k, e in estimates.items()]
+    lines.append(f"#   not measured, the noisy task's guesses (docs/model.md item 37): "
+                 f"{', '.join(k for k in ('opcode_jitter', 'start_position', 'start_heading_deg'))}")
+    _emit("\n".join(lines) + "\n" + to_toml(robot) + "\n" + to_toml(noise, "noise"), args.output)
+    return 0
+
+
 def _cmd_calibrate(args: argparse.Namespace) -> int:
     from cga.calibration import Measurements, calibrate, calibration_programs
     from cga.config import to_toml
     from cga.files import atomic_write_text
 
+    if args.measurements:
+        return _calibrate_measured(args)
     try:
         if args.programs:
             programs = calibration_programs(args.spin_wait, args.straight_wait)
@@ -750,21 +881,48 @@ def _cmd_show(args: argparse.Namespace) -> int:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from cga.comparison import compare
-    from cga.experiment import run_folder_default
     from cga.study import load_study, quick
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the study's folder with --out")
     config = load_study(args.study)
     if args.quick:
-        config = quick(config)
-    out = args.out or run_folder_default(Path("results"), config.seed, "compare")
+        config = quick(config, args.study)
+    out = _results_folder(args, config.seed, "compare")
     with open_executor(1, args.scheduler) as executor:
         report = compare(config, out, workers=args.workers, progress=_progress(args.quiet, "compare"),
                          executor=executor, resume=args.resume, memo=not args.no_memo)
     print(report.read_text().split("\n## Seeds")[0])
     print(f"results in {out}")
     return 0
+
+
+def _results_folder(args: argparse.Namespace, seed: int, what: str) -> Path:
+    """A command's results folder: ``--resume DIR``, ``--out``, or a fresh default name;
+    kept in ``args.results`` for the messages of :func:`_what_is_kept`."""
+    from cga.experiment import run_folder_default
+
+    resume = args.resume if isinstance(args.resume, Path) else None
+    args.results = resume or args.out or run_folder_default(Path("results"), seed, what)
+    return args.results
+
+
+def _what_is_kept(args: argparse.Namespace) -> str:
+    """After a failure: what the results folder keeps and how to go on, for an
+    unfinished folder of this command; nothing where no folder was begun, or where
+    it is finished (never a ``--resume`` of a finished folder)."""
+    from cga.folder import KINDS, next_step, read_marker
+
+    folder: Path | None = getattr(args, "results", None)
+    if folder is None or not folder.is_dir():
+        return ""
+    try:
+        marker = read_marker(folder)
+    except InputError:
+        return ""
+    if marker is None or (folder / KINDS[marker.kind].finished).exists():
+        return ""
+    return f"; what is done is kept in {folder} ({next_step(folder, KINDS[marker.kind])})"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -796,16 +954,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         if not isinstance(exc, WorkerFailure):
             raise
-        print(f"cga: {exc}; finished runs are kept, run again with --resume to continue", file=sys.stderr)
+        print(f"cga: {exc}{_what_is_kept(args)}", file=sys.stderr)
         return 1
     except OSError as exc:
         where = exc.filename or ("the results folder" if experiment else "a file")
-        then = "; the last checkpoint is kept, run again with --resume to continue" if experiment else ""
-        print(f"cga: cannot write {where}: {exc.strerror or exc}{then}", file=sys.stderr)
+        print(f"cga: cannot write {where}: {exc.strerror or exc}{_what_is_kept(args)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("cga: interrupted; finished runs are kept and are reused when you run again with the same --out",
-              file=sys.stderr)
+        print(f"cga: interrupted{_what_is_kept(args)}", file=sys.stderr)
         return 130
 
 

@@ -50,7 +50,7 @@ from pathlib import Path
 import numpy as np
 
 from cga.files import append_line, atomic_write_bytes, atomic_write_text
-from cga.folder import STUDY, claim
+from cga.folder import STUDY, claim, holding
 from cga.jobs import Job, gather
 from cga.methods.map_elites import report_archives
 from cga.methods.registry import PAPER_METHOD
@@ -494,6 +494,7 @@ def _archives(out: Path, cells: Sequence[Cell]) -> str:
     return "\n".join(report_archives(out, runs))
 
 
+@holding
 def compare(config: StudyConfig, out: Path, workers: int = 1,
             progress: Callable[[int, int], Callable[[int], None]] | None = None,
             executor: Executor | None = None, resume: bool = False, memo: bool = True) -> Path:

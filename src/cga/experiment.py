@@ -29,6 +29,7 @@ where jobs run :mod:`cga.jobs`, the tables and plots :mod:`cga.summary`.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
@@ -38,7 +39,7 @@ from typing import Any
 from cga.baseline import BASELINE_PARTS, BaselineResult, merge_baselines, random_baseline
 from cga.config import to_toml
 from cga.files import atomic_write_text, read_text_file
-from cga.folder import MARKER, REPRODUCE, Claim, FolderKind, claim
+from cga.folder import MARKER, REPRODUCE, Claim, FolderKind, claim, holding
 from cga.jobs import Job, WorkerFailure, gather
 from cga.run import (
     DEFAULT_TRIALS,
@@ -184,6 +185,7 @@ def execute(plans: Sequence[Plan], workers: int = 1,
     return out
 
 
+@holding
 def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
               executor: Executor | None = None, resume: bool = False,
@@ -215,10 +217,14 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
     return execute([plan(config, out, REPRODUCE, resume, force, memo)], workers, progress, executor, tally)[0]
 
 
-
 def run_folder_default(root: Path, seed: int, what: str) -> Path:
-    """``results/<what>-seed<seed>-<UTC time>``: a fresh folder name."""
+    """``results/<what>-seed<seed>-<UTC time>-<process id>``: a fresh folder name.
+
+    The time has one-second resolution; the process id tells apart the commands
+    started in the same second (no two running processes share one), so default
+    names never collide on one machine.
+    """
     import datetime as dt
 
     stamp = dt.datetime.now(dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    return root / f"{what}-seed{seed}-{stamp}"
+    return root / f"{what}-seed{seed}-{stamp}-{os.getpid()}"

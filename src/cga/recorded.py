@@ -37,7 +37,6 @@ from typing import Any
 
 import numpy as np
 
-from cga.config import build, load_toml
 from cga.controllers.reactive import ReactiveController
 from cga.controllers.reactive_kind import REACTIVE_FORMAT, load_reactive
 from cga.errors import InputError
@@ -52,9 +51,10 @@ from cga.trials import Trials, run_trials, trial_table
 from cga.world.arena import Arena, builtin_layout, layout_from_text, load_layout
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
+from cga.world.robotfile import load_robot, load_robot_noise
 
-__all__ = ["Recorded", "Replayed", "load_recorded", "load_robot", "seed_key", "recorded_task", "RUN_PROGRAM",
-           "TASK_FILE"]
+__all__ = ["Recorded", "Replayed", "load_recorded", "load_robot", "load_robot_noise", "seed_key", "recorded_task",
+           "RUN_PROGRAM", "TASK_FILE"]
 
 #: The program file a run folder is read through (its ``meta`` holds the record).
 RUN_PROGRAM = "best.json"
@@ -159,11 +159,6 @@ def seed_key(seed: int) -> int:
     if seed < 0:
         raise InputError("command line", "--seed", "must not be negative")
     return int(np.random.SeedSequence(seed).generate_state(1, np.uint64)[0])
-
-
-def load_robot(path: str | Path) -> RobotModel:
-    """The robot model in a TOML file (unknown keys rejected)."""
-    return build(RobotModel, load_toml(path), str(path))
 
 
 def _program_file(path: Path) -> Path:

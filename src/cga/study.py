@@ -7,14 +7,22 @@ rejected)::
     seed = 1                     # the one seed at the top
     runs = 15                    # seeds per cell
     budget = 22464               # evaluations per run, the same for every method (64 x 351)
-    methods = ["cyclic-ga", "random-search", "one-plus-lambda"]   # names of cga.methods.registry
-    tasks = ["paper-2", "unseen"]                                  # built-in task names or task files
+    methods = ["cyclic-ga", "random-search", "one-plus-lambda"]   # required: names of cga.methods.registry
+    tasks = ["paper-2", "unseen"]              # required: built-in task names or task files
     evaluator = "fast"
     checkpoint_every = 50        # a checkpoint every this many steps of a method (0: none)
     judge_keys = 20              # fresh keys the final controller of each run is judged with
 
     [settings.one-plus-lambda]   # optional: a method's settings (unknown keys rejected)
     children = 63
+
+``methods`` and ``tasks`` are required (an empty file, or ``/dev/null``, never starts
+a default study of 135 runs); the other keys have the defaults of :class:`StudyConfig`.
+A method's key that the budget sets (the GA's ``generations``) may be given only with
+the value the budget gives it, as the study's own ``study.toml`` records it, so a study
+resumes from its record too (``cga compare OUT/study.toml --out OUT --resume``; a task
+file is named from the study file's folder, so a study of task files resumes from the
+file it began with, or from a record whose task files sit beside it).
 
 (A method's settings sit under ``settings``, not ``methods``: TOML cannot hold both
 ``methods = [...]`` and a table ``[methods.NAME]``.)
@@ -93,13 +101,17 @@ from cga.view.replay import run_title
 
 __all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "Judgement", "load_study", "quick", "task_key",
            "cell_seed", "judge_keys", "judge", "success_flags", "study_text", "evolve_cell", "study_cells",
-           "succeeded", "QUICK_RUNS", "QUICK_BUDGET", "QUICK_JUDGE_KEYS", "JUDGE_KEY", "SEARCH_FILE"]
+           "succeeded", "QUICK_RUNS", "QUICK_BUDGET", "QUICK_MAX_BUDGET", "QUICK_JUDGE_KEYS", "JUDGE_KEY",
+           "SEARCH_FILE"]
 
 #: ``--quick``: runs per cell, the evaluation budget of a run (two GA generations of 64)
 #: and the keys of the judgement.
 QUICK_RUNS = 2
 QUICK_BUDGET = 128
 QUICK_JUDGE_KEYS = 4
+#: ``--quick`` takes the smallest budget from :data:`QUICK_BUDGET` up to this that every
+#: method can spend exactly (a GA whose population does not divide 128).
+QUICK_MAX_BUDGET = 4096
 
 #: The spawn-key entry of the judgement's keys (:func:`judge_keys`).
 JUDGE_KEY = 24
@@ -179,8 +191,9 @@ class StudyConfig:
 
 
 def load_study(path: str | Path) -> StudyConfig:
-    """Read a study file (TOML; unknown keys rejected; every method's settings and
-    the budget checked against each method, every task loaded).
+    """Read a study file (TOML; unknown keys rejected; ``methods`` and ``tasks``
+    required; every method's settings and the budget checked against each method,
+    every task loaded).
 
     Raises:
         InputError: naming the file and the key.
@@ -193,6 +206,9 @@ def load_study(path: str | Path) -> StudyConfig:
     if not isinstance(tables, dict):
         raise InputError(where, "key 'settings'", "expected a table of method settings ([settings.NAME])")
     base = build(StudyConfig, data, where)
+    for key, example in (("methods", '["cyclic-ga", "random-search"]'), ("tasks", '["paper-2", "unseen"]')):
+        if key not in data:  # an empty file (or /dev/null) never starts the whole default study
+            raise InputError(where, f"key {key!r}", f"missing: a study file names its {key} ({key} = {example})")
     settings: dict[str, Any] = {}
     for name, table in tables.items():
         if name not in base.methods:
@@ -200,10 +216,29 @@ def load_study(path: str | Path) -> StudyConfig:
                                                               f"({', '.join(base.methods)})")
         if not isinstance(table, dict):
             raise InputError(where, f"key 'settings.{name}'", "expected a table")
-        settings[name] = method_settings(name, table, where, f"settings.{name}.")
+        settings[name] = _settings_table(name, table, base.budget, where)
     config = dataclasses.replace(base, settings=settings, folder=str(Path(path).parent))
     check(config, where)
     return config
+
+
+def _settings_table(name: str, table: dict[str, Any], budget: int, where: str) -> Any:
+    """Method ``name``'s settings from its table.  A key that the study's budget sets
+    (the GA's generations) may be given only with the value the budget gives it, as the
+    study's own ``study.toml`` records it: so a study resumes from its record."""
+    entry = method_entry(name)
+    given = {k: v for k, v in table.items() if k in entry.budget_keys}
+    settings = method_settings(name, {k: v for k, v in table.items() if k not in given}, where, f"settings.{name}.")
+    for key, value in given.items():
+        try:
+            resolved = getattr(entry.with_budget(settings, budget), key)
+        except ValueError as exc:
+            raise InputError(where, "key 'budget'", f"{name}: {exc}") from None
+        if resolved != value:
+            raise InputError(where, f"key 'settings.{name}.{key}'", f"set by the study's budget (key 'budget'), the "
+                                                                    f"same for every method: {budget} evaluations "
+                                                                    f"make it {resolved!r}, not {value!r}")
+    return settings
 
 
 def check(config: StudyConfig, where: str) -> None:
@@ -224,11 +259,35 @@ def check(config: StudyConfig, where: str) -> None:
         load_task(config.task_path(task))  # a bad task file: its own line, naming it
 
 
-def quick(config: StudyConfig) -> StudyConfig:
+def quick(config: StudyConfig, where: str = "<study>") -> StudyConfig:
     """``--quick``: the same study with :data:`QUICK_RUNS` runs of :data:`QUICK_BUDGET`
     evaluations, judged with :data:`QUICK_JUDGE_KEYS` keys (for tests and a first look;
-    its numbers say nothing)."""
-    return dataclasses.replace(config, runs=min(config.runs, QUICK_RUNS), budget=QUICK_BUDGET,
+    its numbers say nothing); or of the smallest budget above :data:`QUICK_BUDGET`, at
+    most :data:`QUICK_MAX_BUDGET`, that every method can spend exactly (a GA of
+    population 50: 150 evaluations, three generations).
+
+    Raises:
+        InputError: naming ``where`` (the study file): no such budget.
+    """
+    def fits(budget: int) -> bool:
+        try:
+            for name in config.methods:
+                method_entry(name).with_budget(config.method_settings(name), budget)
+        except ValueError:
+            return False
+        return True
+
+    budget = next((b for b in range(QUICK_BUDGET, QUICK_MAX_BUDGET + 1) if fits(b)), None)
+    if budget is None:
+        reasons = []
+        for name in config.methods:
+            try:
+                method_entry(name).with_budget(config.method_settings(name), QUICK_MAX_BUDGET)
+            except ValueError as exc:
+                reasons.append(f"{name}: {exc}")
+        raise InputError(where, "key 'settings'", f"--quick: no budget from {QUICK_BUDGET} to {QUICK_MAX_BUDGET} "
+                                                  f"evaluations suits every method ({'; '.join(reasons)})")
+    return dataclasses.replace(config, runs=min(config.runs, QUICK_RUNS), budget=budget,
                                judge_keys=min(config.judge_keys, QUICK_JUDGE_KEYS))
 
 
