@@ -74,6 +74,7 @@ class CliProcess:
         if pid == 0:  # the child: run the command, never return into pytest
             code = 1
             try:
+                os.setpgid(0, 0)  # its own process group, with the pool workers it starts
                 null = os.open(os.devnull, os.O_RDONLY)
                 os.dup2(null, 0)
                 os.dup2(self._out.fileno(), 1)
@@ -133,10 +134,22 @@ class CliProcess:
         return self.returncode
 
     def send_signal(self, sig: int) -> None:
+        """Send ``sig`` to the command's own process (its pool workers, if any, live on)."""
         import os
 
         if self.poll() is None:
             os.kill(self.pid, sig)
+
+    def kill_group(self) -> None:
+        """SIGKILL the command and every process it started (its process group), as a
+        job scheduler or a lost machine stops a job, and wait for the command."""
+        import os
+
+        try:
+            os.killpg(self.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        self.wait()
 
     def output(self) -> tuple[str, str]:
         """What the process wrote to stdout and stderr, once it has ended."""
@@ -189,7 +202,7 @@ def kill_after_progress(proc: CliProcess, out: Path, inside_write: bool, delay: 
     temporary file of an atomic write shows under ``out`` (between its write and its
     rename, a window that ``CGA_FAULT_WRITE_DELAY`` holds open); otherwise ``delay``
     seconds after it next wrote a checkpoint or a run, once no write is under way.
-    False if it finished first.  Killing relative to progress, not to the wall clock,
+    False if it finished first.  The kill stops the command's pool workers too.  Killing relative to progress, not to the wall clock,
     keeps the test meaningful however fast the machine is."""
     before, writes = progress_files(out), temporaries(out)
     deadline = time.monotonic() + 120.0
@@ -204,6 +217,7 @@ def kill_after_progress(proc: CliProcess, out: Path, inside_write: bool, delay: 
         time.sleep(0.002)
     if proc.poll() is not None:
         return False
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    # The whole group: a pool worker the command left behind would go on writing its
+    # run folder while the test reads it.
+    proc.kill_group()
     return True

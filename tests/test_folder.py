@@ -8,6 +8,8 @@ import hashlib
 import json
 import os
 import signal
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -566,10 +568,9 @@ def test_a_folder_another_command_holds_is_refused_and_left_as_it_is(tmp_path, c
 
 def test_two_identical_compares_on_one_folder_never_both_run_its_cells(tmp_path) -> None:
     study, out = _study_file(tmp_path), tmp_path / "out"
-    procs = [subprocess.Popen(_cga("compare", str(study), "--out", str(out), "--quiet", "--workers", "1"),
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE) for _ in range(2)]
+    procs = [CliProcess(_cga("compare", str(study), "--out", str(out), "--quiet", "--workers", "1")) for _ in range(2)]
     codes = sorted(p.wait() for p in procs)
-    errors = [p.stderr.read().decode() for p in procs if p.stderr is not None]
+    errors = [p.stderr.read().decode() for p in procs]
     assert codes == [0, 2], errors  # the second is refused: the folder is in use, or finished by then
     cells = [line for line in (out / "timing.csv").read_text().splitlines() if line.startswith("cell,")]
     assert len(cells) == 1, cells
@@ -611,9 +612,9 @@ def test_a_lock_dies_with_a_killed_command_and_its_workers_do_not_keep_it(tmp_pa
         child[0].kill()
     # A command killed with kill -9 while it holds a folder (and its pool workers) leaves it free.
     killed = tmp_path / "killed"
-    proc = subprocess.Popen(_cga("reproduce", "--runs", "2", "--layouts", "1,2", "--baseline", "0",
-                                 "--generations", "300", "--population", "16", "--quiet", "--workers", "2",
-                                 "--out", str(killed)), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = CliProcess(_cga("reproduce", "--runs", "2", "--layouts", "1,2", "--baseline", "0",
+                           "--generations", "300", "--population", "16", "--quiet", "--workers", "2",
+                           "--out", str(killed)))
     t0 = time.monotonic()
     while not any(killed.rglob("log.csv")):
         assert proc.poll() is None and time.monotonic() - t0 < 120

@@ -1,4 +1,10 @@
-"""The ``cga`` command: argument parsing only; the work is in the library.
+"""The ``cga`` command: its arguments, and each command calling the library to do the work.
+
+A command imports what it needs when it runs (the machine code, the experiment
+machinery, the exporters, the compiled kernel with numba), and the module itself only
+what parsing the arguments and reporting an error need, so that ``cga --help`` and the
+quick commands (``decode``, ``show``) start at once and load no numba, scipy or
+matplotlib (``tests/test_imports.py``).
 
 Exit status: 0 success, 1 a check failed, 2 bad input (one line on stderr naming
 the file and the line or key, no traceback).
@@ -14,20 +20,26 @@ import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from cga.errors import InputError, LimitError
-from cga.executors import DependencyNotInstalled, open_executor
-from cga.folder import FolderKind, holding
-from cga.program import Program
-from cga.recorded import Recorded
-from cga.world.robot import RobotModel
+from cga.folder import holding
+from cga.pools import DependencyNotInstalled, open_executor
+
+if TYPE_CHECKING:  # for the annotations only: ``cga --help`` imports what parsing needs, no more
+    from cga.folder import FolderKind
+    from cga.program import Program
+    from cga.recorded import Recorded
+    from cga.robustness import Assessment
+    from cga.world.robot import RobotModel
 
 __all__ = ["main"]
 
 
 def _robot(path: str | None) -> RobotModel:
     """The robot model in TOML file ``path``, or the paper's robot."""
-    from cga.recorded import load_robot
+    from cga.world.robotfile import load_robot
+    from cga.world.robot import RobotModel
 
     return load_robot(path) if path else RobotModel()
 
@@ -245,7 +257,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _check_flags(args: argparse.Namespace) -> None:
     """Flags that are wrong whatever the files say, refused before anything is read or written."""
-    from cga.executors import check_address
+    from cga.pools import check_address
 
     for name, flag in (("output", "-o"), ("trajectory", "--trajectory"), ("plot", "--plot")):
         path = getattr(args, name, None)
@@ -397,9 +409,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from cga.sweep import load_sweep, run_sweep
-
     from cga.report import count
+    from cga.sweep import load_sweep, run_sweep
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
@@ -416,14 +427,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 @holding
 def _cmd_evolve(args: argparse.Namespace) -> int:
-    from cga.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, write_run
-    from cga.view.frontpage import write_front_page
-    from cga.files import atomic_write_text
     from cga.config import to_toml
+    from cga.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, write_run
+    from cga.files import atomic_write_text
     from cga.folder import EVOLVE
     from cga.progress import Progress
-
     from cga.tasks import load_task
+    from cga.view.frontpage import write_front_page
 
     if args.task is not None and args.task in ("paper-1", "paper-2", "paper-3"):
         args.config, args.task = args.task.removeprefix("paper-"), None  # the paper's task is its layout
@@ -509,10 +519,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from cga.report import plot_trajectory, trajectory_csv
 
     rec = _recorded(args)
-    program, arena, robot, key = rec.program, rec.arena, rec.robot, rec.key
+    arena, robot, key = rec.arena, rec.robot, rec.key
     trials, name = _task_trials(args, rec)
     if name is not None or trials.count > 1 or trials.walls or rec.reactive:
         return _simulate_task(args, rec, trials, name)
+    program = _machine_code_only(rec, "simulate")
     if args.evaluator == "fast":
         from cga.fast import FastEvaluator
         from cga.trials import Trials
@@ -554,7 +565,8 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
         from cga.fast import FastEvaluator
 
         fast = FastEvaluator(trials, memo=False)
-        runs = [fast.run(rec.program, rec.key, trial=t, record=record and t == shown) for t in range(trials.count)]
+        program = _machine_code_only(rec, "simulate")
+        runs = [fast.run(program, rec.key, trial=t, record=record and t == shown) for t in range(trials.count)]
     done = replayed(rec.program, trials, rec.key, runs=runs)
     label = name or rec.arena.name
     if args.trajectory:
@@ -662,12 +674,11 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
+    from cga.randomness import trial_key
     from cga.rcx.compiler import CompileError, CompilerMissing
     from cga.rcx.image import load_rcx
     from cga.rcx.verification import TOLERANCE, verify
     from cga.rcx.vm import VMError
-
-    from cga.randomness import trial_key
 
     rec = _recorded(args)
     _rcx_only(rec)
@@ -703,11 +714,25 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     return 0 if agree else 1
 
 
-def _download_check(rec: Recorded, robot: str | None, count: int):  # type: ignore[no-untyped-def]
+def _machine_code_only(rec: Recorded, command: str) -> Program:
+    """The recorded machine-code program, for the runners that take machine code only
+    (``simulate``'s single trial and its fast evaluator); a reactive controller (a
+    study's cell) goes to the trials' reference runner instead, and is refused here in
+    one line."""
+    from cga.controllers.reactive import ReactiveController
+
+    if isinstance(rec.program, ReactiveController):
+        raise InputError(str(rec.source), "", f"holds a reactive controller (a study cell of a method that "
+                                              f"evolves sensor-state segments or a network); this path of "
+                                              f"cga {command} runs the machine-code chromosome only")
+    return rec.program
+
+
+def _download_check(rec: Recorded, robot: str | None, count: int) -> tuple[Assessment | None, str]:
     """The check before download (issue 23): the success rate of ``rec`` in its own
     trials on the robot model in use, with ``robot``'s measured noise, else the
     ``noisy`` task's guesses; and the words that say which.  None for ``count`` 0."""
-    from cga.recorded import load_robot_noise
+    from cga.world.robotfile import load_robot_noise
     from cga.robustness import on_robot
     from cga.tasks import load_task
 
@@ -736,7 +761,8 @@ def _rcx_only(rec: Recorded) -> None:
 
 def _cmd_view(args: argparse.Namespace) -> int:
     from cga.files import atomic_write_text
-    from cga.view.frontpage import view_folder, write_front_page, write_run_replay
+    from cga.replays import view_folder, write_run_replay
+    from cga.view.frontpage import write_front_page
     from cga.view.replay import record_replay, replay_page
 
     folder = Path(args.program)
@@ -847,14 +873,15 @@ def _cmd_decode(args: argparse.Namespace) -> int:
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
-    from cga.folder import describe
+    from cga.show import describe
 
     print("\n".join(describe(args.folder)))
     return 0
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from cga.study import compare, load_study, quick
+    from cga.comparison import compare
+    from cga.study import load_study, quick
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the study's folder with --out")

@@ -48,12 +48,13 @@ from pathlib import Path
 
 from cga.config import build, load_toml, parse_toml
 from cga.errors import InputError
+from cga.files import read_text_file
 from cga.trials import COMBINE, FITNESS_FUNCTIONS, Trials
-from cga.world.noise import Noise
-from cga.world.arena import (ARENA_SIZE, START, Arena, builtin_layout, builtin_layout_text, layout_from_text,
-                             load_layout)
+from cga.world.arena import ARENA_SIZE, START, Arena, builtin_layout, builtin_layout_text, layout_from_text, load_layout
 from cga.world.generator import LayoutGenerator
+from cga.world.noise import Noise
 from cga.world.robot import LIGHT_TESTS, RobotModel
+from cga.world.robotfile import load_robot_noise
 
 __all__ = [
     "Task",
@@ -243,7 +244,6 @@ def load_task(name_or_path: str | Path) -> Task:
             if not found.is_file():
                 raise InputError(source, "key 'layout'", f"no such layout file {layout!r} "
                                  "(built-in layouts: 1, 2, 3, trap)")
-            from cga.programfile import read_text_file
 
             data = {**data, "layout_text": read_text_file(found)}
     return _checked(data, source)
@@ -253,8 +253,6 @@ def _robot_noise(name: str, source: str, folder: Path | None) -> dict[str, float
     """``noise = "my-robot.toml"``: the ``[noise]`` section of that robot model file (as
     ``cga calibrate --measurements`` writes it), found relative to the task file; the
     task records the magnitudes themselves, so a results folder does not need the file."""
-    from cga.recorded import load_robot_noise
-
     found = Path(name) if folder is None or Path(name).is_absolute() else folder / name
     if not found.is_file():
         raise InputError(source, "key 'noise'", f"no such robot model file {name!r} (or give a [noise] table)")
