@@ -25,11 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from cga.evaluator import ReferenceEvaluator
-from cga.experiment import run_seed
-from cga.fast import FastEvaluator
-from cga.fast.evaluator import warm_up
-from cga.ga import CyclicGA, GAConfig, random_population
+from cga.scoring.evaluator import ReferenceEvaluator
+from cga.experiments.experiment import run_seed
+from cga.scoring.fast import FastEvaluator
+from cga.scoring.fast.evaluator import warm_up
+from cga.methods.ga import CyclicGA, GAConfig, random_population
 from cga.randomness import draw_keys
 from cga.world.arena import load_layout
 
@@ -44,7 +44,7 @@ def _rate(fn, n: int, repeats: int) -> float:  # type: ignore[no-untyped-def]
 
 
 def _compile_cost() -> tuple[float, float]:
-    code = "from cga.fast.evaluator import warm_up; print(warm_up())"
+    code = "from cga.scoring.fast.evaluator import warm_up; print(warm_up())"
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         cold = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout)

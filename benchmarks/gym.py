@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from cga.controllers.reactive import STATES, ReactiveController, Sensing, state_of
-from cga.fast.evaluator import ReactiveEvaluator
+from cga.scoring.fast.evaluator import ReactiveEvaluator
 from cga.gym import ArenaEnv
 
 

@@ -9,7 +9,7 @@ the light, the evaluations each run needed to first log a best program that
 reaches it (:func:`cga.stats.first_success`; "never" counted as such), and the
 seconds spent in the method's own ask/tell against those in the evaluator.  Run
 ``r`` of the configuration in slot ``s`` has the seed of ``cga reproduce``'s run
-(:func:`cga.experiment.run_seed`), for every method: the same seeds, so step 0
+(:func:`cga.experiments.experiment.run_seed`), for every method: the same seeds, so step 0
 is the same 64 programs and keys for all three.  A few runs tell nothing about
 which method is better (issue 12's study has >= 15 seeds and the statistics);
 this is a smoke test of the machinery and a measure of its overhead.
@@ -24,10 +24,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from cga.experiment import run_seed
-from cga.fast import FastEvaluator
-from cga.fast.evaluator import warm_up
-from cga.ga import GAConfig, Scores
+from cga.experiments.experiment import run_seed
+from cga.scoring.fast import FastEvaluator
+from cga.scoring.fast.evaluator import warm_up
+from cga.methods.ga import GAConfig, Scores
 from cga.methods import (PAPER_BUDGET, CyclicGAMethod, Method, OnePlusLambda, OnePlusLambdaConfig, RandomSearch,
                          RandomSearchConfig, run)
 from cga.stats import first_success, median_first_success

@@ -3,7 +3,7 @@
     python benchmarks/neuro.py [--layouts 1,2,3] [--seed 1] [--budget 22464] [--timer 25000]
 
 For each method with its default settings and each configuration, one run with
-the seed of ``cga reproduce``'s run 1 there (:func:`cga.experiment.run_seed`):
+the seed of ``cga reproduce``'s run 1 there (:func:`cga.experiments.experiment.run_seed`):
 the seconds spent in the method (ask and tell: cma or neat-python, and the
 tabulation of every network into its policy table) against those in the compiled
 reactive evaluator, the evaluations, the steps, the final best fitness and whether
@@ -27,8 +27,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np
 
 from cga.controllers.reactive import Sensing
-from cga.experiment import run_seed
-from cga.fast.evaluator import ReactiveEvaluator
+from cga.experiments.experiment import run_seed
+from cga.scoring.fast.evaluator import ReactiveEvaluator
 from cga.methods.cma_es import CMAESConfig, cma_es
 from cga.methods.method import PAPER_BUDGET
 from cga.methods.neat_method import NEATConfig, neat_method

@@ -14,7 +14,7 @@ from __future__ import annotations
 import sys
 import time
 
-from cga.experiment import ExperimentConfig, RunTask, evolve_run, replace_config
+from cga.experiments.experiment import ExperimentConfig, RunTask, evolve_run, replace_config
 from cga.progress import Progress
 
 

@@ -36,12 +36,12 @@ from pathlib import Path
 
 import numpy as np
 
-from cga.evaluator import PooledEvaluator
-from cga.pools import local_pool
-from cga.experiment import ExperimentConfig, RunTask, evolve_run, random_baseline, run_seed
-from cga.fast import FastEvaluator
-from cga.fast.evaluator import OUT_FIELDS, warm_up
-from cga.ga import CyclicGA, GAConfig, random_population
+from cga.scoring.evaluator import PooledEvaluator
+from cga.experiments.pools import local_pool
+from cga.experiments.experiment import ExperimentConfig, RunTask, evolve_run, random_baseline, run_seed
+from cga.scoring.fast import FastEvaluator
+from cga.scoring.fast.evaluator import OUT_FIELDS, warm_up
+from cga.methods.ga import CyclicGA, GAConfig, random_population
 from cga.randomness import draw_keys
 from cga.world.arena import load_layout
 from cga.world.robot import RobotModel
@@ -97,13 +97,13 @@ def memo() -> None:
 
 
 def fixed_costs() -> None:
-    print(f"fixed: python -c 'import cga.experiment' {_fresh('import cga.experiment'):.2f} s wall; "
+    print(f"fixed: python -c 'import cga.experiments.experiment' {_fresh('import cga.experiments.experiment'):.2f} s wall; "
           f"python -c 'pass' {_fresh('pass'):.2f} s", flush=True)
-    load = _fresh("from cga.fast.evaluator import warm_up; warm_up()") - _fresh("import cga.fast.evaluator")
+    load = _fresh("from cga.scoring.fast.evaluator import warm_up; warm_up()") - _fresh("import cga.scoring.fast.evaluator")
     print(f"fixed: loading the compiled kernel from the cache {load:.2f} s per process", flush=True)
-    from cga.executor import run_program
-    from cga.program import Program
-    from cga.report import plot_fitness, render_trajectory
+    from cga.machine.executor import run_program
+    from cga.machine.program import Program
+    from cga.view.report import plot_fitness, render_trajectory
 
     arena = load_layout(2)
     ga = CyclicGA(GAConfig(generations=30), FastEvaluator(arena), run_seed(1, 1, 1))

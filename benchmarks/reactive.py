@@ -6,7 +6,7 @@ For each reactive controller kind (the single-loop CGA's open loop, a segment pe
 sensor state, a tabulated policy over the whole reading), random controllers of it
 (generation 0 of its method; for the policy, random tables) are run by the reference
 runner (:func:`cga.controllers.reactive_executor.run_reactive`) and by the kernel
-(:class:`cga.fast.evaluator.ReactiveEvaluator`), alternately in one process; the
+(:class:`cga.scoring.fast.evaluator.ReactiveEvaluator`), alternately in one process; the
 table gives each one's thread CPU time per evaluation and the median of the
 per-repeat ratios.  The machine is shared and noisy: medians of ``--repeats``.
 """
@@ -21,8 +21,8 @@ import numpy as np
 
 from cga.controllers.reactive import Sensing, policy_arrays
 from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
-from cga.evaluator import ReactiveReferenceEvaluator
-from cga.fast.evaluator import ReactiveEvaluator
+from cga.scoring.evaluator import ReactiveReferenceEvaluator
+from cga.scoring.fast.evaluator import ReactiveEvaluator
 from cga.randomness import draw_keys
 from cga.world.arena import load_layout
 

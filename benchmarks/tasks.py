@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cga.fast import FastEvaluator
-from cga.ga import random_population
-from cga.programfile import parse_scheme_many
+from cga.scoring.fast import FastEvaluator
+from cga.methods.ga import random_population
+from cga.machine.programfile import parse_scheme_many
 from cga.randomness import MASK64, TRIAL_STRIDE, draw_keys
 from cga.tasks import BUILTIN_TASKS, load_task
 

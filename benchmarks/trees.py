@@ -4,7 +4,7 @@ An old implementation stays runnable: ``git archive REV src`` is unpacked into a
 temporary folder, and each measurement runs in a fresh process with ``PYTHONPATH``
 set to the old tree or to this one.  The scripts run there find a module under the
 name it has in either house, before or after issue 21's move into layer folders
-(``cga.fast`` or ``cga.scoring.fast``), so one script measures both.
+(``cga.scoring.fast`` or ``cga.scoring.fast``), so one script measures both.
 """
 
 from __future__ import annotations

@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from cga.executor import run_program
-from cga.ga import random_population
-from cga.program import Program
-from cga.recorded import load_recorded, seed_key
-from cga.trace import Trace
-from cga.replays import write_layout_replay
+from cga.machine.executor import run_program
+from cga.methods.ga import random_population
+from cga.machine.program import Program
+from cga.experiments.recorded import load_recorded, seed_key
+from cga.machine.trace import Trace
+from cga.experiments.replays import write_layout_replay
 from cga.view.frontpage import run_folders, write_front_page
 from cga.view.replay import Replay, replay_page
 from cga.world.arena import load_layout

@@ -4,10 +4,10 @@ For each task (``unseen``, ``trap``, ``noisy``, ``wall-following``) and each of 
 seeds: one CGA run with the paper's settings (64 x 351 = 22,464 evaluations, §IV.D) and one random search
 with the same budget (22,464 random programs made as generation 0 is, the best by
 training fitness kept).  Both best programs are then judged on 200 trials they were
-not scored on (:func:`cga.robustness.assess`: the hidden test layouts of ``unseen``,
+not scored on (:func:`cga.tasks.robustness.assess`: the hidden test layouts of ``unseen``,
 fresh noise of ``noisy``, and for the noise-free ``trap`` and ``wall-following`` their
 one trial, which is their training trial).  Wall following succeeds at half the timer
-(``cga.trials.WALL_SUCCESS``); its training fitness is ticks moving along a wall.  The table gives, per method and task, the median test success rate
+(``cga.scoring.trials.WALL_SUCCESS``); its training fitness is ticks moving along a wall.  The table gives, per method and task, the median test success rate
 over the seeds with its IQR, the seeds whose best program succeeds in at least half
 of its test trials (with a 95 % Wilson interval), the two-sided Mann-Whitney U
 p-value of the test success rates (CGA against random search) and the Vargha-Delaney
@@ -38,13 +38,13 @@ from pathlib import Path
 
 import numpy as np
 
-from cga.experiment import run_seed
-from cga.fast import FastEvaluator
+from cga.experiments.experiment import run_seed
+from cga.scoring.fast import FastEvaluator
 from cga.files import atomic_write_text
-from cga.ga import CyclicGA, GAConfig, random_population
-from cga.program import Program
+from cga.methods.ga import CyclicGA, GAConfig, random_population
+from cga.machine.program import Program
 from cga.randomness import draw_keys
-from cga.robustness import assess
+from cga.tasks.robustness import assess
 from cga.stats import SuccessRate, mann_whitney, median_iqr, vargha_delaney_a12
 from cga.tasks import load_task
 

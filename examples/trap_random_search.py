@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 
-from cga.experiment import ExperimentConfig, random_baseline
+from cga.experiments.experiment import ExperimentConfig, random_baseline
 
 
 def main() -> None:

@@ -15,8 +15,8 @@ import argparse
 
 import numpy as np
 
-from cga.fast import FastEvaluator
-from cga.ga import random_population
+from cga.scoring.fast import FastEvaluator
+from cga.methods.ga import random_population
 from cga.randomness import draw_keys
 from cga.world.arena import load_layout
 

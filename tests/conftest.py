@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cga.programfile import load_program
-from cga.program import Program
+from cga.machine.programfile import load_program
+from cga.machine.program import Program
 from cga.world.arena import Arena, load_layout
 
 DATA = Path(__file__).parent / "data"

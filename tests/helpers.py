@@ -8,8 +8,8 @@ import time
 from pathlib import Path
 from typing import IO
 
-from cga.assembly import parse_text
-from cga.program import Program
+from cga.machine.assembly import parse_text
+from cga.machine.program import Program
 
 
 def asm(text: str) -> Program:
@@ -35,14 +35,14 @@ def require_tool(name: str) -> str:
 
 def listed_opcodes(source: str, target: str = "RCX") -> list[str]:
     """The opcode names of ``nqc -L``'s listing of NQC ``source``, in address order."""
-    from cga.rcx.compiler import list_nqc
+    from cga.robot.rcx.compiler import list_nqc
 
     return [line.split()[1] for line in list_nqc(source, target).splitlines() if line[:3].isdigit()]
 
 
 def small_experiment():  # type: ignore[no-untyped-def]
     """A tiny experiment (2 runs of 2 layouts, 3 generations of 12, 100 random programs, seed 7)."""
-    from cga.experiment import ExperimentConfig, replace_config
+    from cga.experiments.experiment import ExperimentConfig, replace_config
 
     return replace_config(ExperimentConfig(), runs=2, layouts=("1", "2"), generations=3, population=12,
                           baseline_programs=100, seed=7)

@@ -97,7 +97,7 @@ def test_export_writes_the_golden_nqc_or_prints_it(tmp_path, capsys) -> None:
 
 
 def test_export_carries_the_stamp_of_a_program_file(tmp_path, capsys) -> None:
-    from cga.programfile import load_program, to_json
+    from cga.machine.programfile import load_program, to_json
 
     p = tmp_path / "best.json"
     p.write_text(to_json(load_program(DATA / "figure1.scm"), {"seed": 5, "generation": 350, "fitness": 179999.9}))
@@ -128,9 +128,9 @@ def test_verify_agrees_on_figure1(capsys) -> None:
 
 
 def test_verify_exits_1_when_the_bytecode_does_something_else(tmp_path, capsys) -> None:
-    from cga.export.nqc import to_nqc
-    from cga.programfile import load_program
-    from cga.rcx.compiler import compile_nqc
+    from cga.robot.export.nqc import to_nqc
+    from cga.machine.programfile import load_program
+    from cga.robot.rcx.compiler import compile_nqc
     from tests.helpers import require_tool
 
     require_tool("nqc")
@@ -248,7 +248,7 @@ def test_plot_with_an_unknown_suffix_is_refused_before_running(tmp_path, capsys)
 
 
 def test_decode_keeps_the_header_in_every_format(tmp_path, capsys) -> None:
-    from cga.programfile import load_program, load_program_meta, to_json
+    from cga.machine.programfile import load_program, load_program_meta, to_json
 
     meta = {"seed": 5, "layout": "2", "generation": 350, "fitness": 179999.9}
     src = tmp_path / "best.json"
@@ -305,7 +305,7 @@ def test_version(capsys) -> None:
 
 def test_simulate_and_evolve_default_to_the_same_evaluator() -> None:
     from cga.cli import _parser
-    from cga.experiment import ExperimentConfig
+    from cga.experiments.experiment import ExperimentConfig
 
     args = _parser().parse_args(["simulate", "p.scm"])
     assert args.evaluator == ExperimentConfig().evaluator

@@ -6,8 +6,8 @@ import pytest
 
 from cga.config import build
 from cga.errors import InputError
-from cga.experiment import ExperimentConfig
-from cga.export.pybricks import PybricksSetup
+from cga.experiments.experiment import ExperimentConfig
+from cga.robot.export.pybricks import PybricksSetup
 from cga.tasks import Task
 from cga.world.arena import Layout
 from cga.world.robot import RobotModel

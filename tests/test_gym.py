@@ -17,8 +17,8 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from cga.controllers.reactive import STATES, ReactiveController, Sensing  # noqa: E402
 from cga.errors import InputError  # noqa: E402
-from cga.evaluation import MAX_FITNESS, Evaluation, fitness  # noqa: E402
-from cga.fast.evaluator import ReactiveEvaluator  # noqa: E402
+from cga.world.evaluation import MAX_FITNESS, Evaluation, fitness  # noqa: E402
+from cga.scoring.fast.evaluator import ReactiveEvaluator  # noqa: E402
 from cga.gym import ENV_ID, PERIOD_TICKS, ArenaEnv  # noqa: E402
 from cga.tasks import Task, load_task  # noqa: E402
 from cga.world.walls import SAMPLE_QUANTA  # noqa: E402

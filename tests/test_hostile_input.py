@@ -15,12 +15,12 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from cga.assembly import to_text
+from cga.machine.assembly import to_text
 from cga.config import to_toml
 from cga.errors import InputError
-from cga.experiment import ExperimentConfig, load_settings
-from cga.programfile import load_program, to_json
-from cga.sweep import load_sweep
+from cga.experiments.experiment import ExperimentConfig, load_settings
+from cga.machine.programfile import load_program, to_json
+from cga.experiments.sweep import load_sweep
 from cga.world.arena import load_layout
 
 DATA = Path(__file__).parent / "data"

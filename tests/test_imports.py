@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 import cga
-from cga.experiment import ExperimentConfig
-from cga.folder import REPRODUCE, claim
+from cga.experiments.experiment import ExperimentConfig
+from cga.experiments.folder import REPRODUCE, claim
 from cga.config import to_toml
 
 HEAVY = ("numba", "scipy", "matplotlib")

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy import stats as scipy_stats
 
-from cga.ga import CyclicGA, GAConfig, Scores
+from cga.methods.ga import CyclicGA, GAConfig, Scores
 from cga.stats import (
     SuccessRate,
     a12_magnitude,

@@ -188,7 +188,7 @@ def house(src: Path) -> tuple[dict[str, set[str]], dict[str, str] | None]:
     sys.path.insert(0, str(Path(__file__).parent))
     from relayer import new_name
 
-    renamed = {"cga.executors": "cga.pools"}  # renamed before the move (issue 21)
+    renamed = {"cga.executors": "cga.experiments.pools"}  # renamed before the move (issue 21)
     return g, {name: new_name(renamed.get(name, name)) for name in g}
 
 

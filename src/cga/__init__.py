@@ -3,7 +3,7 @@
 An implementation of Parker and Georgescu, "Using Cyclic Genetic Algorithms to
 Evolve Multi-Loop Control Programs".  The public API:
 
-* machine code and programs: :mod:`cga.isa`, :class:`Program`, :class:`Gene`,
+* machine code and programs: :mod:`cga.machine.isa`, :class:`Program`, :class:`Gene`,
   :func:`load_program`;
 * the world: :class:`Arena`, :func:`load_layout`, :class:`RobotModel`;
 * evaluation: :func:`run_program` (the reference), :class:`Evaluation`;
@@ -28,27 +28,27 @@ from typing import TYPE_CHECKING, Any
 #: or scipy until a command needs them.
 _NAMES = {
     "Arena": "cga.world.arena",
-    "CyclicGA": "cga.ga",
-    "Evaluation": "cga.evaluation",
-    "ExperimentConfig": "cga.experiment",
-    "GAConfig": "cga.ga",
-    "Gene": "cga.program",
-    "Program": "cga.program",
+    "CyclicGA": "cga.methods.ga",
+    "Evaluation": "cga.world.evaluation",
+    "ExperimentConfig": "cga.experiments.experiment",
+    "GAConfig": "cga.methods.ga",
+    "Gene": "cga.machine.program",
+    "Program": "cga.machine.program",
     "RobotModel": "cga.world.robot",
-    "fitness": "cga.evaluation",
+    "fitness": "cga.world.evaluation",
     "load_layout": "cga.world.arena",
-    "load_program": "cga.programfile",
-    "reproduce": "cga.experiment",
-    "run_program": "cga.executor",
+    "load_program": "cga.machine.programfile",
+    "reproduce": "cga.experiments.experiment",
+    "run_program": "cga.machine.executor",
 }
 
 if TYPE_CHECKING:
-    from cga.evaluation import Evaluation, fitness
-    from cga.executor import run_program
-    from cga.experiment import ExperimentConfig, reproduce
-    from cga.ga import CyclicGA, GAConfig
-    from cga.program import Gene, Program
-    from cga.programfile import load_program
+    from cga.world.evaluation import Evaluation, fitness
+    from cga.machine.executor import run_program
+    from cga.experiments.experiment import ExperimentConfig, reproduce
+    from cga.methods.ga import CyclicGA, GAConfig
+    from cga.machine.program import Gene, Program
+    from cga.machine.programfile import load_program
     from cga.world.arena import Arena, load_layout
     from cga.world.robot import RobotModel
 

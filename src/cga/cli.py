@@ -23,14 +23,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cga.errors import InputError, LimitError
-from cga.folder import holding
-from cga.pools import DependencyNotInstalled, open_executor
+from cga.experiments.folder import holding
+from cga.experiments.pools import DependencyNotInstalled, open_executor
 
 if TYPE_CHECKING:  # for the annotations only: ``cga --help`` imports what parsing needs, no more
-    from cga.folder import FolderKind
-    from cga.program import Program
-    from cga.recorded import Recorded
-    from cga.robustness import Assessment
+    from cga.experiments.folder import FolderKind
+    from cga.machine.program import Program
+    from cga.experiments.recorded import Recorded
+    from cga.tasks.robustness import Assessment
     from cga.world.robot import RobotModel
 
 __all__ = ["main"]
@@ -160,7 +160,7 @@ def _parser() -> argparse.ArgumentParser:
 
     p = _command(sub, "compare", "A study: methods x tasks x runs at one budget, and its report (issue 12).",
                  _RUN_FAILED)
-    p.add_argument("study", metavar="STUDY.toml", help="the study file (see cga.study, examples/compare/)")
+    p.add_argument("study", metavar="STUDY.toml", help="the study file (see cga.experiments.study, examples/compare/)")
     p.add_argument("--out", type=Path, help="results folder (default results/compare-seed<S>-<time>-<process id>)")
     p.add_argument("--resume", action="store_true", help="continue the interrupted study in --out")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
@@ -257,7 +257,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _check_flags(args: argparse.Namespace) -> None:
     """Flags that are wrong whatever the files say, refused before anything is read or written."""
-    from cga.pools import check_address
+    from cga.experiments.pools import check_address
 
     for name, flag in (("output", "-o"), ("trajectory", "--trajectory"), ("plot", "--plot")):
         path = getattr(args, name, None)
@@ -273,7 +273,7 @@ def _check_flags(args: argparse.Namespace) -> None:
             raise InputError("command line", "--scheduler", str(exc)) from None
     plot = getattr(args, "plot", None)
     if plot is not None:
-        from cga.report import figure_format
+        from cga.view.report import figure_format
 
         try:
             figure_format(plot)
@@ -330,8 +330,8 @@ def _tasks(text: str | None) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
 
 
 def _settings(args: argparse.Namespace, kind: FolderKind, **extra: object):  # type: ignore[no-untyped-def]
-    from cga.experiment import ExperimentConfig, load_settings, replace_config
-    from cga.folder import expect_kind
+    from cga.experiments.experiment import ExperimentConfig, load_settings, replace_config
+    from cga.experiments.folder import expect_kind
 
     if getattr(args, "resume", None):
         given = [f"--{f}" for f in _CHANGING_FLAGS if getattr(args, f, None) is not None]
@@ -361,7 +361,7 @@ def _settings(args: argparse.Namespace, kind: FolderKind, **extra: object):  # t
 
 def _progress(quiet: bool, label: str):  # type: ignore[no-untyped-def]
     from cga.progress import Progress
-    from cga.report import count
+    from cga.view.report import count
 
     def make(total: int, runs: int):  # type: ignore[no-untyped-def]
         bar = Progress(total, f"{label} ({count(runs, 'run')})", enabled=not quiet)
@@ -382,8 +382,8 @@ def _layouts(text: str | None) -> tuple[str, ...] | None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from cga.experiment import MemoTally, reproduce
-    from cga.folder import REPRODUCE
+    from cga.experiments.experiment import MemoTally, reproduce
+    from cga.experiments.folder import REPRODUCE
 
     if args.tasks is not None and args.layouts is not None:
         raise InputError("command line", "--tasks", "give --layouts or --tasks, not both")
@@ -409,8 +409,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from cga.report import count
-    from cga.sweep import load_sweep, run_sweep
+    from cga.view.report import count
+    from cga.experiments.sweep import load_sweep, run_sweep
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the sweep's folder with --out")
@@ -428,9 +428,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 @holding
 def _cmd_evolve(args: argparse.Namespace) -> int:
     from cga.config import to_toml
-    from cga.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, write_run
+    from cga.experiments.experiment import MemoTally, RunTask, claimed_tasks, evolve_run, open_folder, write_run
     from cga.files import atomic_write_text
-    from cga.folder import EVOLVE
+    from cga.experiments.folder import EVOLVE
     from cga.progress import Progress
     from cga.tasks import load_task
     from cga.view.frontpage import write_front_page
@@ -485,7 +485,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
 def _recorded(args: argparse.Namespace) -> Recorded:
     """What ``PROGRAM --config --robot --seed`` name: the program with its recorded
     layout, robot and key, each unless the command line gives it."""
-    from cga.recorded import load_recorded
+    from cga.experiments.recorded import load_recorded
 
     return load_recorded(args.program, args.config, args.robot, args.seed)
 
@@ -515,8 +515,8 @@ def _writing(path: str) -> Iterator[None]:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from cga.executor import run_program
-    from cga.report import plot_trajectory, trajectory_csv
+    from cga.machine.executor import run_program
+    from cga.view.report import plot_trajectory, trajectory_csv
 
     rec = _recorded(args)
     arena, robot, key = rec.arena, rec.robot, rec.key
@@ -525,8 +525,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         return _simulate_task(args, rec, trials, name)
     program = _machine_code_only(rec, "simulate")
     if args.evaluator == "fast":
-        from cga.fast import FastEvaluator
-        from cga.trials import Trials
+        from cga.scoring.fast import FastEvaluator
+        from cga.scoring.trials import Trials
         from cga.world.noise import Noise
 
         result = FastEvaluator(Trials((arena,), robot, rec.noise or Noise(),
@@ -554,15 +554,15 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
     (the trials' fitnesses combined, what the run recorded) first, then each trial."""
     import numpy as np
 
-    from cga.recorded import replayed
-    from cga.trials import run_trials
+    from cga.experiments.recorded import replayed
+    from cga.scoring.trials import run_trials
 
     shown = (args.trial or 1) - 1
     record = bool(args.trajectory or args.plot)
     if args.evaluator == "reference" or rec.reactive:
         runs = run_trials(rec.program, trials, rec.key, record=record)
     else:
-        from cga.fast import FastEvaluator
+        from cga.scoring.fast import FastEvaluator
 
         fast = FastEvaluator(trials, memo=False)
         program = _machine_code_only(rec, "simulate")
@@ -570,11 +570,11 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
     done = replayed(rec.program, trials, rec.key, runs=runs)
     label = name or rec.arena.name
     if args.trajectory:
-        from cga.report import trajectory_csv
+        from cga.view.report import trajectory_csv
 
         _emit(trajectory_csv(runs[shown]), args.trajectory)
     if args.plot:
-        from cga.report import plot_trajectory
+        from cga.view.report import plot_trajectory
 
         with _writing(args.plot):
             plot_trajectory(runs[shown], trials.arenas[shown], trials.robot, args.plot,
@@ -600,7 +600,7 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
 def _cmd_robustness(args: argparse.Namespace) -> int:
     import dataclasses
 
-    from cga.robustness import assess
+    from cga.tasks.robustness import assess
     from cga.tasks import load_task
 
     if not 1 <= args.trials <= 100_000:
@@ -623,9 +623,9 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     if args.own_layout:
         judged = dataclasses.replace(judged, task=f"{judged.task} in {rec.arena.name}")
     if args.plot:
-        from cga.report import figure_format, plot_tracks
-        from cga.robustness import assessment_trials
-        from cga.trials import trial_table
+        from cga.view.report import figure_format, plot_tracks
+        from cga.tasks.robustness import assessment_trials
+        from cga.scoring.trials import trial_table
 
         try:
             figure_format(args.plot)
@@ -646,9 +646,9 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from cga.config import load_toml
-    from cga.export import export
-    from cga.export.pybricks import setup_for
-    from cga.recorded import load_recorded
+    from cga.robot.export import export
+    from cga.robot.export.pybricks import setup_for
+    from cga.experiments.recorded import load_recorded
 
     rec = load_recorded(args.program, robot=args.robot)
     setup = None
@@ -675,10 +675,10 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_verify(args: argparse.Namespace) -> int:
     from cga.randomness import trial_key
-    from cga.rcx.compiler import CompileError, CompilerMissing
-    from cga.rcx.image import load_rcx
-    from cga.rcx.verification import TOLERANCE, verify
-    from cga.rcx.vm import VMError
+    from cga.robot.rcx.compiler import CompileError, CompilerMissing
+    from cga.robot.rcx.image import load_rcx
+    from cga.robot.rcx.verification import TOLERANCE, verify
+    from cga.robot.rcx.vm import VMError
 
     rec = _recorded(args)
     _rcx_only(rec)
@@ -733,7 +733,7 @@ def _download_check(rec: Recorded, robot: str | None, count: int) -> tuple[Asses
     trials on the robot model in use, with ``robot``'s measured noise, else the
     ``noisy`` task's guesses; and the words that say which.  None for ``count`` 0."""
     from cga.world.robotfile import load_robot_noise
-    from cga.robustness import on_robot
+    from cga.tasks.robustness import on_robot
     from cga.tasks import load_task
 
     if not 0 <= count <= 100_000:
@@ -751,7 +751,7 @@ def _download_check(rec: Recorded, robot: str | None, count: int) -> tuple[Asses
 def _rcx_only(rec: Recorded) -> None:
     """``verify`` runs NQC on the virtual RCX: a policy table (a network's cell) is refused in one line."""
     from cga.controllers.reactive import ReactiveController
-    from cga.export.reactive import refusal
+    from cga.robot.export.reactive import refusal
 
     why = refusal(rec.program, "nqc") if isinstance(rec.program, ReactiveController) else None
     if why is not None:
@@ -761,7 +761,7 @@ def _rcx_only(rec: Recorded) -> None:
 
 def _cmd_view(args: argparse.Namespace) -> int:
     from cga.files import atomic_write_text
-    from cga.replays import view_folder, write_run_replay
+    from cga.experiments.replays import view_folder, write_run_replay
     from cga.view.frontpage import write_front_page
     from cga.view.replay import record_replay, replay_page
 
@@ -803,7 +803,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 def _calibrate_measured(args: argparse.Namespace) -> int:
     """``cga calibrate --measurements FILE``: the model and its estimated noise, each with its interval."""
-    from cga.calibration import calibrate_measured, load_measurements
+    from cga.robot.calibration import calibrate_measured, load_measurements
     from cga.config import to_toml
     from cga.tasks import load_task
 
@@ -826,7 +826,7 @@ def _calibrate_measured(args: argparse.Namespace) -> int:
 
 
 def _cmd_calibrate(args: argparse.Namespace) -> int:
-    from cga.calibration import Measurements, calibrate, calibration_programs
+    from cga.robot.calibration import Measurements, calibrate, calibration_programs
     from cga.config import to_toml
     from cga.files import atomic_write_text
 
@@ -865,7 +865,7 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
 
 
 def _cmd_decode(args: argparse.Namespace) -> int:
-    from cga.programfile import load_program_meta, save_formats
+    from cga.machine.programfile import load_program_meta, save_formats
 
     program, meta = load_program_meta(args.program)
     sys.stdout.write(save_formats(program, meta)[{"text": ".txt", "scheme": ".scm", "json": ".json"}[args.to]])
@@ -873,15 +873,15 @@ def _cmd_decode(args: argparse.Namespace) -> int:
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
-    from cga.show import describe
+    from cga.experiments.show import describe
 
     print("\n".join(describe(args.folder)))
     return 0
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from cga.comparison import compare
-    from cga.study import load_study, quick
+    from cga.experiments.comparison import compare
+    from cga.experiments.study import load_study, quick
 
     if args.resume and not args.out:
         raise InputError("command line", "--resume", "give the study's folder with --out")
@@ -900,7 +900,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _results_folder(args: argparse.Namespace, seed: int, what: str) -> Path:
     """A command's results folder: ``--resume DIR``, ``--out``, or a fresh default name;
     kept in ``args.results`` for the messages of :func:`_what_is_kept`."""
-    from cga.experiment import run_folder_default
+    from cga.experiments.experiment import run_folder_default
 
     resume = args.resume if isinstance(args.resume, Path) else None
     args.results = resume or args.out or run_folder_default(Path("results"), seed, what)
@@ -911,7 +911,7 @@ def _what_is_kept(args: argparse.Namespace) -> str:
     """After a failure: what the results folder keeps and how to go on, for an
     unfinished folder of this command; nothing where no folder was begun, or where
     it is finished (never a ``--resume`` of a finished folder)."""
-    from cga.folder import KINDS, next_step, read_marker
+    from cga.experiments.folder import KINDS, next_step, read_marker
 
     folder: Path | None = getattr(args, "results", None)
     if folder is None or not folder.is_dir():
@@ -950,7 +950,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"cga: {exc}", file=sys.stderr)
         return 2
     except RuntimeError as exc:
-        from cga.experiment import WorkerFailure
+        from cga.experiments.experiment import WorkerFailure
 
         if not isinstance(exc, WorkerFailure):
             raise

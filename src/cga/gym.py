@@ -7,7 +7,7 @@ the sense-act loop of a reactive controller (§I's neural controllers, tabulated
 :class:`cga.controllers.reactive_executor.ControlLoop`, with the RCX's opcode
 times of §IV.C.  An agent whose choices are a function of the observation gives
 exactly, event for event, the track that the compiled
-:class:`cga.fast.evaluator.ReactiveEvaluator` gives for the same policy as a
+:class:`cga.scoring.fast.evaluator.ReactiveEvaluator` gives for the same policy as a
 table (``ReactiveController.policy(table, period)``; ``tests/test_gym.py``).
 
 Install it with the optional extra: ``pip install 'cga[gym]'``.  Importing this
@@ -76,11 +76,11 @@ except ImportError:  # pragma: no cover - the message is the point
 from cga.config import build
 from cga.controllers.reactive import CONTROL_PERIOD_TICKS, LIGHT_LEVELS, MOTOR_SIGNS, Sensing, check_period
 from cga.controllers.reactive_executor import ControlLoop
-from cga.evaluation import MAX_FITNESS, Evaluation
+from cga.world.evaluation import MAX_FITNESS, Evaluation
 from cga.randomness import MASK64, trial_key
-from cga.report import draw_arena, path_points
+from cga.view.report import draw_arena, path_points
 from cga.tasks import Task, load_task
-from cga.trials import Trials
+from cga.scoring.trials import Trials
 from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import SAMPLE_QUANTA
@@ -255,7 +255,7 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
 
     # ------------------------------------------------------------- the record
     def evaluation(self) -> Evaluation:
-        """The episode's record so far (:class:`cga.evaluation.Evaluation`, events with
+        """The episode's record so far (:class:`cga.world.evaluation.Evaluation`, events with
         ``record``): at the timer, what the evaluator gives for the same actions;
         ``instructions`` counts the steps, ``branches`` the changes of observation."""
         if self._loop is None:

@@ -321,7 +321,7 @@ def first_success(
 ) -> int | None:
     """The evaluations a run needed to first reach the light; ``None`` for never.
 
-    A run's log (``log.csv``, one :class:`cga.ga.GenerationRecord` a row) has one
+    A run's log (``log.csv``, one :class:`cga.methods.ga.GenerationRecord` a row) has one
     row per generation with the columns ``best_reached`` (did the generation's best
     program reach the light, ``docs/model.md`` item 19) and ``evaluations``
     (evaluations spent so far: the population, 64 in §IV.B, per generation).  The answer is the ``evaluations``

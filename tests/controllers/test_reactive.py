@@ -7,7 +7,7 @@ import pytest
 
 from cga.controllers.reactive import MOTOR_SIGNS, STATES, ReactiveController, Sensing, state_of
 from cga.controllers.reactive_executor import ControlLoop, run_reactive
-from cga.executor import STARTUP_OPCODES
+from cga.machine.executor import STARTUP_OPCODES
 from cga.world.arena import load_layout
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 

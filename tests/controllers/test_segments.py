@@ -6,9 +6,9 @@ import numpy as np
 
 from cga.controllers.reactive import Sensing
 from cga.controllers.segments import REPETITION_TICKS, SEGMENT_PER_STATE, SINGLE_LOOP, decode_gene
-from cga.evaluator import ReactiveReferenceEvaluator
-from cga.fast.evaluator import ReactiveEvaluator
-from cga.ga import CyclicGA, GAConfig
+from cga.scoring.evaluator import ReactiveReferenceEvaluator
+from cga.scoring.fast.evaluator import ReactiveEvaluator
+from cga.methods.ga import CyclicGA, GAConfig
 from cga.world.arena import load_layout
 from cga.world.robot import RobotModel
 

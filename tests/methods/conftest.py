@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cga.fast import FastEvaluator
-from cga.ga import Evaluate
+from cga.scoring.fast import FastEvaluator
+from cga.methods.ga import Evaluate
 from cga.world.arena import load_layout
 from cga.world.robot import RobotModel
 from tests.methods.helpers import SMALL, MakeMethod

@@ -7,8 +7,8 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from cga.checkpoint import history_arrays
-from cga.ga import GAConfig, GenerationRecord, Scores
+from cga.methods.checkpoint import history_arrays
+from cga.methods.ga import GAConfig, GenerationRecord, Scores
 from cga.methods import CyclicGAMethod, Method, OnePlusLambda, OnePlusLambdaConfig, RandomSearch, RandomSearchConfig
 from cga.methods.map_elites import MapElites, MapElitesConfig
 from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig

@@ -7,8 +7,8 @@ from collections.abc import Callable
 import numpy as np
 
 from cga.controllers.reactive import Sensing
-from cga.fast.evaluator import ReactiveEvaluator
-from cga.ga import Evaluate, Scores
+from cga.scoring.fast.evaluator import ReactiveEvaluator
+from cga.methods.ga import Evaluate, Scores
 from cga.methods.cma_es import CMAESConfig, CMAESMethod
 from cga.methods.neat_method import NEATConfig, NEATMethod
 from cga.methods.replayed import ReplayedSearch

@@ -9,7 +9,7 @@ from cga.config import build
 from cga.controllers.network import tabulate
 from cga.controllers.reactive import policy_arrays
 from cga.errors import InputError
-from cga.ga import Scores
+from cga.methods.ga import Scores
 from cga.methods.cma_es import CMAESConfig, CMAESMethod, cma_es
 
 

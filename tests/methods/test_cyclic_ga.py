@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from cga.checkpoint import ga_arrays, save_checkpoint
-from cga.ga import CyclicGA, GAConfig
+from cga.methods.checkpoint import ga_arrays, save_checkpoint
+from cga.methods.ga import CyclicGA, GAConfig
 from cga.methods import CyclicGAMethod, run
 from tests.methods.helpers import fingerprint
 

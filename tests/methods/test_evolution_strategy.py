@@ -7,7 +7,7 @@ import pytest
 
 from cga.config import build, parse_toml, to_toml
 from cga.errors import InputError
-from cga.ga import generation_rng, mutate
+from cga.methods.ga import generation_rng, mutate
 from cga.methods import OnePlusLambda, OnePlusLambdaConfig, run
 from cga.randomness import draw_keys
 from tests.methods.helpers import toy_evaluate

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 from cga.errors import InputError
-from cga.ga import GAConfig, Scores, generation_rng, mutate, random_population
+from cga.methods.ga import GAConfig, Scores, generation_rng, mutate, random_population
 from cga.methods import run
 from cga.methods.map_elites import MapElites, MapElitesConfig, archive_grid
 from cga.methods.registry import method_entry, method_settings
 from cga.randomness import draw_keys
-from cga.trials import Trials
+from cga.scoring.trials import Trials
 from cga.world.arena import load_layout
 
 
@@ -119,7 +119,7 @@ def test_the_files_are_the_archive_as_csv_and_its_heatmap(evaluate) -> None:
 def test_settings_and_a_missing_ribs_named_with_its_extra(tmp_path, monkeypatch) -> None:
     import importlib.util
 
-    from cga.study import load_study
+    from cga.experiments.study import load_study
 
     assert method_settings("map-elites", {"cells": 12}).cells == 12
     with pytest.raises(InputError, match="key 'cels'"):

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cga.ga import CyclicGA, GAConfig, generation_rng, random_population
+from cga.methods.ga import CyclicGA, GAConfig, generation_rng, random_population
 from cga.methods import (PAPER_BUDGET, CyclicGAMethod, OnePlusLambda, OnePlusLambdaConfig, RandomSearch,
                          RandomSearchConfig, run)
 from cga.methods.map_elites import MapElites, MapElitesConfig

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from cga.errors import InputError
-from cga.ga import GAConfig, Scores, generation_rng, random_population
-from cga.isa import CODE_BITS
+from cga.methods.ga import GAConfig, Scores, generation_rng, random_population
+from cga.machine.isa import CODE_BITS
 from cga.methods import CyclicGAMethod, run
 from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig, behaviour, novelty
 from cga.methods.registry import method_settings

@@ -7,7 +7,7 @@ import pytest
 
 from cga.config import build, parse_toml, to_toml
 from cga.errors import InputError
-from cga.ga import generation_rng, random_population
+from cga.methods.ga import generation_rng, random_population
 from cga.methods import RandomSearch, RandomSearchConfig, run
 from cga.randomness import draw_keys
 

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from cga.errors import InputError
-from cga.ga import GAConfig
+from cga.methods.ga import GAConfig
 from cga.methods import run
 from cga.methods.registry import METHODS, PAPER_METHOD, method_entry, method_settings
-from cga.trials import Trials
+from cga.scoring.trials import Trials
 from cga.world.arena import load_layout
 from cga.world.robot import RobotModel
 from tests.methods.helpers import fingerprint, toy_evaluate
@@ -38,7 +38,7 @@ def test_every_method_spends_exactly_the_study_budget(name: str, budget: int) ->
 
 def test_the_other_cgas_are_the_papers_ga_on_their_chromosomes() -> None:
     from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
-    from cga.ga import CyclicGA
+    from cga.methods.ga import CyclicGA
 
     for name, chromosome in (("single-loop-cga", SINGLE_LOOP), ("segment-cga", SEGMENT_PER_STATE)):
         entry = method_entry(name)
@@ -93,7 +93,7 @@ def test_the_neuroevolution_kinds_decode_with_the_runs_own_settings() -> None:
 def test_a_method_whose_package_is_missing_is_named_in_the_study_file(tmp_path, monkeypatch) -> None:
     import importlib.util
 
-    from cga.study import load_study
+    from cga.experiments.study import load_study
 
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "neat" else real(name, *a))

@@ -7,10 +7,10 @@ import random
 import numpy as np
 import pytest
 
-from cga.checkpoint import load_checkpoint, save_checkpoint
+from cga.methods.checkpoint import load_checkpoint, save_checkpoint
 from cga.controllers.reactive import Sensing
-from cga.evaluator import ReactiveReferenceEvaluator
-from cga.fast.evaluator import ReactiveEvaluator
+from cga.scoring.evaluator import ReactiveReferenceEvaluator
+from cga.scoring.fast.evaluator import ReactiveEvaluator
 from tests.methods.helpers import assert_same_state, fingerprint, through_npz
 from tests.methods.neuro import NEURO, MakeNeuro, drive, evaluator_of, reactive_evaluate
 
@@ -105,7 +105,7 @@ def test_a_short_run_improves_on_its_first_step(make: MakeNeuro) -> None:
 
 def test_a_checkpoint_file_resumes_the_run_to_the_same_bytes(make: MakeNeuro, reactive: ReactiveEvaluator,
                                                              tmp_path) -> None:
-    """Through cga.checkpoint's files (the ``.npz`` and its manifest), as a run folder's checkpoint."""
+    """Through cga.methods.checkpoint's files (the ``.npz`` and its manifest), as a run folder's checkpoint."""
     whole = make(np.random.SeedSequence(6))
     drive(whole, evaluator_of(whole, reactive))
     first = make(np.random.SeedSequence(6))

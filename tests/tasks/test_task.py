@@ -12,7 +12,7 @@ import pytest
 
 from cga.config import build, to_toml
 from cga.errors import InputError
-from cga.evaluation import fitness
+from cga.world.evaluation import fitness
 from cga.tasks import BUILTIN_TASKS, Noise, Task, load_task
 from cga.world.arena import START, Arena, load_layout
 from cga.world.reachability import farthest_needed

@@ -15,10 +15,10 @@ from typing import Any
 import pytest
 
 from cga.cli import main
-from cga.executor import run_program
-from cga.program import Program
-from cga.recorded import Recorded, load_recorded
-from cga.trace import Trace
+from cga.machine.executor import run_program
+from cga.machine.program import Program
+from cga.experiments.recorded import Recorded, load_recorded
+from cga.machine.trace import Trace
 from cga.view.replay import listing_lines
 from cga.world.robot import QUANTA_PER_TICK
 from tests.helpers import asm, require_tool
@@ -264,7 +264,7 @@ def test_view_of_a_program_file_and_a_run_folder(browser, results, tmp_path, cap
     assert main(["view", str(DATA / "figure1.scm"), "--config", "3", "-o", str(out)]) == 0
     page = Page(browser, out)
     assert page.page.locator("#listing").inner_text().rstrip("\n") == \
-        __import__("cga.assembly", fromlist=["to_text"]).to_text(load_recorded(DATA / "figure1.scm").program).rstrip("\n")
+        __import__("cga.machine.assembly", fromlist=["to_text"]).to_text(load_recorded(DATA / "figure1.scm").program).rstrip("\n")
     page.close(tmp_path / "f1.png")
     run = results / "config3" / "run-1"
     assert main(["view", str(run), "-o", str(tmp_path / "run.html")]) == 0

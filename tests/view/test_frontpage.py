@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from cga.cli import main
-from cga.sweep import load_sweep, run_sweep
+from cga.experiments.sweep import load_sweep, run_sweep
 from cga.view.replay import tracks_of_page
 
 
@@ -73,8 +73,8 @@ def test_a_results_folder_is_viewed_as_recorded(tmp_path, capsys, argv) -> None:
 
 
 def test_resuming_a_folder_whose_runs_have_no_replay_writes_them(tmp_path) -> None:
-    from cga.experiment import ExperimentConfig, reproduce
-    from cga.ga import GAConfig
+    from cga.experiments.experiment import ExperimentConfig, reproduce
+    from cga.methods.ga import GAConfig
 
     config = ExperimentConfig(seed=4, runs=2, layouts=("1",), baseline_programs=0, checkpoint_every=0,
                               ga=GAConfig(generations=1, population=8))

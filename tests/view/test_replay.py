@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from cga.program import N_GENES
-from cga.recorded import load_recorded
-from cga.trace import LOOP_BACK
+from cga.machine.program import N_GENES
+from cga.experiments.recorded import load_recorded
+from cga.machine.trace import LOOP_BACK
 from cga.view.replay import listing_lines, record_replay, replay_page, tracks_of_page, tracks_text
 from cga.world.arena import Arena
 
@@ -32,7 +32,7 @@ def test_tracks_move_between_pages_unchanged_and_any_title_is_safe() -> None:
 
 
 def test_the_listing_lines_are_decodes_and_each_step_has_its_line(figure1) -> None:
-    from cga.assembly import to_text
+    from cga.machine.assembly import to_text
 
     lines, line_of = listing_lines(figure1)
     assert "\n".join(lines) + "\n" == to_text(figure1)

@@ -39,8 +39,8 @@ def test_every_generated_layout_is_five_one_foot_obstacles_between_start_and_lig
         assert 0.0 <= x0 and 0.0 <= y0 and x1 <= ARENA_SIZE and y1 <= ARENA_SIZE
         assert not (x0 <= START[0] <= x1 and y0 <= START[1] <= y1)
     for o in layout.obstacles:
-        t, d = placement(o.center)
-        assert NEAR <= t <= FAR and abs(d) <= SPREAD
+        t, d = placement(o.center)  # recovered from the centre: exact but for rounding (seed 2317: 0.2 - 1 ulp)
+        assert NEAR - 1e-9 <= t <= FAR + 1e-9 and abs(d) <= SPREAD + 1e-6
     assert disc_clear(arena.rects, LIGHT, 20.0)
     assert any(blocks_line(r, START[:2], LIGHT) for r in arena.rects)
     assert solvable(arena.rects, START[:2], LIGHT, 20.0)

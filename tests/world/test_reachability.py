@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from cga.evaluation import fitness
+from cga.world.evaluation import fitness
 from cga.world.arena import START, load_layout
 from cga.world.reachability import GRID_STEP, disc_clear, farthest_needed, free_grid, solvable
 

@@ -18,7 +18,7 @@ with (§VII) evolve other controllers, which are all one thing here: a table of
   action per state of the whole reading is a reactive network (§I).
 
 :mod:`cga.controllers.reactive_executor` runs one (the specification), the
-compiled evaluator (:mod:`cga.fast.evaluator`) runs many; what each step costs in
+compiled evaluator (:mod:`cga.scoring.fast.evaluator`) runs many; what each step costs in
 RCX time is said there and in ``docs/model.md``.
 """
 

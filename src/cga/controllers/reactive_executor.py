@@ -1,16 +1,16 @@
 """The reference runner of reactive controllers: the specification (issue 12, §IV.C).
 
 A :class:`cga.controllers.reactive.ReactiveController`'s time is counted as
-:mod:`cga.executor` counts the machine code's: one opcode time
+:mod:`cga.machine.executor` counts the machine code's: one opcode time
 (``RobotModel.opcode_ticks``) per bytecode that its NQC translation
-(:mod:`cga.export.reactive`) executes, the effect at its end, plus each ``Wait``.
+(:mod:`cga.robot.export.reactive`) executes, the effect at its end, plus each ``Wait``.
 For the single-loop and the segment controllers these are the compiled program's
-counts (``tests/export/test_reactive.py`` checks them against ``nqc``'s listings,
-``tests/rcx/test_reactive_equivalence.py`` runs the bytecode in the virtual RCX);
+counts (``tests/robot/export/test_reactive.py`` checks them against ``nqc``'s listings,
+``tests/robot/rcx/test_reactive_equivalence.py`` runs the bytecode in the virtual RCX);
 a policy over the whole reading has no RCX translation (20,402 states), so its
 sensing costs are the model's (``docs/model.md`` item 50).
 
-* Start: the 8 opcodes every translation runs (:data:`cga.executor.STARTUP_OPCODES`).
+* Start: the 8 opcodes every translation runs (:data:`cga.machine.executor.STARTUP_OPCODES`).
 * Each step, until the timer (25000 ticks, §IV.C):
 
   1. **Sense**, as :class:`cga.controllers.reactive.Sensing` asks: nothing; or
@@ -29,15 +29,15 @@ sensing costs are the model's (``docs/model.md`` item 50).
 :class:`ControlLoop` is that loop taken apart: :meth:`ControlLoop.sense` and
 :meth:`ControlLoop.act`, so that :mod:`cga.gym` steps the same robot one control
 period at a time.  The compiled evaluator mirrors :func:`run_reactive` statement
-for statement (``tests/fast/test_evaluator.py``).
+for statement (``tests/scoring/fast/test_evaluator.py``).
 """
 
 from __future__ import annotations
 
 from cga.controllers.reactive import ReactiveController, Sensing, state_of, trace_position
-from cga.evaluation import Evaluation
-from cga.executor import STARTUP_OPCODES
-from cga.trace import Trace
+from cga.world.evaluation import Evaluation
+from cga.machine.executor import STARTUP_OPCODES
+from cga.machine.trace import Trace
 from cga.world.arena import Arena
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
@@ -56,7 +56,7 @@ class ControlLoop:
         record: keep the trajectory events.
         noise: the robot's departures from the model (None: none).
         walls: count the wall-following samples.
-        trace: report each sensor reading to it (:mod:`cga.trace`); the events are then kept too.
+        trace: report each sensor reading to it (:mod:`cga.machine.trace`); the events are then kept too.
     """
 
     def __init__(self, arena: Arena, robot: RobotModel | None = None, key: int = 0, record: bool = False,

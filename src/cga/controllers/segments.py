@@ -3,7 +3,7 @@
 Both are rows of 9-bit *action genes*, like the machine code's instructions
 (§IV.B), so the paper's GA operators apply to them unchanged: bit flips at
 1/300, replacement by a random gene at 1/5000, one-point crossover at gene
-boundaries (:class:`cga.ga.CyclicGA` with :class:`SegmentChromosome`).
+boundaries (:class:`cga.methods.ga.CyclicGA` with :class:`SegmentChromosome`).
 
 An action gene, bit 0 the lowest:
 

@@ -1,7 +1,7 @@
 """Optimizers behind one ask/tell interface (issue 12): the paper's GA and the methods a
 study compares with it, over the machine code or a reactive controller's chromosome.
 
-* :mod:`cga.ga`: the cyclic GA itself, its operators and observers (§IV.B);
+* :mod:`cga.methods.ga`: the cyclic GA itself, its operators and observers (§IV.B);
 
 * :mod:`cga.methods.method`: the interface (:class:`Method`), the loop (:func:`run`),
   the shared budget (:data:`PAPER_BUDGET`, 64 x 351 = 22,464 evaluations);
@@ -16,7 +16,7 @@ study compares with it, over the machine code or a reactive controller's chromos
 * :mod:`cga.methods.replayed`: the searches driven by a library, resumed by replay;
 * :mod:`cga.methods.registry`: the methods a study can name.
 
-A method's checkpoints are :mod:`cga.checkpoint`'s.
+A method's checkpoints are :mod:`cga.methods.checkpoint`'s.
 """
 
 from cga.methods.cyclic_ga import CyclicGAMethod

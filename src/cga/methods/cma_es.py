@@ -15,7 +15,7 @@ implementation) searches the ``6 * hidden + 2`` weights of the network of
   and 22,464 = 13 x 1,728, so the paper's budget is whole steps);
 * fitness is maximized (Equation (1), §IV.B); cma minimizes, so it is told ``-fitness``;
 * randomness: cma draws its normal samples through its ``randn`` option, which
-  is given the step's generator (:func:`cga.ga.generation_rng`); its ``seed``
+  is given the step's generator (:func:`cga.methods.ga.generation_rng`); its ``seed``
   option is NaN, so it never seeds or reads NumPy's global state (tested);
 * the library's stop conditions (``es.stop()``) are not used: the run spends
   the whole budget, as every method of a comparison does.  Its log files and

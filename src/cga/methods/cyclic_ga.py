@@ -1,10 +1,10 @@
 """The paper's multi-loop cyclic GA (§IV.B) behind the method interface (issue 12, item 1).
 
-:class:`CyclicGAMethod` hands :meth:`cga.ga.CyclicGA.ask` and
-:meth:`cga.ga.CyclicGA.tell` through, so it makes exactly the generations,
-keys and records of :meth:`cga.ga.CyclicGA.run` (tested bit for bit).  Its
+:class:`CyclicGAMethod` hands :meth:`cga.methods.ga.CyclicGA.ask` and
+:meth:`cga.methods.ga.CyclicGA.tell` through, so it makes exactly the generations,
+keys and records of :meth:`cga.methods.ga.CyclicGA.run` (tested bit for bit).  Its
 budget is the GA's evaluations, ``population * (generations + 1)``; its state
-holds the arrays of a GA checkpoint (:func:`cga.checkpoint.ga_arrays`) with the
+holds the arrays of a GA checkpoint (:func:`cga.methods.checkpoint.ga_arrays`) with the
 generation and the evaluations.
 """
 
@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from cga.checkpoint import ga_arrays, restore_ga
-from cga.ga import MACHINE_CODE_CHROMOSOME, Chromosome, CyclicGA, GAConfig, GenerationRecord, Scores
+from cga.methods.checkpoint import ga_arrays, restore_ga
+from cga.methods.ga import MACHINE_CODE_CHROMOSOME, Chromosome, CyclicGA, GAConfig, GenerationRecord, Scores
 from cga.methods.method import State, budget_of
 
 __all__ = ["CyclicGAMethod"]

@@ -7,7 +7,7 @@ What it asks: do the GA's population and crossover matter?  So it is the GA
   (with the same run seed, the very same programs and keys); the best is the
   first parent.
 * Each later step makes ``children`` (lambda, 63) children, each a copy of the
-  parent mutated by :func:`cga.ga.mutate` with the paper's rates (each of the 392
+  parent mutated by :func:`cga.methods.ga.mutate` with the paper's rates (each of the 392
   bits flips with probability 1/300, then each of the 42 instructions is
   replaced from the pool with probability 1/5000), or the rates given.  No
   crossover, no population.
@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cga.ga import GAConfig, Scores, mutate, random_population
+from cga.methods.ga import GAConfig, Scores, mutate, random_population
 from cga.methods.method import PAPER_BUDGET, IncumbentSearch, check_budget
 
 __all__ = ["OnePlusLambdaConfig", "OnePlusLambda"]

@@ -12,7 +12,7 @@ The `ribs` package's archive and scheduler, with an emitter of cga's own:
   ask draws random programs exactly as the GA's generation 0 (with the same run
   seed, the very same programs and keys); after that, each program of a batch is
   an elite drawn uniformly from the archive (in ribs's storage order), mutated with
-  the paper's operator and rates (:func:`cga.ga.mutate`: bit flips 1/300,
+  the paper's operator and rates (:func:`cga.methods.ga.mutate`: bit flips 1/300,
   instruction replacement 1/5000).
   No crossover: MAP-Elites' variation is one parent's.
 * coverage (the share of cells filled) and QD score (the sum of the elites'
@@ -24,7 +24,7 @@ The `ribs` package's archive and scheduler, with an emitter of cga's own:
   elite), with the key of that evaluation; the step's record reports it, so
   ``best`` never decreases.
 * randomness: every draw of a step (the elites picked, the mutations, the keys)
-  comes from the step's generator (:func:`cga.ga.generation_rng`); the archive gets
+  comes from the step's generator (:func:`cga.methods.ga.generation_rng`); the archive gets
   a seed of its own from the run's seed sequence, so ribs never reads NumPy's
   global state.
 
@@ -45,12 +45,12 @@ import numpy as np
 
 from cga.errors import InputError
 from cga.files import atomic_write_bytes
-from cga.ga import GAConfig, GenerationRecord, Scores
+from cga.methods.ga import GAConfig, GenerationRecord, Scores
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.novelty_search import behaviour
 from cga.methods.replayed import ReplayedSearch
-from cga.report import draw_arena, figure_bytes
-from cga.trials import Trials
+from cga.view.report import draw_arena, figure_bytes
+from cga.scoring.trials import Trials
 from cga.world.arena import ARENA_SIZE, layout_slug
 
 if TYPE_CHECKING:

@@ -6,19 +6,19 @@ ask and tell, as the `cma`, pyribs and evosax optimizers do:
 * :meth:`Method.ask` gives the next batch, ``(n, 7, 7)`` int16, with one 64-bit
   evaluation key per program, ``(n,)`` uint64 (the ``Wait(Random(50))`` draws of
   an evaluation come from its key, :mod:`cga.randomness`);
-* the caller scores the batch with any evaluator (:mod:`cga.evaluator`);
-* :meth:`Method.tell` takes the :class:`cga.ga.Scores` and returns the step's
-  :class:`cga.ga.GenerationRecord`, the very record the GA logs, so ``log.csv``
+* the caller scores the batch with any evaluator (:mod:`cga.scoring.evaluator`);
+* :meth:`Method.tell` takes the :class:`cga.methods.ga.Scores` and returns the step's
+  :class:`cga.methods.ga.GenerationRecord`, the very record the GA logs, so ``log.csv``
   has the same columns for every method.
 
 :func:`run` is the loop, with observers (``on_generation(method, record)``) as
-:class:`cga.ga.CyclicGA` calls them.  A method's :meth:`Method.state` is plain
+:class:`cga.methods.ga.CyclicGA` calls them.  A method's :meth:`Method.state` is plain
 arrays and ints, so it goes into an ``.npz`` (loaded with
 ``allow_pickle=False``) and :meth:`Method.restore` resumes the run to the same
 bytes.
 
 Randomness: one :class:`numpy.random.SeedSequence` per run; step ``g`` draws
-from :func:`cga.ga.generation_rng` ``(seed, g)``, first the programs, then their
+from :func:`cga.methods.ga.generation_rng` ``(seed, g)``, first the programs, then their
 keys, as a GA generation does.  So a step depends on the seed, the step number
 and the state, never on global random state, and with the same run seed every
 method's step 0 that draws 64 random programs is the GA's generation 0, program
@@ -39,11 +39,11 @@ from typing import Generic, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
-from cga.checkpoint import Resumable, State, history_arrays, history_records, scores_arrays, scores_from_arrays
-from cga.ga import Evaluate, GAConfig, GenerationRecord, Scores, generation_rng, notify
-from cga.program import GENE_LENGTH, N_GENES
+from cga.methods.checkpoint import Resumable, State, history_arrays, history_records, scores_arrays, scores_from_arrays
+from cga.methods.ga import Evaluate, GAConfig, GenerationRecord, Scores, generation_rng, notify
+from cga.machine.program import GENE_LENGTH, N_GENES
 from cga.randomness import draw_keys
-from cga.trials import Trials
+from cga.scoring.trials import Trials
 
 __all__ = ["PAPER_BUDGET", "State", "Method", "Reporting", "Budgeted", "Incumbent", "IncumbentSearch", "best_so_far",
            "check_budget", "budget_of", "run"]
@@ -60,7 +60,7 @@ PAPER_BUDGET = budget_of(GAConfig())
 @runtime_checkable
 class Method(Resumable, Protocol):
     """An optimizer over the ``(7, 7)`` chromosome, driven by ask and tell; its
-    seed, counters, ``state()`` and ``restore()`` are :class:`cga.checkpoint.Resumable`'s.
+    seed, counters, ``state()`` and ``restore()`` are :class:`cga.methods.checkpoint.Resumable`'s.
 
     Attributes:
         budget: evaluations the run may spend.
@@ -103,7 +103,7 @@ class Reporting(Protocol):
 
 def run(method: Method, evaluate: Evaluate, observers: Sequence[object] = ()) -> list[GenerationRecord]:
     """Ask, evaluate and tell until ``method`` is done; call each observer's
-    ``on_generation(method, record)`` after every step, as :meth:`cga.ga.CyclicGA.run`
+    ``on_generation(method, record)`` after every step, as :meth:`cga.methods.ga.CyclicGA.run`
     does.  Returns the method's history."""
     while not method.done:
         record = method.tell(evaluate(*method.ask()))

@@ -16,9 +16,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from ribs.emitters import EmitterBase
 
-from cga.ga import mutate, random_population
-from cga.isa import CODE_BITS
-from cga.program import GENE_LENGTH, N_GENES, REPEAT_BITS
+from cga.methods.ga import mutate, random_population
+from cga.machine.isa import CODE_BITS
+from cga.machine.program import GENE_LENGTH, N_GENES, REPEAT_BITS
 
 __all__ = ["PaperMutation"]
 
@@ -28,7 +28,7 @@ _SHAPE = (N_GENES, 1 + GENE_LENGTH)
 class PaperMutation(EmitterBase):
     """Random programs while the archive is empty (drawn as the GA's generation 0),
     then elites drawn uniformly from the archive, each mutated with the paper's operator
-    (:func:`cga.ga.mutate`: every bit flips with ``bit_flip_rate``, then every
+    (:func:`cga.methods.ga.mutate`: every bit flips with ``bit_flip_rate``, then every
     instruction is replaced from the pool with ``replace_rate``).
 
     Args:

@@ -26,7 +26,7 @@ never lets it: for building the first population and for each step's
 reproduction, every ``neat`` module's reference to :mod:`random` (the module, or
 its functions imported by name) is pointed at a private :class:`random.Random`
 seeded from the run's seed sequence (the step's generator,
-:func:`cga.ga.generation_rng`), and put back afterwards (:func:`private_random`).
+:func:`cga.methods.ga.generation_rng`), and put back afterwards (:func:`private_random`).
 So two runs interleaved give the bytes of the two run one after the other (tested).
 
 Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay with the recorded

@@ -3,7 +3,7 @@
 The paper's GA (§IV.B), with one change: selection rewards a program for doing
 something new, not for ending near the light.
 
-* Operators and rates are the GA's, reused (:func:`cga.ga.breed`): generation 0
+* Operators and rates are the GA's, reused (:func:`cga.methods.ga.breed`): generation 0
   drawn as the GA's (with the same run seed, the very same programs and keys),
   roulette wheel, one-point crossover at gene boundaries, bit flips 1/300,
   instruction replacement 1/5000, one elite copied and evaluated again; but the
@@ -29,7 +29,7 @@ A study records :meth:`NoveltySearch.summary` in ``run.json`` and draws the arch
 over the arena (``novelty.png``).  State: plain arrays (the population, its novelty, the archive, the threshold and
 its counters, the best so far and the log), so a checkpoint resumes it to the
 same bytes.  Every draw comes from the step's generator
-(:func:`cga.ga.generation_rng`); nothing else is random.
+(:func:`cga.methods.ga.generation_rng`); nothing else is random.
 """
 
 from __future__ import annotations
@@ -38,11 +38,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cga.checkpoint import State
-from cga.ga import GAConfig, GenerationRecord, Scores, breed, random_population
+from cga.methods.checkpoint import State
+from cga.methods.ga import GAConfig, GenerationRecord, Scores, breed, random_population
 from cga.methods.method import PAPER_BUDGET, IncumbentSearch, best_so_far, check_budget
-from cga.report import draw_arena, figure_bytes
-from cga.trials import Trials
+from cga.view.report import draw_arena, figure_bytes
+from cga.scoring.trials import Trials
 
 __all__ = ["NoveltySearchConfig", "NoveltySearch", "behaviour", "novelty"]
 
@@ -105,7 +105,7 @@ class NoveltySearchConfig:
 
 def behaviour(scores: Scores) -> np.ndarray:
     """The behaviour of each evaluation: its final position, ``(n, 2)`` float64 arena units
-    (:class:`cga.ga.Scores` carries trial 0's; one trial is the paper's evaluation)."""
+    (:class:`cga.methods.ga.Scores` carries trial 0's; one trial is the paper's evaluation)."""
     return np.column_stack([np.asarray(scores.x, dtype=np.float64), np.asarray(scores.y, dtype=np.float64)])
 
 

@@ -1,7 +1,7 @@
 """Random search: the chance baseline of the comparison, as a method (issue 12, item 2).
 
 Each step draws a batch of programs exactly as the GA's generation 0 is drawn
-(§IV.B, :func:`cga.ga.random_population`: loop counts of 2 random bits, each
+(§IV.B, :func:`cga.methods.ga.random_population`: loop counts of 2 random bits, each
 instruction one of the 19 pool instructions with probability 1/19, a branch's
 free target bits random) with their keys (:func:`cga.randomness.draw_keys`), and
 keeps the best program so far.  A step's record reports that best so far, so its
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cga.ga import Scores, random_population
+from cga.methods.ga import Scores, random_population
 from cga.methods.method import PAPER_BUDGET, IncumbentSearch, best_so_far, check_budget
 
 __all__ = ["RandomSearchConfig", "RandomSearch"]

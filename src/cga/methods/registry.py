@@ -4,13 +4,13 @@ Each entry says which settings a method takes (a frozen dataclass that
 :func:`cga.config.build` reads from a study's ``[settings.NAME]`` table, unknown
 keys rejected), how to make the method from its settings, a run's seed sequence and
 the study's evaluation budget, and on which controller kind
-(:class:`cga.controllers.kind.ControllerKind`) it searches.  The study code
-(:mod:`cga.study`) knows methods only through this table, so a method on another
+(:class:`cga.kinds.kind.ControllerKind`) it searches.  The study code
+(:mod:`cga.experiments.study`) knows methods only through this table, so a method on another
 chromosome joins a study by one :func:`register_method` call in this module (or in
 a module this one imports: worker processes see what importing it registers).
 
 Built in, on the machine code: ``cyclic-ga`` (the paper's GA, §IV.B,
-:class:`cga.ga.GAConfig`; the budget sets its generations, ``budget / population - 1``,
+:class:`cga.methods.ga.GAConfig`; the budget sets its generations, ``budget / population - 1``,
 so the budget must be a multiple of its population), ``random-search``,
 ``one-plus-lambda``, ``novelty-search`` and ``map-elites``; the paper's GA on the
 chromosomes of Parker's earlier CGAs, ``single-loop-cga`` and ``segment-cga``
@@ -32,13 +32,13 @@ from typing import Any
 import numpy as np
 
 from cga.config import build
-from cga.controllers.kind import ControllerKind
-from cga.controllers.machine_code import MACHINE_CODE_KIND
+from cga.kinds.kind import ControllerKind
+from cga.kinds.machine_code import MACHINE_CODE_KIND
 from cga.controllers.reactive import Sensing
-from cga.controllers.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND, ReactiveKind
+from cga.kinds.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND, ReactiveKind
 from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
 from cga.errors import InputError
-from cga.ga import GAConfig
+from cga.methods.ga import GAConfig
 from cga.methods.cma_es import CMAESConfig, CMAESMethod
 from cga.methods.cma_es import decode as decode_weights
 from cga.methods.cyclic_ga import CyclicGAMethod

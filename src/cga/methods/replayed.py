@@ -6,7 +6,7 @@ arrays.  So a checkpoint does not save those objects: it saves the scores of
 every step told (a few floats per evaluation), and :meth:`ReplayedSearch.restore`
 builds the optimizer again from the run's seed and replays ask and tell with the
 recorded scores, without evaluating anything.  Every random draw of a step comes
-from the step's generator (:func:`cga.ga.generation_rng`), so the replayed
+from the step's generator (:func:`cga.methods.ga.generation_rng`), so the replayed
 optimizer is the very one that was checkpointed, bit for bit (tested).
 
 The record of a step reports the best controller so far (as random search's),
@@ -23,8 +23,8 @@ from abc import abstractmethod
 
 import numpy as np
 
-from cga.checkpoint import State, scores_arrays, scores_from_arrays
-from cga.ga import GenerationRecord, Scores
+from cga.methods.checkpoint import State, scores_arrays, scores_from_arrays
+from cga.methods.ga import GenerationRecord, Scores
 from cga.methods.method import C, IncumbentSearch, best_so_far
 
 __all__ = ["ReplayedSearch"]

@@ -36,7 +36,7 @@ written into a results folder, gives the same arenas from any working directory,
 whatever the layout file holds later (:func:`task_from_text`).
 The trials of one evaluation are every training layout with every start pose,
 each run ``repeats`` times; :meth:`Task.trials` gives them to an evaluator as
-:class:`cga.trials.Trials`, which also makes one fitness of them.
+:class:`cga.scoring.trials.Trials`, which also makes one fitness of them.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ from pathlib import Path
 from cga.config import build, load_toml, parse_toml
 from cga.errors import InputError
 from cga.files import read_text_file
-from cga.trials import COMBINE, FITNESS_FUNCTIONS, Trials
+from cga.scoring.trials import COMBINE, FITNESS_FUNCTIONS, Trials
 from cga.world.arena import ARENA_SIZE, START, Arena, builtin_layout, builtin_layout_text, layout_from_text, load_layout
 from cga.world.generator import LayoutGenerator
 from cga.world.noise import Noise

@@ -6,7 +6,7 @@
   tables, fitness plots and a link to each run's replay.
 
 The replays of a folder made before are written from its records by
-:mod:`cga.replays` (``cga view``).
+:mod:`cga.experiments.replays` (``cga view``).
 """
 
 from cga.view.frontpage import front_page, write_front_page

@@ -1,7 +1,7 @@
 """The front page of a results folder: ``index.html`` (issue 13).
 
 ``cga reproduce``, ``cga evolve`` and ``cga sweep`` write it at the folder's root;
-``cga view FOLDER`` writes it (and any replay that is missing, :mod:`cga.replays`)
+``cga view FOLDER`` writes it (and any replay that is missing, :mod:`cga.experiments.replays`)
 for a folder made before.  It shows what the folder holds, read from its own files:
 
 * an experiment (``summary.csv``): the per-run table (Table 1's form, §V), the

@@ -3,7 +3,7 @@
 The page is the template ``replay.html`` with ``replay.js`` and the data inlined:
 no network, no CDN, it opens from ``file://``.  The data of each track are the
 evaluation's motions (end time, exact end pose, motor signs, contact or not)
-and the executor's trace (:mod:`cga.trace`: the instruction started at each
+and the executor's trace (:mod:`cga.machine.trace`: the instruction started at each
 time, the sensor readings), as little-endian typed arrays in base64.  Motion
 between two events is one closed-form piece (segment, arc or spin), so the page
 computes the pose at any time exactly with :func:`cga.world.motion.pose_at`'s
@@ -27,14 +27,14 @@ from typing import Any
 
 import numpy as np
 
-from cga.assembly import to_text
+from cga.machine.assembly import to_text
 from cga.controllers.reactive import ReactiveController, Sensing, listing_table
 from cga.controllers.reactive_executor import run_reactive
-from cga.evaluation import MAX_FITNESS, Evaluation, EventKind
-from cga.executor import run_program
-from cga.program import GENE_LENGTH, N_GENES, Program
-from cga.trace import LOOP_BACK, Trace
-from cga.trials import Trials
+from cga.world.evaluation import MAX_FITNESS, Evaluation, EventKind
+from cga.machine.executor import run_program
+from cga.machine.program import GENE_LENGTH, N_GENES, Program
+from cga.machine.trace import LOOP_BACK, Trace
+from cga.scoring.trials import Trials
 from cga.world.arena import Arena
 from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
@@ -82,7 +82,7 @@ def run_title(arena: Arena, run: int, generation: int) -> str:
 
 def record_replay(name: str, program: Program | ReactiveController, arena: Arena, robot: RobotModel, key: int,
                   note: str = "", noise: Noise | None = None, walls: bool = False) -> Replay:
-    """Run ``program`` with the reference (:mod:`cga.executor`, or for a reactive
+    """Run ``program`` with the reference (:mod:`cga.machine.executor`, or for a reactive
     controller :mod:`cga.controllers.reactive_executor`), on a noisy robot with
     ``noise``, tracing it."""
     trace = Trace()
@@ -99,7 +99,7 @@ def _b64(values: Any, dtype: str) -> str:
 
 def listing_lines(program: Program | ReactiveController) -> tuple[list[str], list[list[int]]]:
     """``cga decode``'s text as lines, and the line of each (gene, index): index 0-5
-    the instructions, :data:`cga.trace.LOOP_BACK` the gene's closing brace; for a
+    the instructions, :data:`cga.machine.trace.LOOP_BACK` the gene's closing brace; for a
     reactive controller, :func:`cga.controllers.reactive.listing_table`."""
     if isinstance(program, ReactiveController):
         return listing_table(program)

@@ -6,7 +6,7 @@ program still work when the motors, the sensors and the clock are not the model'
 paper's tasks are the paper's model exactly.  The functions below turn one
 uniform draw into a disturbance; they are pure functions of floats that the
 reference simulation calls as Python and the compiled evaluator compiles from
-this source (:mod:`cga.fast.world`).
+this source (:mod:`cga.scoring.fast.world`).
 
 Each magnitude is the standard deviation of a zero-mean draw.  The draws are
 **uniform** on ``[-sqrt(3) sigma, sqrt(3) sigma)`` (standard deviation ``sigma``):

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 
-from cga.evaluation import Evaluation, Event, EventKind, fitness
+from cga.world.evaluation import Evaluation, Event, EventKind, fitness
 from cga.world.arena import Arena
 from cga.world.light import NO_READING, readings_at
 from cga.world.motion import (
@@ -55,7 +55,7 @@ class Simulation:
     Args:
         arena: walls and obstacles.
         robot: physical constants.
-        record: keep the trajectory as a list of :class:`cga.evaluation.Event`.
+        record: keep the trajectory as a list of :class:`cga.world.evaluation.Event`.
         noise: the robot's departures from the model (None: none).
         key: the trial's 64-bit key; its noise stream is :func:`cga.randomness.noise_key` of it.
         walls: count the wall-following samples (:attr:`band_samples`).

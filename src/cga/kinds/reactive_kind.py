@@ -1,0 +1,170 @@
+"""Reactive controllers as a controller kind of a study (issue 12).
+
+:class:`ReactiveKind` is what a study needs of a method whose batches decode to
+reactive controllers (:mod:`cga.controllers.reactive`): the single-loop and the
+segment-per-sensor-state CGAs (:mod:`cga.controllers.segments`) and the
+neuroevolution methods.  A batch ``(n, *shape)`` of the method's arrays becomes
+the evaluators' ``actions`` and ``lengths`` through the kind's ``decode``; the
+compiled evaluator (:class:`cga.scoring.fast.evaluator.ReactiveEvaluator`) or the
+reference (:class:`cga.scoring.evaluator.ReactiveReferenceEvaluator`) scores them.
+
+A run folder holds the final best as:
+
+* ``best.json``: the method's array as given (``"genome"``), the kind, the stamp
+  (seed, generation, fitness, key) and the decoded controller (``"sensing"``, and
+  ``"actions"`` and ``"lengths"``, or for a policy ``"table"`` and ``"period"``):
+  :func:`load_reactive` reads it back, so the run's fitness can be recomputed from
+  the folder (tested);
+* ``best.txt``: the listing (each state's segment; a policy's share of each action);
+* ``policy.png`` for a policy over the whole reading (a map over S1 and S3);
+* ``trajectory.csv``, ``trajectory.png`` and the replay page, from the reference
+  runner in trial 0 with the evaluation's key.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cga.controllers.reactive import ReactiveController, Sensing, action_index, listing
+from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
+from cga.errors import InputError
+from cga.scoring.evaluator import ReactiveReferenceEvaluator
+from cga.files import read_record
+from cga.view.report import render_policy, render_trajectory, trajectory_csv
+from cga.tasks.robustness import hidden_success
+from cga.tasks import Task
+from cga.machine.trace import Trace
+from cga.scoring.trials import Evaluate, Scores, Trials, run_trials
+from cga.view.frontpage import RUN_REPLAY
+from cga.view.replay import Replay, replay_page, task_words
+from cga.world.robot import RobotModel
+
+__all__ = ["ReactiveKind", "Decode", "load_reactive", "REACTIVE_FORMAT", "REACTIVE_VERSION", "SINGLE_LOOP_KIND",
+           "SEGMENT_KIND"]
+
+#: ``best.json``'s format and version.
+REACTIVE_FORMAT = "cga-reactive"
+REACTIVE_VERSION = 1
+
+#: A method's batch ``(n, *shape)`` -> the evaluators' ``actions`` ``(n, states, longest, 3)``
+#: and ``lengths`` ``(n, states)``.
+Decode = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True, slots=True)
+class _Decoded:
+    """An evaluator of a method's batches: decode, then score (picklable, for workers)."""
+
+    inner: Any
+    decode: Decode
+
+    def __call__(self, batch: np.ndarray, keys: np.ndarray) -> Scores:
+        actions, lengths = self.decode(np.asarray(batch))
+        return self.inner(actions, lengths, keys)  # type: ignore[no-any-return]
+
+
+@dataclass(frozen=True, slots=True)
+class ReactiveKind:
+    """A controller kind whose arrays decode to reactive controllers.
+
+    Attributes:
+        name: the kind's name, recorded in each run's ``run.json``.
+        sensing: what the decoded controllers read.
+        decode: a batch of the method's arrays -> the evaluators' arrays (module-level
+            or a frozen dataclass's method, so that it goes to worker processes).
+    """
+
+    name: str
+    sensing: Sensing
+    decode: Decode
+
+    def controller(self, array: np.ndarray) -> ReactiveController:
+        """One of the method's arrays as a :class:`ReactiveController`."""
+        actions, lengths = self.decode(np.asarray(array)[None])
+        return ReactiveController(self.sensing, actions[0], lengths[0])
+
+    def evaluator(self, trials: Trials, *, evaluator: str = "fast", threads: int = 1,
+                  memo: bool = True) -> Evaluate:
+        """The compiled evaluator (``"fast"``; there is no memo for these) or the reference."""
+        if evaluator == "fast":
+            from cga.scoring.fast.evaluator import ReactiveEvaluator
+
+            return _Decoded(ReactiveEvaluator(trials, self.sensing, threads=threads), self.decode)
+        if evaluator == "reference":
+            return _Decoded(ReactiveReferenceEvaluator(trials, self.sensing), self.decode)
+        raise ValueError(f"unknown evaluator {evaluator!r} (choose from fast, reference)")
+
+    def reference_fitness(self, controller: np.ndarray, trials: Trials, key: int) -> float:
+        """The task's fitness from the reference runner."""
+        scores = ReactiveReferenceEvaluator(trials, self.sensing).scores([self.controller(controller)],
+                                                                         np.array([key], dtype=np.uint64))
+        return float(scores.fitness[0])
+
+    def files(self, controller: np.ndarray, meta: Mapping[str, Any], *, trials: Trials, key: int,
+              title: str, label: str, task: str = "") -> dict[str, bytes]:
+        """``best.json``, ``best.txt``, ``policy.png`` (a policy table), the trajectory and the replay page."""
+        array = np.asarray(controller)
+        decoded = self.controller(array)
+        record = {"format": REACTIVE_FORMAT, "version": REACTIVE_VERSION, "kind": self.name,
+                  **{k: v for k, v in meta.items()}, "dtype": str(array.dtype), "genome": array.tolist(),
+                  "sensing": decoded.sensing.name}
+        if decoded.sensing is Sensing.READING:  # a policy: its table and period (a third of the actions' size)
+            record |= {"table": _table(decoded).tolist(), "period": int(decoded.actions[0, 0, 2])}
+        else:
+            record |= {"actions": decoded.actions.tolist(), "lengths": decoded.lengths.tolist()}
+        trace = Trace()
+        evaluation = run_trials(decoded, trials, key, trace=trace, only=0)[0]
+        arena, robot = trials.arenas[0], trials.robot
+        words = task_words(task, trials, float(meta["fitness"])) if task else ""
+        files = {"best.json": (json.dumps(record) + "\n").encode(), "best.txt": listing(decoded).encode(),
+                 "trajectory.csv": trajectory_csv(evaluation).encode(),
+                 "trajectory.png": render_trajectory(evaluation, arena, robot, title),
+                 RUN_REPLAY: replay_page(title, arena, robot, [Replay(label, decoded, evaluation, trace, task=words)]).encode()}
+        if decoded.sensing is Sensing.READING:
+            files["policy.png"] = render_policy(_table(decoded), title)
+        return files
+
+    def test_success(self, controller: np.ndarray, task: Task, robot: RobotModel,
+                     keys: Sequence[int]) -> list[float] | None:
+        """Per key, :func:`cga.tasks.robustness.assess`'s rate on the task's first 200 hidden test
+        layouts (fewer if it has fewer) with the key as seed; None for a task without a generator."""
+        return hidden_success(self.controller(controller), task, robot, keys)
+
+
+def _table(controller: ReactiveController) -> np.ndarray:
+    """A policy's table: each state's action index (:data:`cga.controllers.reactive.MOTOR_SIGNS`)."""
+    return action_index(controller.actions[:, 0, 0], controller.actions[:, 0, 1])
+
+
+def load_reactive(path: str | Path) -> tuple[ReactiveController, dict[str, Any]]:
+    """The controller a ``best.json`` holds, and the record (its stamp: seed, key, fitness...).
+
+    Raises:
+        InputError: naming the file and the key, for a file that is not such a record.
+    """
+    record = read_record(Path(path), REACTIVE_FORMAT, REACTIVE_VERSION, "reactive controller")
+    if record.get("sensing") not in Sensing.__members__:
+        raise InputError(str(path), "key 'sensing'", f"must be one of {', '.join(Sensing.__members__)}")
+    try:
+        if record["sensing"] == Sensing.READING.name:
+            controller = ReactiveController.policy(np.array(record["table"], dtype=np.int16), int(record["period"]))
+        else:
+            controller = ReactiveController(Sensing[record["sensing"]], np.array(record["actions"], dtype=np.int16),
+                                            np.array(record["lengths"], dtype=np.int16))
+    except KeyError as exc:
+        raise InputError(str(path), f"key {exc.args[0]!r}", "missing or unknown") from None
+    except (ValueError, TypeError) as exc:
+        raise InputError(str(path), "key 'actions'", str(exc)) from None
+    return controller, record
+
+
+#: The single-loop CGA's chromosome as a kind (:data:`cga.controllers.segments.SINGLE_LOOP`).
+SINGLE_LOOP_KIND = ReactiveKind("single-loop", SINGLE_LOOP.sensing, SINGLE_LOOP.decode)
+#: The segment-per-sensor-state CGA's (:data:`cga.controllers.segments.SEGMENT_PER_STATE`).
+SEGMENT_KIND = ReactiveKind("segment-per-state", SEGMENT_PER_STATE.sensing, SEGMENT_PER_STATE.decode)

@@ -1,0 +1,48 @@
+"""The world's pure functions compiled by numba, from the same source (:mod:`cga.world`).
+
+:func:`compile_module` re-creates each named function of a module with a
+globals table in which its helpers are the compiled ones, then compiles it with
+numba (:func:`cga.scoring.fast.cache.kernel_jit`: cached, keyed by the sources).  No line of geometry or light is written twice.
+"""
+
+from __future__ import annotations
+
+import types
+from typing import Any
+
+from cga.scoring.fast.cache import kernel_jit
+
+from cga.world import light, motion, noise, walls
+
+__all__ = ["compile_module", "M", "L", "N", "W"]
+
+
+def compile_module(module: types.ModuleType, names: tuple[str, ...], inline: tuple[str, ...] = (),
+                   uses: tuple[types.SimpleNamespace, ...] = ()) -> types.SimpleNamespace:
+    """Compile ``names`` of ``module``; helpers see each other's compiled versions, and
+    those of the modules compiled before (``uses``) under the names they are imported by."""
+    table: dict[str, Any] = dict(vars(module))
+    for compiled in uses:
+        table.update({k: v for k, v in vars(compiled).items() if k in table})
+    out = {}
+    for name in names:
+        f = getattr(module, name)
+        clone = types.FunctionType(f.__code__, table, f.__name__, f.__defaults__, f.__closure__)
+        clone.__module__ = module.__name__
+        clone.__qualname__ = f.__qualname__
+        out[name] = kernel_jit(inline="always" if name in inline else "never")(clone)
+    table.update(out)
+    return types.SimpleNamespace(**out)
+
+
+M = compile_module(
+    motion,
+    ("heading_trig", "wheel_motion", "pose_at", "_in_obstacles", "is_blocked", "_insert", "_crossings",
+     "first_contact", "bumper_pressed", "approach"),
+    inline=("heading_trig", "wheel_motion", "pose_at", "_insert"),
+)
+L = compile_module(light, ("near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading",
+                           "sensor_readings", "readings_at"))
+N = compile_module(noise, ("spread", "jittered_quanta", "noisy_reading", "wheel_gains"),
+                   inline=("spread", "jittered_quanta", "noisy_reading", "wheel_gains"))
+W = compile_module(walls, ("wall_distance", "band_samples"), uses=(M,))

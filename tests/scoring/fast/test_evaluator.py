@@ -1,0 +1,395 @@
+"""The compiled evaluator equals the reference executor (the specification).
+
+Over 2,000 programs: random ones, evolved ones (the best programs of the default
+reproduce run, ``tests/data/evolved.scm``), and adversarial ones (every one of the
+512 codes filling a program, jumps to self, loops with no Wait), in the three
+configurations and in random layouts.  Each is compared in both of the fast
+evaluator's modes: with events recorded (every event equal, bit for bit) and the
+batch mode the GA uses (cycle skipping on; final pose, fitness, minimum distance,
+time to the light and counters equal, bit for bit; the issue asks for 1e-9).
+
+The readable reference is the slow side, so most programs run with the timer cut
+to 2,500 ticks (a robot-model parameter like any other); every evolved program
+and a sample of random ones also run with the paper's 25,000.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cga.controllers.reactive import STATES, ReactiveController, Sensing
+from cga.controllers.reactive_executor import run_reactive
+from cga.scoring.evaluator import ReactiveReferenceEvaluator, ReferenceEvaluator
+from cga.machine.executor import run_program
+from cga.scoring.fast import FastEvaluator
+from cga.scoring.fast.evaluator import OUT_FIELDS, ReactiveEvaluator
+from cga.methods.ga import Scores, random_population
+from cga.machine.program import Program
+from cga.machine.programfile import parse_scheme_many
+from cga.randomness import draw_keys
+from cga.tasks import Task, load_task
+from cga.scoring.trials import Trials, run_trials
+from cga.world.arena import Arena, load_layout
+from cga.world.generator import LayoutGenerator
+from cga.world.noise import Noise
+from cga.world.robot import RobotModel
+from tests.helpers import asm
+
+SHORT = RobotModel(timer_ticks=2500.0)
+PAPER = RobotModel()
+EVOLVED = parse_scheme_many((Path(__file__).parents[2] / "data" / "evolved.scm").read_text())
+
+
+def _check(programs: list[Program], arena: Arena, robot: RobotModel, keys: np.ndarray) -> int:
+    fast = FastEvaluator(arena, robot)
+    batch = fast.raw(np.stack([p.to_array() for p in programs]), keys)[:, 0]
+    for i, (program, key) in enumerate(zip(programs, keys)):
+        ref = run_program(program, arena, robot, int(key), record=True)
+        rec = fast.run(program, int(key), record=True)
+        assert rec == ref, f"program {i} in {arena.name}: recorded run differs"
+        x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, :11]
+        assert (x, y) == (ref.x, ref.y), f"program {i} in {arena.name}: batch pose differs"
+        assert math.degrees(th) % 360.0 == ref.heading_deg
+        assert dmin == ref.min_distance and clock / 1.0 == ref.time_ticks
+        assert (ttl if ttl >= 0 else None) == ref.time_to_light
+        assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
+            ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws)
+    return len(programs)
+
+
+def _random_layout(rng: np.random.Generator, i: int) -> Arena:
+    start = (float(rng.uniform(100, 299)), float(rng.uniform(100, 299)), float(rng.uniform(0, 360)))
+    rects = []
+    for _ in range(int(rng.integers(0, 9))):
+        size = float(rng.uniform(5.0, 60.0))
+        x0, y0 = rng.uniform(0.0, 300.0 - size, size=2)
+        rect = (float(x0), float(y0), float(x0 + size), float(y0 + size))
+        covers_start = rect[0] <= start[0] <= rect[2] and rect[1] <= start[1] <= rect[3]
+        if not covers_start and not (rect[0] <= 0.0 and rect[1] <= 0.0):
+            rects.append(rect)
+    return Arena(f"random {i}", tuple(rects), start=start)
+
+
+def _adversarial() -> list[Program]:
+    programs = [Program.from_array(np.array([[0] + [c] * 6] * 7)) for c in range(512)]
+    programs += [
+        asm("gene 0: repeat (1) {\n goto gene_0;\n}"),
+        asm("gene 0: forever {\n Null;\n}"),
+        asm("gene 0: forever {\n OnFwd(OUT_A);\n OnRev(OUT_A);\n}"),
+        asm("gene 0: forever {\n OnFwd(OUT_A);\n OnFwd(OUT_C);\n if (BUMPED) goto gene_1; else goto gene_0;\n}\n"
+            "gene 1: forever {\n OnRev(OUT_A);\n Wait(Random(50));\n if (S1 < S3) goto gene_0; else goto gene_1;\n}"),
+        asm("gene 0: forever {\n if (S1 < S3) goto gene_0; else goto gene_0;\n}"),
+        asm("gene 0: forever {\n OnFwd(OUT_A);\n if (BUMPED && S1 > S3) goto gene_2; else goto gene_0;\n}\n"
+            "gene 1: repeat (2) {\n Wait(500);\n}\n"
+            "gene 2: forever {\n OnRev(OUT_C);\n Wait(Random(50));\n if (BUMPED && S1 < S3) goto end; else goto gene_0;\n}"),
+    ]
+    return programs
+
+
+@pytest.mark.parametrize("layout", ["1", "2", "3"])
+def test_random_and_adversarial_programs_in_the_paper_layouts(layout: str) -> None:
+    rng = np.random.default_rng(int(layout))
+    arena = load_layout(layout)
+    programs = [Program.from_array(p) for p in random_population(rng, 250)] + _adversarial()[:: 1 if layout == "1" else 4]
+    n = _check(programs, arena, SHORT, draw_keys(rng, len(programs)))
+    assert n >= 250
+
+
+@pytest.mark.parametrize("layout", ["1", "2", "3"])
+def test_evolved_programs_with_the_papers_timer(layout: str) -> None:
+    rng = np.random.default_rng(10 + int(layout))
+    programs = EVOLVED[int(layout) - 1 :: 3] + [Program.from_array(p) for p in random_population(rng, 20)]
+    assert _check(programs, load_layout(layout), PAPER, draw_keys(rng, len(programs))) >= 60
+
+
+def test_random_layouts() -> None:
+    rng = np.random.default_rng(99)
+    n = 0
+    for i in range(60):
+        arena = _random_layout(rng, i)
+        programs = [Program.from_array(p) for p in random_population(rng, 8)] + EVOLVED[i :: 60][:2]
+        n += _check(programs, arena, SHORT, draw_keys(rng, len(programs)))
+    assert n >= 500
+
+
+def test_same_seeded_stream_drives_wait_random_in_both() -> None:
+    rng = np.random.default_rng(5)
+    prog = asm("gene 0: forever {\n OnFwd(OUT_A);\n Wait(Random(50));\n OnFwd(OUT_C);\n Wait(Random(50));\n OnRev(OUT_A);\n}")
+    keys = draw_keys(rng, 40)
+    fast = FastEvaluator(load_layout(2), SHORT)
+    finals = set()
+    for key in keys:
+        ref = run_program(prog, load_layout(2), SHORT, int(key))
+        got = fast.run(prog, int(key))
+        assert got == ref and ref.random_draws > 50
+        finals.add((ref.x, ref.y))
+    assert len(finals) > 30  # the stream really varies the outcome
+
+
+def test_cycle_skipping_changes_nothing_but_speed() -> None:
+    rng = np.random.default_rng(7)
+    pop = np.stack([p.to_array() for p in EVOLVED[:60]] + list(random_population(rng, 60)))
+    keys = draw_keys(rng, len(pop))
+    fast = FastEvaluator(load_layout(2))
+    skipped, full = fast.raw(pop, keys, skip_cycles=True)[:, 0], fast.raw(pop, keys, skip_cycles=False)[:, 0]
+    simulated = OUT_FIELDS.index("simulated_events")
+    results = [i for i in range(len(OUT_FIELDS)) if OUT_FIELDS[i] not in ("simulated_events", "events", "overflow")]
+    assert np.array_equal(skipped[:, results], full[:, results])
+    assert skipped[:, simulated].sum() < full[:, simulated].sum() / 2   # and it does skip (3.9x here)
+
+
+def test_bad_population_is_refused() -> None:
+    fast = FastEvaluator(load_layout(1))
+    with pytest.raises(ValueError, match="9-bit"):
+        fast.raw(np.full((1, 7, 7), 600, dtype=np.int16), np.zeros(1, dtype=np.uint64))
+    with pytest.raises(ValueError, match="shape"):
+        fast.raw(np.zeros((7, 7), dtype=np.int16), np.zeros(1, dtype=np.uint64))
+
+
+def test_a_model_feature_the_kernel_lacks_is_refused(monkeypatch) -> None:
+    from cga.scoring.fast import evaluator as fe
+
+    monkeypatch.setattr(fe, "MODELLED_ROBOT_FIELDS", fe.MODELLED_ROBOT_FIELDS - {"bumper_reach"})
+    with pytest.raises(fe.FastPathUnsupported, match="bumper_reach"):
+        FastEvaluator(load_layout(1))
+
+
+# ---------------------------------------------------------------- tasks (issue 11)
+# Noise, several trials per evaluation (generated layouts, start poses, repeats) and
+# the wall-following count, held to the reference trial by trial, bit for bit.
+
+#: A noisy robot runs every opcode (no cycle skip), so its many programs run a shorter timer.
+NOISY_TIMER = RobotModel(timer_ticks=1500.0)
+NOISY = Noise(motor_mismatch=0.1, speed_noise=0.05, light_noise=3.0, opcode_jitter=0.2, start_position=8.0,
+              start_heading_deg=10.0)
+
+
+#: Every this many programs, the reference evaluator also scores from runs of its own
+#: (not recorded); for the rest it scores the recorded runs that the checks compared.
+SCORED_AGAIN = 10
+
+
+def _same_scores(fast: Scores, reference: Scores) -> None:
+    """Both evaluators' scores equal, bit for bit."""
+    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(fast, reference))
+
+
+def _check_trials(programs: list[Program], trials: Trials, keys: np.ndarray) -> int:
+    """Every trial of every program: recorded runs equal, and the batch (cycle skipping
+    on) equal to the reference in every result; the scores of both evaluators equal."""
+    fast = FastEvaluator(trials)
+    pop = np.stack([p.to_array() for p in programs])
+    batch = fast.raw(pop, keys)
+    runs = []
+    for i, (program, key) in enumerate(zip(programs, keys)):
+        refs = run_trials(program, trials, int(key), record=True)
+        runs.append(refs)
+        for t, ref in enumerate(refs):
+            rec = fast.run(program, int(key), record=True, trial=t)
+            assert rec == ref, f"program {i}, trial {t}: recorded run differs"
+            x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, t, :11]
+            assert (x, y, dmin, clock) == (ref.x, ref.y, ref.min_distance, ref.time_ticks), (i, t)
+            assert (ttl if ttl >= 0 else None) == ref.time_to_light
+            assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
+                ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws), (i, t)
+            assert int(batch[i, t, OUT_FIELDS.index("band_samples")]) == ref.band_samples, (i, t)
+    _same_scores(fast(pop, keys), ReferenceEvaluator(trials).score(runs))
+    _same_scores(fast(pop[::SCORED_AGAIN], keys[::SCORED_AGAIN]), ReferenceEvaluator(trials)(pop[::SCORED_AGAIN], keys[::SCORED_AGAIN]))
+    return len(programs) * trials.count
+
+
+def test_a_noisy_robot_in_the_paper_layouts() -> None:
+    rng = np.random.default_rng(111)
+    n = 0
+    for layout in ("1", "2", "3"):
+        programs = ([Program.from_array(p) for p in random_population(rng, 250)] + EVOLVED[int(layout) - 1 :: 9]
+                    + _adversarial()[:: 1 if layout == "1" else 4])
+        n += _check_trials(programs, Trials((load_layout(layout),), NOISY_TIMER, NOISY), draw_keys(rng, len(programs)))
+    assert n >= 1400   # as many programs as the noise-free tests above run
+
+
+@pytest.mark.parametrize("field", [f.name for f in dataclasses.fields(Noise)])
+def test_each_kind_of_noise_alone(field: str) -> None:
+    rng = np.random.default_rng(len(field))
+    noise = Noise(**{field: getattr(NOISY, field)})
+    programs = [Program.from_array(p) for p in random_population(rng, 60)] + EVOLVED[:: 15]
+    keys = draw_keys(rng, len(programs))
+    assert _check_trials(programs, Trials((load_layout(2),), SHORT, noise), keys) >= 60
+    # the noise changes what happens, and the key's stream decides how
+    fast = FastEvaluator(Trials((load_layout(2),), SHORT, noise))
+    quiet = FastEvaluator(load_layout(2), SHORT)
+    pop = np.stack([p.to_array() for p in programs])
+    assert not np.array_equal(fast.raw(pop, keys)[:, 0, :6], quiet.raw(pop, keys)[:, 0, :6])
+
+
+def test_several_trials_in_generated_layouts_with_several_starts_and_repeats() -> None:
+    rng = np.random.default_rng(7)
+    task = Task("t", generator=LayoutGenerator(seed=3, count=3, test_count=1),
+                starts=((285.0, 285.0, 225.0), (285.0, 150.0, 180.0)), repeats=2, timer_ticks=2500,
+                noise=Noise(light_noise=2.0, start_position=3.0))
+    trials = task.trials()
+    assert trials.count == 12
+    programs = [Program.from_array(p) for p in random_population(rng, 60)] + EVOLVED[:: 12]
+    assert _check_trials(programs, trials, draw_keys(rng, len(programs))) >= 600
+
+
+def test_wall_following_counts_the_same_samples_as_the_reference() -> None:
+    rng = np.random.default_rng(8)
+    programs = [Program.from_array(p) for p in random_population(rng, 250)] + EVOLVED[:: 6] + _adversarial()[::8]
+    keys = draw_keys(rng, len(programs))
+    for robot, every in ((SHORT, 1), (PAPER, 5)):
+        trials = Trials((load_layout(2),), robot, fitness="wall-following")
+        assert _check_trials(programs[::every], trials, keys[::every]) >= 60
+    # cycle skipping still skips where a cycle's period is whole samples, and only there
+    fast = FastEvaluator(Trials((load_layout(2),), PAPER, fitness="wall-following"))
+    pop = np.stack([p.to_array() for p in programs])
+    skipped, full = fast.raw(pop, keys)[:, 0], fast.raw(pop, keys, skip_cycles=False)[:, 0]
+    assert np.array_equal(skipped[:, :11], full[:, :11])
+    assert np.array_equal(skipped[:, 15], full[:, 15]) and skipped[:, 15].max() > 0
+
+
+def test_one_trial_of_a_task_is_the_papers_evaluation_bit_for_bit() -> None:
+    rng = np.random.default_rng(9)
+    pop = random_population(rng, 200)
+    keys = draw_keys(rng, len(pop))
+    task = load_task("paper-2")
+    for a, b in zip(FastEvaluator(task.trials(PAPER))(pop, keys), FastEvaluator(load_layout(2))(pop, keys)):
+        assert np.array_equal(a, b, equal_nan=True)
+
+
+# ---------------------------------------------------------------- reactive controllers (issue 12)
+# The segment machine of cga.controllers: open loop (the single-loop CGA), a segment
+# per sensor state, and the tabulated reactive policy, each held to
+# cga.controllers.reactive_executor.run_reactive, event for event and in the batch.
+
+
+def _random_reactive(rng: np.random.Generator, sensing: Sensing, n: int, longest: int,
+                     most_ticks: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` random controllers: ``actions`` ``(n, states, longest, 3)`` and ``lengths``;
+    a tenth of them hold actions of one tick, and some segments stand still."""
+    states = STATES[sensing]
+    actions = np.zeros((n, states, longest, 3), dtype=np.int16)
+    actions[..., :2] = rng.integers(-1, 2, size=(n, states, longest, 2))
+    actions[..., 2] = rng.integers(1, most_ticks + 1, size=(n, states, longest))
+    actions[: n // 10, ..., 2] = 1
+    actions[n // 10: n // 5, ..., :2] = 0
+    lengths = rng.integers(1, longest + 1, size=(n, states)).astype(np.int16)
+    return actions, lengths
+
+
+def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, trials: Trials,
+                    keys: np.ndarray) -> int:
+    """Every trial of every controller: the recorded runs equal, every batch result
+    equal, and both evaluators' scores equal."""
+    fast = ReactiveEvaluator(trials, sensing)
+    batch = fast.raw(actions, lengths, keys)
+    runs = []
+    for i in range(len(actions)):
+        controller = ReactiveController(sensing, actions[i], lengths[i])
+        runs.append(run_trials(controller, trials, int(keys[i]), record=True))
+        for t, ref in enumerate(runs[-1]):
+            assert fast.run(controller, int(keys[i]), record=True, trial=t) == ref, (i, t)
+            x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, t, :11]
+            assert (x, y, dmin, clock) == (ref.x, ref.y, ref.min_distance, ref.time_ticks), (i, t)
+            assert math.degrees(th) % 360.0 == ref.heading_deg
+            assert (ttl if ttl >= 0 else None) == ref.time_to_light
+            assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
+                ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws), (i, t)
+            assert int(batch[i, t, OUT_FIELDS.index("band_samples")]) == ref.band_samples, (i, t)
+    reference = ReactiveReferenceEvaluator(trials, sensing)
+    _same_scores(fast(actions, lengths, keys), reference.score(runs))
+    some = slice(None, None, SCORED_AGAIN)
+    _same_scores(fast(actions[some], lengths[some], keys[some]), reference(actions[some], lengths[some], keys[some]))
+    return len(actions) * trials.count
+
+
+#: (sensing, longest segment): the single-loop CGA's 16 genes, 4 genes a state, a policy table.
+REACTIVE_KINDS = [(Sensing.NONE, 16), (Sensing.BRIGHTER, 4), (Sensing.READING, 1)]
+
+
+@pytest.mark.parametrize(("sensing", "longest"), REACTIVE_KINDS)
+def test_reactive_controllers_in_the_paper_layouts(sensing: Sensing, longest: int) -> None:
+    rng = np.random.default_rng(120 + int(sensing))
+    n = 0
+    for layout in ("1", "2", "3"):
+        actions, lengths = _random_reactive(rng, sensing, 300, longest)
+        n += _check_reactive(sensing, actions, lengths, Trials((load_layout(layout),), SHORT),
+                             draw_keys(rng, len(actions)))
+        actions, lengths = _random_reactive(rng, sensing, 20, longest, most_ticks=200)
+        n += _check_reactive(sensing, actions, lengths, Trials((load_layout(layout),), PAPER),
+                             draw_keys(rng, len(actions)))
+    assert n == 960
+
+
+@pytest.mark.parametrize(("sensing", "longest"), REACTIVE_KINDS)
+def test_reactive_controllers_on_a_noisy_robot_in_several_trials(sensing: Sensing, longest: int) -> None:
+    rng = np.random.default_rng(130 + int(sensing))
+    task = Task("t", generator=LayoutGenerator(seed=4, count=2, test_count=1),
+                starts=((285.0, 285.0, 225.0), (285.0, 150.0, 180.0)), timer_ticks=1500, noise=NOISY)
+    actions, lengths = _random_reactive(rng, sensing, 150, longest)
+    assert _check_reactive(sensing, actions, lengths, task.trials(), draw_keys(rng, len(actions))) == 600
+    walls = Trials((load_layout(2),), SHORT, fitness="wall-following")
+    actions, lengths = _random_reactive(rng, sensing, 150, longest)
+    assert _check_reactive(sensing, actions, lengths, walls, draw_keys(rng, len(actions))) == 150
+
+
+def test_the_reactive_kernel_reads_the_sensors_it_is_told_to() -> None:
+    # The same actions: open loop never branches; a policy that turns toward the
+    # brighter side reaches the light of configuration 2 from its start, which an
+    # open-loop forward drive does not (the wall is in between).
+    arena = load_layout(2)
+    forward = np.array([[[1, 1, 10]]], dtype=np.int16)
+    open_loop = ReactiveEvaluator(arena, Sensing.NONE).run(ReactiveController(Sensing.NONE, forward, [1]))
+    assert open_loop.branches == 0
+    readings = np.arange(STATES[Sensing.READING])
+    s1, s3, bumped = readings // 2 // 101, readings // 2 % 101, readings % 2
+    table = np.where(bumped == 1, 3 * 0 + 1, np.where(s1 < s3, 3 * 2 + 0, np.where(s1 > s3, 3 * 0 + 2, 8)))
+    policy = ReactiveController.policy(table, 10)
+    steered = ReactiveEvaluator(arena, Sensing.READING).run(policy, record=True)
+    assert steered == run_reactive(policy, arena, record=True)
+    assert steered.branches > 0 and steered.min_distance < open_loop.min_distance
+
+
+# ------------------------------------------------------------------ issue 19: the plain light test
+PLAIN = RobotModel(timer_ticks=2500.0, light_test="plain")
+
+
+def test_the_plain_light_test_in_the_paper_and_random_layouts() -> None:
+    """``light_test = "plain"``: S1<S3 only compares (2 opcodes), in the kernel as in the
+    reference, on 1,000 random, evolved and adversarial programs."""
+    rng = np.random.default_rng(19)
+    n = 0
+    for layout in ("1", "2", "3"):
+        programs = ([Program.from_array(p) for p in random_population(rng, 200)] + EVOLVED[int(layout) - 1 :: 6]
+                    + _adversarial()[:: 1 if layout == "1" else 8])
+        n += _check(programs, load_layout(layout), PLAIN, draw_keys(rng, len(programs)))
+    for i in range(20):
+        programs = [Program.from_array(p) for p in random_population(rng, 5)]
+        n += _check(programs, _random_layout(rng, i), PLAIN, draw_keys(rng, len(programs)))
+    assert n >= 1000
+
+
+def test_the_plain_light_test_on_a_noisy_robot_from_several_starts() -> None:
+    rng = np.random.default_rng(191)
+    task = dataclasses.replace(load_task("paper-2-starts-plain"), timer_ticks=1500, noise=NOISY)
+    trials = task.trials()
+    assert trials.robot.light_test == "plain" and trials.count == 4
+    programs = [Program.from_array(p) for p in random_population(rng, 150)] + EVOLVED[:: 10]
+    assert _check_trials(programs, trials, draw_keys(rng, len(programs))) >= 600
+
+
+def test_the_plain_light_test_changes_what_light_programs_do() -> None:
+    """The setting reaches the kernel: a program that loops on S1<S3 no longer moves (the
+    paper's instruction turns and drives; the plain one leaves the motors off)."""
+    seek = asm("gene 0: forever {\n if (S1 < S3) goto gene_0; else goto gene_0;\n}")
+    pop = seek.to_array()[None]
+    keys = np.zeros(1, dtype=np.uint64)
+    paper = FastEvaluator(load_layout(1), PAPER).raw(pop, keys)[0, 0]
+    plain = FastEvaluator(load_layout(1), dataclasses.replace(PAPER, light_test="plain")).raw(pop, keys)[0, 0]
+    assert (paper[0], paper[1]) != (285.0, 285.0)
+    assert (plain[0], plain[1], plain[2]) == (285.0, 285.0, math.radians(225.0))
