@@ -46,6 +46,21 @@ def _cga(*args: str) -> list[str]:
     return list(args)
 
 
+def _refused_then_resumed_elsewhere(first: list[str], kind: str, work: Path, elsewhere: Path, words: str) -> None:
+    """After an edit of a file ``work/D`` was started with: ``first`` again into D is
+    refused (exit 2, ``words``, no byte of D changed), and ``kind --resume D`` from
+    another working folder ends byte-identical to ``work/ref``, the uninterrupted run."""
+    out = work / "D"
+    before = _hashes(out)
+    r = run_cli(_cga(*first, "--out", "D"), cwd=work)
+    assert r.returncode == 2 and words in r.stderr, r.stderr
+    assert _hashes(out) == before
+    elsewhere.mkdir()
+    r = run_cli(_cga(kind, "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere)
+    assert r.returncode == 0, r.stderr
+    assert _hashes(out) == _hashes(work / "ref")
+
+
 def _interrupted(argv: list[str], folder: Path, cwd: Path | None = None) -> None:
     """Run ``cga argv`` until its first checkpoint is written, then kill -9 it."""
     proc = CliProcess(_cga(*argv), cwd=None if cwd is None else str(cwd))
@@ -152,15 +167,7 @@ def test_a_layout_is_resumed_from_its_recorded_content(tmp_path, capsys) -> None
     out = work / "D"
     _interrupted([*first, "--out", "D"], out, cwd=work)
     (work / "lay" / "maze.toml").write_text(MAZE.replace("100.0, 100.0", "150.0, 150.0"))
-    before = _hashes(out)
-    r = run_cli(_cga(*first, "--out", "D"), cwd=work)
-    assert r.returncode == 2 and "lay/maze.toml: differs from the layout" in r.stderr, r.stderr
-    assert _hashes(out) == before
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    r = run_cli(_cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere)
-    assert r.returncode == 0, r.stderr
-    assert _hashes(out) == _hashes(work / "ref")
+    _refused_then_resumed_elsewhere(first, "evolve", work, tmp_path / "elsewhere", "lay/maze.toml: differs from the layout")
 
 
 @pytest.mark.parametrize("layouts", ["1,1", "1,config1", "a/maze.toml,b/maze.toml"])
@@ -481,15 +488,7 @@ def test_a_task_is_resumed_from_its_recorded_content(tmp_path, command: str) -> 
     _interrupted([*first, "--out", "D"], out, cwd=work)
     (work / "lay" / "t.toml").write_text('name = "t"\nlayout = "maze.toml"\ntimer_ticks = 7000\n')
     (work / "lay" / "maze.toml").write_text(MAZE.replace("100.0, 100.0", "150.0, 150.0"))
-    before = _hashes(out)
-    r = run_cli(_cga(*first, "--out", "D"), cwd=work)
-    assert r.returncode == 2 and "lay/t.toml: differs from the task" in r.stderr, r.stderr
-    assert _hashes(out) == before
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    r = run_cli(_cga(command, "--resume", str(out), "--quiet", "--workers", "1"), cwd=elsewhere)
-    assert r.returncode == 0, r.stderr
-    assert _hashes(out) == _hashes(work / "ref")
+    _refused_then_resumed_elsewhere(first, command, work, tmp_path / "elsewhere", "lay/t.toml: differs from the task")
 
 
 # ------------------------------------------------------------------ issue 20, item 13: what a refusal suggests

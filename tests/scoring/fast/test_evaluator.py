@@ -175,8 +175,8 @@ SCORED_AGAIN = 10
 
 
 def _same_scores(fast: Scores, reference: Scores) -> None:
-    """Both evaluators' scores equal, bit for bit."""
-    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(fast, reference))
+    """Both evaluators' scores equal, bit for bit, and as many of them."""
+    assert len(fast) == len(reference) and all(np.array_equal(a, b, equal_nan=True) for a, b in zip(fast, reference))
 
 
 def _check_trials(programs: list[Program], trials: Trials, keys: np.ndarray) -> int:
