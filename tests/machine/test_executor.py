@@ -180,5 +180,5 @@ def test_every_program_ends_in_bounds_without_nan_or_time_running_backwards(prog
         last = e.t
         assert all(math.isfinite(v) for v in (e.t, e.x, e.y, e.th))
         assert -1e-9 <= e.x <= 300 + 1e-9 and -1e-9 <= e.y <= 300 + 1e-9
-        assert not is_blocked(e.x, e.y, 300.0, 300.0, arena.rects)
+        assert not is_blocked(e.x, e.y, 300.0, 300.0, arena.rects, ())
     assert math.isfinite(r.fitness) and 0.0 <= r.min_distance <= math.hypot(300, 300)

@@ -65,3 +65,19 @@ def test_a_reactive_replay_lights_the_action_that_runs() -> None:
     policy = record_replay("policy", ReactiveController.policy(table + 8, 20), load_layout(2), RobotModel(), 5)
     assert policy.trace.steps and {(s[1], s[2]) for s in policy.trace.steps} <= {(0, 8), (1, 8)}
     assert Sensing.READING == policy.program.sensing
+
+
+def test_a_page_of_a_maze_draws_its_walls() -> None:
+    from cga.world.arena import load_layout
+    from cga.world.robot import RobotModel
+
+    rec = load_recorded(DATA / "evolved_config2.json")
+    maze = load_layout("hard-maze")
+    page = replay_page("maze", maze, RobotModel(), [record_replay("a", rec.program, maze, RobotModel(), 1)])
+    start = page.index('id="cga-data">') + len('id="cga-data">')
+    data = json.loads(page[start:page.index("</script>", start)])
+    assert data["arena"]["walls"] == [[list(c) for c in corners] for corners in maze.wall_corners]
+    assert len(data["arena"]["walls"]) == len(maze.segments) and data["arena"]["rects"] == []
+    # the paper's layouts have none, and their pages keep the bytes they had
+    plain = replay_page("p", rec.arena, rec.robot, [record_replay("a", rec.program, rec.arena, rec.robot, 1)])
+    assert '"walls"' not in plain

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from cga.errors import InputError
-from cga.world.arena import OBSTACLE_SIZE, START, load_layout
+from cga.world.arena import OBSTACLE_SIZE, START, WALL_THICKNESS, load_layout
 
 
 def test_three_configurations_have_five_one_foot_obstacles() -> None:
@@ -50,6 +52,14 @@ def test_user_layout_file(tmp_path) -> None:
         ('name = "x"\n[[obstacles]]\ncenter = [299.0, 100.0]\n', "inside"),
         ('name = "x"\n[[obstacles]]\ncenter = [100.0, 100.0]\nsize = -1.0\n', "positive"),
         ('name = [\n', "line"),
+        # walls as segments (issue 19)
+        ('name = "x"\n[[walls]]\nends = [[10.0, 10.0], [10.0, 10.0]]\n', "key 'walls[0].ends'"),
+        ('name = "x"\n[[walls]]\nends = [[10.0, 10.0], [50.0, 10.0]]\nthickness = 0.0\n', "key 'walls[0].thickness'"),
+        ('name = "x"\n[[walls]]\nends = [[10.0, 10.0], [350.0, 10.0]]\n', "key 'walls': wall 0"),
+        ('name = "x"\n[[walls]]\nends = [[250.0, 250.0], [299.0, 299.0]]\n', "covers the start"),
+        ('name = "x"\n[[walls]]\nends = [[10.0, 10.0], [50.0, 10.0]]\nheight = 3.0\n', "key 'walls[0].height'"),
+        ('name = "x"\n[[walls]]\nends = [10.0, 10.0]\n', "walls[0].ends"),
+        ('name = "x"\nstart = [100.0, 100.0, 0.0]\n[[obstacles]]\ncenter = [100.0, 100.0]\n', "covers the start"),
     ],
 )
 def test_bad_layout_names_the_key(tmp_path, text: str, words: str) -> None:
@@ -58,6 +68,38 @@ def test_bad_layout_names_the_key(tmp_path, text: str, words: str) -> None:
     with pytest.raises(InputError) as err:
         load_layout(p)
     assert "bad.toml" in str(err.value) and words in str(err.value)
+
+
+def test_a_layout_of_walls_and_its_own_start(tmp_path) -> None:
+    p = tmp_path / "walls.toml"
+    p.write_text('name = "w"\nstart = [150.0, 150.0, 90.0]\n[[walls]]\nends = [[100.0, 50.0], [200.0, 50.0]]\n'
+                 '[[walls]]\nends = [[100.0, 250.0], [200.0, 150.0]]\nthickness = 10.0\n')
+    arena = load_layout(p)
+    assert arena.rects == () and arena.start == (150.0, 150.0, 90.0)
+    assert arena.segments == ((100.0, 50.0, 200.0, 50.0, WALL_THICKNESS), (100.0, 250.0, 200.0, 150.0, 10.0))
+    # a flat wall's rectangle, corner by corner
+    assert arena.wall_corners[0] == ((100.0, 52.5), (200.0, 52.5), (200.0, 47.5), (100.0, 47.5))
+
+
+def test_the_mazes_are_what_the_script_writes(tmp_path) -> None:
+    """The maze layouts are generated from the published walls (tools/mazes.py); the
+    files and the script must agree, and the published goal lies near the light."""
+    import importlib.util
+    import math
+    from importlib import resources
+
+    spec = importlib.util.spec_from_file_location("mazes", Path(__file__).parents[2] / "tools" / "mazes.py")
+    assert spec is not None and spec.loader is not None
+    mazes = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mazes)
+    mazes.main(tmp_path)
+    for name, maze in (("hard-maze", mazes.HARD), ("medium-maze", mazes.MEDIUM)):
+        shipped = (resources.files("cga.world") / "layouts" / f"{name}.toml").read_text(encoding="utf-8")
+        assert (tmp_path / f"{name}.toml").read_text(encoding="utf-8") == shipped, name
+        arena = load_layout(name)
+        assert arena.start == mazes.start(maze)
+        assert len(arena.segments) >= 7
+        assert math.hypot(*mazes.goal(maze)) < 50.0   # the goal's corner is the light's
 
 
 def test_the_papers_three_layouts_are_pinned() -> None:

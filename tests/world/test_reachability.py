@@ -92,3 +92,28 @@ def test_the_step_must_divide_the_arena_and_be_smaller_than_the_obstacles() -> N
         free_grid(((0.0, 0.0, 2.0, 2.0),), 300.0, 300.0, step=2.5)
     with pytest.raises(ValueError, match="not a node"):
         solvable((), (284.0, 285.0), (0.0, 0.0), RADIUS)
+
+
+# ------------------------------------------------------------------ issue 19: walls as segments
+def test_the_hard_maze_is_solvable_only_by_going_away_from_the_light_first() -> None:
+    """Lehman and Stanley's hard maze is deceptive: every route from its start to the
+    light's corner first goes further from the light than the start is (here 68 units
+    further); the medium maze needs no such detour."""
+    hard = load_layout("hard-maze")
+    need = farthest_needed(hard.rects, hard.start[:2], hard.light, RADIUS, slabs=hard.slabs)
+    assert need is not None and need > math.hypot(*hard.start[:2]) + 50.0
+    medium = load_layout("medium-maze")
+    need = farthest_needed(medium.rects, medium.start[:2], medium.light, RADIUS, slabs=medium.slabs)
+    assert need == pytest.approx(math.hypot(*medium.start[:2]))
+
+
+def test_a_wall_across_the_corner_closes_it_and_blocks_the_nodes_near_it() -> None:
+    from cga.world.motion import slab
+
+    across = (slab(0.0, 60.0, 60.0, 0.0, 4.0),)    # a thin diagonal wall cutting off the corner
+    assert not solvable((), START[:2], (0.0, 0.0), RADIUS, slabs=across)
+    assert solvable((), START[:2], (0.0, 0.0), RADIUS)
+    free = free_grid((), 300.0, 300.0, slabs=across)
+    # a node 2.5 units (one step) from the wall's side is blocked, one 5 units off is free
+    assert not free[round(32.5 / GRID_STEP), round(32.5 / GRID_STEP)]   # 3.5 units from the centre line
+    assert free[round(35.0 / GRID_STEP), round(35.0 / GRID_STEP)]       # 7.1 units from it

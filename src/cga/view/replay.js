@@ -142,6 +142,11 @@
       const [cx, cy] = toCanvas(x0, y1);
       g.fillRect(cx, cy, (x1 - x0) * scale, (y1 - y0) * scale);
     }
+    for (const corners of D.arena.walls || []) {
+      g.beginPath();
+      corners.forEach(([x, y], i) => { const [cx, cy] = toCanvas(x, y); if (i) g.lineTo(cx, cy); else g.moveTo(cx, cy); });
+      g.closePath(); g.fill();
+    }
     const [lx, ly] = toCanvas(D.arena.light[0], D.arena.light[1]);
     g.strokeStyle = "#e0a000"; g.lineWidth = 1; g.setLineDash([4, 3]);
     g.beginPath(); g.arc(lx, ly, D.arena.success_radius * scale, 0, 2 * Math.PI); g.stroke();

@@ -147,13 +147,16 @@ def track_data(replay: Replay) -> dict[str, Any]:
 
 def _world(arena: Arena, robot: RobotModel) -> dict[str, Any]:
     speed, track, beam, reach = robot.as_tuple()
-    return {
+    world: dict[str, dict[str, Any]] = {
         "arena": {"name": arena.name, "width": arena.width, "height": arena.height,
                   "rects": [list(r) for r in arena.rects], "start": list(arena.start),
                   "light": list(arena.light), "success_radius": robot.success_radius},
         "robot": {"speed": speed, "track": track, "reach": reach, "quanta_per_tick": QUANTA_PER_TICK,
                   "max_fitness": MAX_FITNESS},
     }
+    if arena.segments:  # walls as segments (issue 19); a page of the paper's layouts keeps its bytes
+        world["arena"]["walls"] = [[list(c) for c in corners] for corners in arena.wall_corners]
+    return world
 
 
 @cache

@@ -90,11 +90,13 @@ def path_points(evaluation: Evaluation, arena: Arena, robot: RobotModel) -> np.n
 def draw_arena(ax: plt.Axes, arena: Arena, robot: RobotModel) -> None:
     """The arena on ``ax``: walls, obstacles, the light with the robot's success radius
     (dashed) and the start, in units (300 = 8 ft), with equal axes."""
-    from matplotlib.patches import Circle, Rectangle
+    from matplotlib.patches import Circle, Polygon, Rectangle
 
     ax.add_patch(Rectangle((0, 0), arena.width, arena.height, fill=False, lw=2, color="k"))
     for x0, y0, x1, y1 in arena.rects:
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.45"))
+    for corners in arena.wall_corners:
+        ax.add_patch(Polygon(corners, closed=True, color="0.45"))
     ax.plot(*arena.light, marker="*", ms=18, color="gold", mec="darkorange", zorder=5, label="light")
     ax.plot(arena.start[0], arena.start[1], marker="o", color="tab:green", zorder=5, label="start")
     ax.set_xlim(-8, arena.width + 8)
@@ -212,7 +214,7 @@ def plot_tracks(runs: Sequence[Evaluation], arenas: Sequence[Arena], robot: Robo
     the trial succeeded, red where not.  The obstacles are drawn when every trial had the
     same ones (a noisy robot); unseen layouts differ, so then only the walls are."""
     fig, ax = pyplot().subplots(figsize=(5.5, 5.5))
-    same = len({a.rects for a in arenas}) == 1
+    same = len({(a.rects, a.segments) for a in arenas}) == 1
     first = arenas[0]
     draw_arena(ax, first if same else Arena(first.name, (), start=first.start), robot)
     for i, (run, arena) in enumerate(zip(runs, arenas)):

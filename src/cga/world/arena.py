@@ -18,9 +18,17 @@ and a user can pass their own::
     [[obstacles]]
     center = [150.0, 150.0]   # units
     size = 37.5               # side of the square, units (default 1 ft)
+    [[walls]]                 # walls as segments (issue 19; the paper has none)
+    ends = [[40.0, 60.0], [120.0, 20.0]]   # units
+    thickness = 5.0           # units (default WALL_THICKNESS)
+    start = [285.0, 285.0, 225.0]   # optional: the start pose (x, y, heading_deg) a task
+                                    # without starts of its own uses (default: the paper's)
 
-Unknown keys are rejected; obstacles must lie inside the arena and must not
-cover the start or the light.
+Unknown keys are rejected; obstacles must lie inside the arena, walls must end
+inside it (their thickness may reach past its edge), and neither may cover the start
+or the light.  A wall is a rectangle turned along its segment
+(:func:`cga.world.motion.slab`): the robot meets it as it meets a box, and the light
+sensors see through it as through a box (``docs/model.md`` item 82).
 """
 
 from __future__ import annotations
@@ -33,6 +41,7 @@ from typing import Any
 
 from cga.config import build, load_toml, parse_toml
 from cga.errors import InputError
+from cga.world.motion import slab
 
 __all__ = [
     "ARENA_SIZE",
@@ -43,6 +52,8 @@ __all__ = [
     "LIGHT",
     "OBSTACLE_SIZE",
     "Obstacle",
+    "Wall",
+    "WALL_THICKNESS",
     "Layout",
     "Arena",
     "BUILTIN_LAYOUTS",
@@ -61,7 +72,9 @@ LIGHT = (0.0, 0.0)
 OBSTACLE_SIZE = 37.5
 #: Names of the layouts that ship with the package: the paper's three configurations
 #: and the trap (issue 11, ``docs/model.md`` item 35).
-BUILTIN_LAYOUTS = ("config1", "config2", "config3", "trap")
+BUILTIN_LAYOUTS = ("config1", "config2", "config3", "trap", "hard-maze", "medium-maze")
+#: A wall's thickness when its file gives none, units (5 units = 1.6 in, a LEGO wall).
+WALL_THICKNESS = 5.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -83,12 +96,36 @@ class Obstacle:
 
 
 @dataclass(frozen=True, slots=True)
+class Wall:
+    """A wall given as a segment between its two ``ends`` and a ``thickness``, units."""
+
+    ends: tuple[tuple[float, float], tuple[float, float]]
+    thickness: float = WALL_THICKNESS
+
+    def __post_init__(self) -> None:
+        if self.ends[0] == self.ends[1]:
+            raise ValueError("ends must be two different points (a wall needs a length)")
+        if not self.thickness > 0:
+            raise ValueError("thickness must be positive")
+
+    @property
+    def segment(self) -> tuple[float, float, float, float, float]:
+        """``(x0, y0, x1, y1, thickness)``, as :class:`Arena` keeps it."""
+        (x0, y0), (x1, y1) = self.ends
+        return (x0, y0, x1, y1, self.thickness)
+
+
+@dataclass(frozen=True, slots=True)
 class Layout:
     """A layout file's content."""
 
     name: str
-    obstacles: tuple[Obstacle, ...]
+    obstacles: tuple[Obstacle, ...] = ()
     description: str = ""
+    walls: tuple[Wall, ...] = ()
+    #: The start pose ``(x, y, heading_deg)`` of a run in this layout when its task
+    #: names none (a maze's published start; the paper's otherwise, §III.B).
+    start: tuple[float, float, float] = START
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,6 +138,8 @@ class Arena:
         width: units along x.
         height: units along y.
         start: start pose ``(x, y, heading_deg)``.
+        segments: the walls as ``(x0, y0, x1, y1, thickness)`` tuples, units (none in
+            the paper's layouts).
     """
 
     name: str
@@ -108,21 +147,48 @@ class Arena:
     width: float = ARENA_SIZE
     height: float = ARENA_SIZE
     start: tuple[float, float, float] = START
+    segments: tuple[tuple[float, float, float, float, float], ...] = ()
 
     def __post_init__(self) -> None:
+        points = ((self.start[0], self.start[1], "start"), (*LIGHT, "light"))
         for i, (x0, y0, x1, y1) in enumerate(self.rects):
             if not (0 <= x0 < x1 <= self.width and 0 <= y0 < y1 <= self.height):
                 raise ValueError(f"obstacle {i} {self.rects[i]} does not lie inside the {self.width:g} x {self.height:g} arena")
-            for px, py, what in ((self.start[0], self.start[1], "start"), (*LIGHT, "light")):
+            for px, py, what in points:
                 if x0 < px < x1 and y0 < py < y1:
                     raise ValueError(f"obstacle {i} covers the {what} at ({px:g}, {py:g})")
+        for i, row in enumerate(self.slabs):
+            x0, y0, x1, y1, _ = self.segments[i]
+            if not (0 <= min(x0, x1) and max(x0, x1) <= self.width and 0 <= min(y0, y1) and max(y0, y1) <= self.height):
+                raise ValueError(f"wall {i} {self.segments[i]} does not end inside the {self.width:g} x {self.height:g} arena")
+            for px, py, what in points:
+                along = (px - row[0]) * row[2] + (py - row[1]) * row[3]
+                across = (py - row[1]) * row[2] - (px - row[0]) * row[3]
+                if 0 < along < row[4] and abs(across) < row[5]:
+                    raise ValueError(f"wall {i} covers the {what} at ({px:g}, {py:g})")
         if not all(math.isfinite(v) for v in self.start):
             raise ValueError("the start pose must be finite")
+
+    @property
+    def slabs(self) -> tuple[tuple[float, ...], ...]:
+        """The walls as the motion functions take them (:func:`cga.world.motion.slab`)."""
+        return tuple(slab(*segment) for segment in self.segments)
+
+    @property
+    def wall_corners(self) -> tuple[tuple[tuple[float, float], ...], ...]:
+        """Each wall's four corners in order around it, units: what a picture draws."""
+        out = []
+        for ax, ay, ux, uy, length, half, *_ in self.slabs:
+            nx, ny = -uy * half, ux * half
+            bx, by = ax + ux * length, ay + uy * length
+            out.append(((ax + nx, ay + ny), (bx + nx, by + ny), (bx - nx, by - ny), (ax - nx, ay - ny)))
+        return tuple(out)
 
     @classmethod
     def from_layout(cls, layout: Layout) -> Arena:
         """Build the arena of a layout."""
-        return cls(layout.name, tuple(o.rect for o in layout.obstacles))
+        return cls(layout.name, tuple(o.rect for o in layout.obstacles), start=layout.start,
+                   segments=tuple(w.segment for w in layout.walls))
 
     @property
     def light(self) -> tuple[float, float]:
@@ -185,4 +251,6 @@ def _arena(data: dict[str, Any], source: str) -> Arena:
     try:
         return Arena.from_layout(layout)
     except ValueError as exc:
-        raise InputError(source, "key 'obstacles'", str(exc)) from None
+        message = str(exc)
+        key = "walls" if message.startswith("wall") else "obstacles" if message.startswith("obstacle") else "start"
+        raise InputError(source, f"key {key!r}", message) from None

@@ -17,12 +17,16 @@ Conventions:
   ``w = (vr - vl) / track``.
 * ``rects``: the obstacles, indexable as ``rects[i][0..3] = x0, y0, x1, y1``
   (a tuple of tuples in Python, an ``(n, 4)`` array in compiled code).
+* ``slabs``: the walls given as segments with a thickness (issue 19; empty in the
+  paper's layouts), each the row :func:`slab` makes of it: a rectangle turned along
+  its segment, indexable as ``slabs[i][0..9]`` (:data:`SLAB_FIELDS`).
 
 Contact (§III.B: "the coordinates were adjusted to the point that the robot
 encountered the obstacle"): the motion stops at the first moment the robot would
 enter an obstacle or leave the arena, and the robot stays there (heading too)
 for the rest of that motion.  The robot may touch and slide along a boundary.
 Touching obstacles act as one solid: a point on a shared edge is inside.
+Boxes and walls act as one solid too.
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ __all__ = [
     "wheel_motion",
     "pose_at",
     "is_blocked",
+    "slab",
+    "SLAB_FIELDS",
     "first_contact",
     "bumper_pressed",
     "approach",
@@ -74,8 +80,47 @@ def pose_at(x: float, y: float, th: float, c: float, s: float, v: float, w: floa
     return x + r * (s1 - s), y - r * (c1 - c), th1, c1, s1
 
 
-def _in_obstacles(x: float, y: float, rects) -> bool:  # type: ignore[no-untyped-def]
-    """True if a small square around the point is covered by the union of obstacles."""
+#: The columns of a wall's row (:func:`slab`): a corner ``(ax, ay)`` of the segment,
+#: its unit direction ``(ux, uy)``, its length and half its thickness (units), and the
+#: wall's bounding box ``(x0, y0, x1, y1)``.
+SLAB_FIELDS = ("ax", "ay", "ux", "uy", "length", "half", "x0", "y0", "x1", "y1")
+
+
+def slab(x0: float, y0: float, x1: float, y1: float,
+         thickness: float) -> tuple[float, float, float, float, float, float, float, float, float, float]:
+    """The row of :data:`SLAB_FIELDS` for the wall from ``(x0, y0)`` to ``(x1, y1)``,
+    ``thickness`` units thick: the rectangle of the points at most half the thickness
+    from the segment's line, between the lines through its ends square to it (flat ends).
+
+    Raises:
+        ValueError: for a segment of zero length or a thickness that is not positive.
+    """
+    dx = x1 - x0
+    dy = y1 - y0
+    length = math.sqrt(dx * dx + dy * dy)
+    if not length > 0.0:
+        raise ValueError("a wall must have a length")
+    if not thickness > 0.0:
+        raise ValueError("a wall's thickness must be positive")
+    ux = dx / length
+    uy = dy / length
+    half = 0.5 * thickness
+    ex = half * abs(uy)
+    ey = half * abs(ux)
+    return (x0, y0, ux, uy, length, half, min(x0, x1) - ex, min(y0, y1) - ey, max(x0, x1) + ex, max(y0, y1) + ey)
+
+
+def _in_slab(px: float, py: float, slabs, i: int) -> bool:  # type: ignore[no-untyped-def]
+    """True if the point lies in wall ``i`` (its closed rectangle)."""
+    dx = px - slabs[i][0]
+    dy = py - slabs[i][1]
+    along = dx * slabs[i][2] + dy * slabs[i][3]
+    across = dy * slabs[i][2] - dx * slabs[i][3]
+    return 0.0 <= along <= slabs[i][4] and -slabs[i][5] <= across <= slabs[i][5]
+
+
+def _in_obstacles(x: float, y: float, rects, slabs) -> bool:  # type: ignore[no-untyped-def]
+    """True if a small square around the point is covered by the union of obstacles and walls."""
     for dx in (-EPS, EPS):
         for dy in (-EPS, EPS):
             px = x + dx
@@ -88,19 +133,25 @@ def _in_obstacles(x: float, y: float, rects) -> bool:  # type: ignore[no-untyped
                     covered = True
                     break
             if not covered:
+                for i in range(len(slabs)):
+                    if _in_slab(px, py, slabs, i):
+                        covered = True
+                        break
+            if not covered:
                 return False
     return True
 
 
-def is_blocked(x: float, y: float, width: float, height: float, rects) -> bool:  # type: ignore[no-untyped-def]
-    """True if the point is outside the arena or inside an obstacle (by more than EPS)."""
+def is_blocked(x: float, y: float, width: float, height: float, rects, slabs) -> bool:  # type: ignore[no-untyped-def]
+    """True if the point is outside the arena or inside an obstacle or a wall (by more than EPS)."""
     if x < -EPS or x > width + EPS or y < -EPS or y > height + EPS:
         return True
-    return _in_obstacles(x, y, rects)
+    return _in_obstacles(x, y, rects, slabs)
 
 
 def candidate_capacity(n_rects: int) -> int:
-    """Size of the crossing-time buffer that :func:`first_contact` needs."""
+    """Size of the crossing-time buffer that :func:`first_contact` needs for ``n_rects``
+    obstacles and walls together (four lines each, two crossings a line, and the arena's)."""
     return 8 * (n_rects + 1)
 
 
@@ -144,17 +195,52 @@ def _crossings(buf, n: int, line: float, vertical: bool, x: float, y: float, th:
     return n
 
 
+def _line_crossings(buf, n: int, nx: float, ny: float, d: float, x: float, y: float, th: float,  # type: ignore[no-untyped-def]
+                    c: float, s: float, v: float, w: float, horizon: float) -> int:
+    """Add the times in (0, horizon) when the path crosses the line ``nx px + ny py = d``
+    (``(nx, ny)`` a unit normal): a wall's side or end, in any direction."""
+    if w == 0.0:
+        rate = v * (c * nx + s * ny)
+        if rate != 0.0:
+            n = _insert(buf, n, (d - (x * nx + y * ny)) / rate, horizon)
+        return n
+    # On the arc, nx px + ny py = n.C + r sin(phi - alpha), phi = th + w t, alpha the normal's angle.
+    r = v / w
+    period = _TWO_PI / abs(w)
+    k = (d - ((x - r * s) * nx + (y + r * c) * ny)) / r
+    if -1.0 <= k <= 1.0:
+        alpha = math.atan2(ny, nx)
+        a = math.asin(k)
+        n = _insert(buf, n, ((alpha + a - th) / w) % period, horizon)
+        n = _insert(buf, n, ((alpha + math.pi - a - th) / w) % period, horizon)
+    return n
+
+
+def _slab_crossings(buf, n: int, slabs, i: int, x: float, y: float, th: float,  # type: ignore[no-untyped-def]
+                    c: float, s: float, v: float, w: float, horizon: float) -> int:
+    """Add the times in (0, horizon) when the path crosses one of wall ``i``'s four lines."""
+    ax, ay, ux, uy, length, half = slabs[i][0], slabs[i][1], slabs[i][2], slabs[i][3], slabs[i][4], slabs[i][5]
+    base = ax * ux + ay * uy
+    n = _line_crossings(buf, n, ux, uy, base, x, y, th, c, s, v, w, horizon)
+    n = _line_crossings(buf, n, ux, uy, base + length, x, y, th, c, s, v, w, horizon)
+    side = ay * ux - ax * uy
+    n = _line_crossings(buf, n, -uy, ux, side - half, x, y, th, c, s, v, w, horizon)
+    n = _line_crossings(buf, n, -uy, ux, side + half, x, y, th, c, s, v, w, horizon)
+    return n
+
+
 def first_contact(x: float, y: float, th: float, c: float, s: float, v: float, w: float,  # type: ignore[no-untyped-def]
-                  duration: float, width: float, height: float, rects, buf) -> float:
+                  duration: float, width: float, height: float, rects, slabs, buf) -> float:
     """Time in ``[0, duration]`` at which the motion is stopped by contact.
 
     Returns ``duration`` when nothing stops it.  ``buf`` is scratch space of
     :func:`candidate_capacity` floats.
 
     Method: collect every time the path crosses a wall line or the edge line of
-    an obstacle near the path; between two such times the robot stays in one cell
-    of the grid those lines make, so it is blocked for the whole interval or for
-    none of it.  The first blocked interval starts at the contact time.  An arc
+    an obstacle or wall segment near the path; between two such times the robot stays
+    in one cell of the arrangement those lines make, and every obstacle and wall is
+    convex (the points inside all four of its lines), so the robot is blocked for the
+    whole interval or for none of it.  The first blocked interval starts at the contact time.  An arc
     repeats after one revolution, so only the first revolution is searched.
     """
     if duration <= 0.0 or v == 0.0:
@@ -189,6 +275,12 @@ def first_contact(x: float, y: float, th: float, c: float, s: float, v: float, w
                 near = True
                 break
         if not near:
+            for i in range(len(slabs)):
+                if not (slabs[i][8] < bx0 - EPS or slabs[i][6] > bx1 + EPS
+                        or slabs[i][9] < by0 - EPS or slabs[i][7] > by1 + EPS):
+                    near = True
+                    break
+        if not near:
             return duration
     n = 0
     n = _crossings(buf, n, 0.0, True, x, y, th, c, s, v, w, horizon)
@@ -203,23 +295,28 @@ def first_contact(x: float, y: float, th: float, c: float, s: float, v: float, w
         n = _crossings(buf, n, rects[i][2], True, x, y, th, c, s, v, w, horizon)
         n = _crossings(buf, n, rects[i][1], False, x, y, th, c, s, v, w, horizon)
         n = _crossings(buf, n, rects[i][3], False, x, y, th, c, s, v, w, horizon)
+    for i in range(len(slabs)):
+        if (slabs[i][8] < bx0 - EPS or slabs[i][6] > bx1 + EPS
+                or slabs[i][9] < by0 - EPS or slabs[i][7] > by1 + EPS):
+            continue
+        n = _slab_crossings(buf, n, slabs, i, x, y, th, c, s, v, w, horizon)
     prev = 0.0
     for k in range(n + 1):
         t = buf[k] if k < n else horizon
         if t <= prev:
             continue
         px, py, _, _, _ = pose_at(x, y, th, c, s, v, w, 0.5 * (prev + t))
-        if is_blocked(px, py, width, height, rects):
+        if is_blocked(px, py, width, height, rects, slabs):
             return prev
         prev = t
     return duration
 
 
 def bumper_pressed(x: float, y: float, c: float, s: float, reach: float,  # type: ignore[no-untyped-def]
-                   width: float, height: float, rects) -> bool:
+                   width: float, height: float, rects, slabs) -> bool:
     """The front bump sensor: pressed when the point ``reach`` units ahead is blocked
     (``c``, ``s``: the heading's cosine and sine)."""
-    return is_blocked(x + reach * c, y + reach * s, width, height, rects)
+    return is_blocked(x + reach * c, y + reach * s, width, height, rects, slabs)
 
 
 def approach(x: float, y: float, th: float, c: float, s: float, v: float, w: float,

@@ -24,6 +24,13 @@ only way through is a gap of 2.5 units or less is called unsolvable.  The paper'
 narrowest gap is 9.25 units (configuration 3, between the end obstacles and the
 walls), and such a layout would be rejected, never wrongly accepted.
 
+Walls given as segments (issue 19) are turned rectangles, which a grid segment can
+clip at a corner with both its nodes outside; so a node is blocked when it lies within
+``h`` of a wall (the wall's rectangle widened by ``h`` on every side, which holds the
+points within ``h`` of it).  Two free nodes are then more than ``h`` from the wall
+and the segment between them, ``h`` long, cannot meet it.  The verdict stays sound; a
+gap narrower than the wall's widening is called closed.
+
 The start must be a grid node (285 = 114 x 2.5) and the light's disc holds the
 node (0, 0); :func:`solvable` checks both.
 """
@@ -42,10 +49,14 @@ __all__ = ["GRID_STEP", "free_grid", "solvable", "farthest_needed", "disc_clear"
 GRID_STEP = 2.5
 
 Rect = tuple[float, float, float, float]
+#: A wall as :func:`cga.world.motion.slab` gives it.
+Slab = tuple[float, ...]
 
 
-def free_grid(rects: Sequence[Rect], width: float, height: float, step: float = GRID_STEP) -> np.ndarray:
-    """``(nx, ny)`` booleans: node ``(i, j)`` at ``(i step, j step)`` lies in no closed rectangle.
+def free_grid(rects: Sequence[Rect], width: float, height: float, step: float = GRID_STEP,
+              slabs: Sequence[Slab] = ()) -> np.ndarray:
+    """``(nx, ny)`` booleans: node ``(i, j)`` at ``(i step, j step)`` lies in no closed rectangle
+    and more than ``step`` from every wall (``slabs``; see the module docstring).
 
     Raises:
         ValueError: if ``step`` does not divide the arena's sides, or is not smaller
@@ -64,6 +75,11 @@ def free_grid(rects: Sequence[Rect], width: float, height: float, step: float = 
         inx = (xs >= x0) & (xs <= x1)
         iny = (ys >= y0) & (ys <= y1)
         free[np.ix_(inx, iny)] = False
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    for ax, ay, ux, uy, length, half, *_ in slabs:
+        along = (gx - ax) * ux + (gy - ay) * uy
+        across = (gy - ay) * ux - (gx - ax) * uy
+        free[(along >= -step) & (along <= length + step) & (np.abs(across) <= half + step)] = False
     return free
 
 
@@ -80,7 +96,7 @@ def disc_clear(rects: Sequence[Rect], centre: tuple[float, float], radius: float
 
 def solvable(rects: Sequence[Rect], start: tuple[float, float], light: tuple[float, float],
              radius: float, width: float = 300.0, height: float = 300.0,
-             step: float = GRID_STEP) -> bool:
+             step: float = GRID_STEP, slabs: Sequence[Slab] = ()) -> bool:
     """Whether a contact-free path leads from ``start`` to within ``radius`` of ``light``.
 
     Args:
@@ -90,16 +106,17 @@ def solvable(rects: Sequence[Rect], start: tuple[float, float], light: tuple[flo
         radius: the success radius, units.
         width, height: the arena, units.
         step: the grid step, units.
+        slabs: walls as segments (:attr:`cga.world.arena.Arena.slabs`).
 
     Raises:
         ValueError: if the start is not a grid node, or for a bad ``step``.
     """
-    return farthest_needed(rects, start, light, radius, width, height, step) is not None
+    return farthest_needed(rects, start, light, radius, width, height, step, slabs) is not None
 
 
 def farthest_needed(rects: Sequence[Rect], start: tuple[float, float], light: tuple[float, float],
                     radius: float, width: float = 300.0, height: float = 300.0,
-                    step: float = GRID_STEP) -> float | None:
+                    step: float = GRID_STEP, slabs: Sequence[Slab] = ()) -> float | None:
     """How far from the light a path from ``start`` to the light's disc must go, units.
 
     The least, over the grid's contact-free paths (arguments as :func:`solvable`),
@@ -109,7 +126,7 @@ def farthest_needed(rects: Sequence[Rect], start: tuple[float, float], light: tu
     (a trap's depth, ``docs/model.md`` item 35).  The search is a bottleneck
     (minimax) Dijkstra over the grid nodes.
     """
-    free = free_grid(rects, width, height, step)
+    free = free_grid(rects, width, height, step, slabs)
     si, sj = start[0] / step, start[1] / step
     nx, ny = free.shape
     if not (si == round(si) and sj == round(sj) and 0 <= si < nx and 0 <= sj < ny):

@@ -66,7 +66,8 @@ class Simulation:
         self.arena = arena
         self.robot = robot
         self._rects = arena.rects
-        self._buf = [0.0] * candidate_capacity(len(arena.rects))
+        self._slabs = arena.slabs
+        self._buf = [0.0] * candidate_capacity(len(arena.rects) + len(self._slabs))
         self._speed, self._track, self._beam, self._reach = robot.as_tuple()
         self._field = robot.light.as_tuple()
         self._last_reading = NO_READING
@@ -106,7 +107,7 @@ class Simulation:
         if noise.start_position:
             x = self.x + spread(draw(), noise.start_position)
             y = self.y + spread(draw(), noise.start_position)
-            if not is_blocked(x, y, self.arena.width, self.arena.height, self._rects):
+            if not is_blocked(x, y, self.arena.width, self.arena.height, self._rects, self._slabs):
                 self.x, self.y = x, y
         if noise.start_heading_deg:
             self.th += spread(draw(), math.radians(noise.start_heading_deg))
@@ -177,7 +178,7 @@ class Simulation:
         """Read the front bump sensor now."""
         self.flush()
         return bumper_pressed(self.x, self.y, self._c, self._s, self._reach, self.arena.width,
-                              self.arena.height, self._rects)
+                              self.arena.height, self._rects, self._slabs)
 
     def branch(self, gene: int, target: int) -> None:
         """Note that control left ``gene`` for ``target``."""
@@ -194,7 +195,7 @@ class Simulation:
         left, right = self.motors
         v, w = wheel_motion(left * self.gains[0], right * self.gains[1], self._speed, self._track)
         tc = first_contact(self.x, self.y, self.th, self._c, self._s, v, w, dt, self.arena.width,
-                           self.arena.height, self._rects, self._buf)
+                           self.arena.height, self._rects, self._slabs, self._buf)
         if self._walls:
             self.band_samples += band_samples(self.x, self.y, self.th, self._c, self._s, v, w, tc,
                                               self._moved_to, self.clock, SAMPLE_QUANTA, BAND[0], BAND[1],

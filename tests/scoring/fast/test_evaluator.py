@@ -35,6 +35,7 @@ from cga.randomness import draw_keys
 from cga.tasks import Task, load_task
 from cga.scoring.trials import Trials, run_trials
 from cga.world.arena import Arena, load_layout
+from cga.world.evaluation import Evaluation, EventKind
 from cga.world.generator import LayoutGenerator
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
@@ -393,3 +394,71 @@ def test_the_plain_light_test_changes_what_light_programs_do() -> None:
     plain = FastEvaluator(load_layout(1), dataclasses.replace(PAPER, light_test="plain")).raw(pop, keys)[0, 0]
     assert (paper[0], paper[1]) != (285.0, 285.0)
     assert (plain[0], plain[1], plain[2]) == (285.0, 285.0, math.radians(225.0))
+
+
+# ------------------------------------------------------------------ issue 19: walls as segments
+def _walled_layout(rng: np.random.Generator, i: int) -> Arena:
+    """A random layout of turned walls (2 to 8, 1 to 25 units thick), with a few boxes in
+    every other one, none covering the start or the light."""
+    boxes = _random_layout(rng, i)
+    rects = boxes.rects[:2] if i % 2 else ()
+    segments: list[tuple[float, float, float, float, float]] = []
+    while len(segments) < int(rng.integers(2, 9)):
+        x0, y0, x1, y1 = (float(v) for v in rng.uniform(0.0, 300.0, size=4))
+        wall = (x0, y0, x1, y1, float(rng.uniform(1.0, 25.0)))
+        try:
+            Arena("one wall", (), start=boxes.start, segments=(wall,))
+        except ValueError:
+            continue
+        segments.append(wall)
+    return Arena(f"walls {i}", rects, start=boxes.start, segments=tuple(segments))
+
+
+def _wall_contacts(arenas: list[Arena], runs: list[Evaluation]) -> int:
+    """Contacts that stopped the robot on a wall (not a box or the arena's edge)."""
+    from cga.world.motion import heading_trig, is_blocked
+
+    n = 0
+    for arena, run in zip(arenas, runs):
+        for e in run.events or ():
+            if e.kind == EventKind.CONTACT:
+                c, s = heading_trig(e.th)
+                for sign in (1.0, -1.0):  # a step ahead or behind (it may have reversed)
+                    px, py = e.x + sign * 0.01 * c, e.y + sign * 0.01 * s
+                    if is_blocked(px, py, 1e9, 1e9, (), arena.slabs) and 0 < px < 300 and 0 < py < 300:
+                        n += 1
+                        break
+    return n
+
+
+def test_walls_as_segments_in_random_layouts() -> None:
+    """Programs among turned walls: every event equal, bit for bit, on 560 programs in 70
+    layouts, and the walls are met (hundreds of contacts on them)."""
+    rng = np.random.default_rng(1919)
+    n = 0
+    arenas: list[Arena] = []
+    runs: list[Evaluation] = []
+    for i in range(70):
+        arena = _walled_layout(rng, i)
+        programs = [Program.from_array(p) for p in random_population(rng, 7)] + EVOLVED[i :: 70][:1]
+        keys = draw_keys(rng, len(programs))
+        n += _check(programs, arena, SHORT, keys)
+        arenas += [arena] * len(programs)
+        runs += [run_program(p, arena, SHORT, int(k), record=True) for p, k in zip(programs, keys)]
+    assert n >= 560
+    assert _wall_contacts(arenas, runs) >= 200
+
+
+def test_the_mazes_for_programs_and_reactive_controllers_also_on_a_noisy_robot() -> None:
+    rng = np.random.default_rng(1920)
+    n = 0
+    for name in ("hard-maze", "medium-maze"):
+        maze = load_layout(name)
+        programs = [Program.from_array(p) for p in random_population(rng, 150)] + EVOLVED[:: 20]
+        n += _check(programs, maze, SHORT, draw_keys(rng, len(programs)))
+        noisy = Trials((maze, dataclasses.replace(maze, start=(150.0, 120.0, 45.0))), NOISY_TIMER, NOISY)
+        n += _check_trials(programs[::2], noisy, draw_keys(rng, len(programs[::2])))
+        for sensing, longest in REACTIVE_KINDS:
+            actions, lengths = _random_reactive(rng, sensing, 60, longest)
+            n += _check_reactive(sensing, actions, lengths, noisy, draw_keys(rng, len(actions)))
+    assert n >= 1300

@@ -31,6 +31,7 @@ from cga.machine.program import Program
 from cga.randomness import trial_key
 from cga.scoring.trials import Scores, Trials, as_trials
 from cga.world.arena import Arena, load_layout
+from cga.world.motion import SLAB_FIELDS, candidate_capacity
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
 
@@ -103,6 +104,9 @@ class _KernelTrials:
         rects = [np.asarray(a.rects, dtype=np.float64).reshape(-1, 4) for a in trials.arenas]
         self._rects = np.ascontiguousarray(np.concatenate(rects))
         self._rect_ofs = np.cumsum([0] + [len(x) for x in rects]).astype(np.int64)
+        slabs = [np.asarray(a.slabs, dtype=np.float64).reshape(-1, len(SLAB_FIELDS)) for a in trials.arenas]
+        self._slabs = np.ascontiguousarray(np.concatenate(slabs))
+        self._slab_ofs = np.cumsum([0] + [len(x) for x in slabs]).astype(np.int64)
         self._starts = np.array([[a.start[0], a.start[1], math.radians(a.start[2])] for a in trials.arenas])
         self._params, self._iparams = world_params(self.arena.width, self.arena.height, r, trials.walls)
         self._field = np.array(r.light.as_tuple())
@@ -110,8 +114,9 @@ class _KernelTrials:
         self._pool: Any = None
 
     def _world(self) -> tuple[np.ndarray, ...]:
-        """The kernels' world arguments: obstacles, their offsets, starts, parameters, field, noise."""
-        return (self._rects, self._rect_ofs, self._starts, self._params, self._iparams, self._field, self._noise)
+        """The kernels' world arguments: obstacles, walls, their offsets, starts, parameters, field, noise."""
+        return (self._rects, self._rect_ofs, self._slabs, self._slab_ofs, self._starts, self._params, self._iparams,
+                self._field, self._noise)
 
     def _split(self, n: int, call: Callable[[int, int], None]) -> None:
         """``call(a, b)`` for slices of ``range(n)``: at once, or spread over the threads."""
@@ -128,10 +133,11 @@ class _KernelTrials:
             f.result()
 
     def _trial(self, trial: int) -> tuple[Any, ...]:
-        """One trial's kernel arguments: its obstacles, start, parameters, field and noise, and a buffer."""
+        """One trial's kernel arguments: its obstacles, walls, start, parameters, field and noise, and a buffer."""
         a, b = self._rect_ofs[trial], self._rect_ofs[trial + 1]
-        return (self._rects[a:b], self._starts[trial], self._params, self._iparams, self._field, self._noise,
-                np.empty(8 * (b - a + 1)))
+        c, d = self._slab_ofs[trial], self._slab_ofs[trial + 1]
+        return (self._rects[a:b], self._slabs[c:d], self._starts[trial], self._params, self._iparams, self._field,
+                self._noise, np.empty(candidate_capacity(b - a + d - c)))
 
     def __getstate__(self) -> dict[str, object]:
         # A copy sent to another process starts with its own threads.
@@ -246,8 +252,8 @@ class FastEvaluator(_KernelTrials):
         :func:`cga.machine.executor.run_program` with the trial's arena, key and noise)."""
         ev = np.zeros((max_events if record else 0, 7))
         out = np.zeros(_N_OUT)
-        rects, start, params, iparams, field, noise, buf = self._trial(trial)
-        _run(program.to_array(), self._table, rects, start, params, iparams, field, noise,
+        rects, slabs, start, params, iparams, field, noise, buf = self._trial(trial)
+        _run(program.to_array(), self._table, rects, slabs, start, params, iparams, field, noise,
              np.uint64(trial_key(key, trial)), ev, out, np.zeros(49, dtype=np.int8), not record, buf,
              np.empty((7, 5)), np.empty((7, 14), dtype=np.int64), np.zeros(7, dtype=np.bool_), np.uint64(0), 0)
         return _evaluation(out, ev, record, max_events)
@@ -303,8 +309,8 @@ class ReactiveEvaluator(_KernelTrials):
             raise ValueError(f"this evaluator runs {self.sensing.name} controllers, not {controller.sensing.name}")
         ev = np.zeros((max_events if record else 0, 7))
         out = np.zeros(_N_OUT)
-        rects, start, params, iparams, field, noise, buf = self._trial(trial)
-        _run_reactive(controller.actions, controller.lengths, int(self.sensing), rects, start, params, iparams,
+        rects, slabs, start, params, iparams, field, noise, buf = self._trial(trial)
+        _run_reactive(controller.actions, controller.lengths, int(self.sensing), rects, slabs, start, params, iparams,
                       field, noise, np.uint64(trial_key(key, trial)), ev, out, buf)
         return _evaluation(out, ev, record, max_events)
 

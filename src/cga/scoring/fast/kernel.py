@@ -64,6 +64,7 @@ _pose_at = M.pose_at
 _bumper_pressed = M.bumper_pressed
 _readings_at = L.readings_at
 _is_blocked = M.is_blocked
+_candidate_capacity = M.candidate_capacity
 _band_samples = W.band_samples
 _spread = N.spread
 _jittered_quanta = N.jittered_quanta
@@ -121,7 +122,7 @@ def _opcode(clock, cost, timer, jitter, ns, nd):  # type: ignore[no-untyped-def]
 
 @kernel_jit(inline="always")
 def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,  # type: ignore[no-untyped-def]
-           rects, buf, params, walls):
+           rects, slabs, buf, params, walls):
     """Mirror of :meth:`cga.world.simulation.Simulation.flush` (clock in quanta);
     ``c``, ``s``: the heading's cosine and sine, handed on with it; ``gl``, ``gr``:
     the wheels' speed fractions (noise); ``params``: the world's
@@ -132,7 +133,7 @@ def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts
     radius = params[P_RADIUS]
     dt = (clock - moved_to) / _QPT
     v, w = _wheel_motion(ml * gl, mr * gr, speed, track)
-    tc = _first_contact(x, y, th, c, s, v, w, dt, width, height, rects, buf)
+    tc = _first_contact(x, y, th, c, s, v, w, dt, width, height, rects, slabs, buf)
     if walls:
         band += _band_samples(x, y, th, c, s, v, w, tc, moved_to, clock, _SAMPLE_Q, _BAND_LO, _BAND_HI,
                               width, height)
@@ -150,7 +151,7 @@ def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts
 
 @kernel_jit(inline="always")
 def _drive(pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts, band,  # type: ignore[no-untyped-def]
-           n_ev, ev, rects, buf, params, walls, mismatch, speed_noise, ns, nd):
+           n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd):
     """Mirror of ``Simulation._drive`` for both outputs: give the wheels the signs of
     their outputs' (power, direction), integrating the motion first if one changes;
     each wheel that changes starts a motion, with new speeds on a noisy robot."""
@@ -159,7 +160,7 @@ def _drive(pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_
     if sa != ml or sc != mr:
         x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
             x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
-            rects, buf, params, walls)
+            rects, slabs, buf, params, walls)
         if speed_noise != 0.0:
             # each wheel's change draws a pair (the reference sets one wheel at a time)
             ns, nd, ul = _draw(ns, nd)
@@ -205,7 +206,7 @@ def _constants(params, iparams, nz):  # type: ignore[no-untyped-def]
 
 
 @kernel_jit(inline="always")
-def _start(start, nz, key, params, iparams, rects):  # type: ignore[no-untyped-def]
+def _start(start, nz, key, params, iparams, rects, slabs):  # type: ignore[no-untyped-def]
     """Mirror of the start of ``Simulation`` and of every translation: the start pose
     (jittered, and the motor mismatch drawn, on a noisy robot: ``Simulation._start_noise``),
     then the startup opcodes.  Returns the pose, its cosine and sine, the noise stream
@@ -224,7 +225,7 @@ def _start(start, nz, key, params, iparams, rects):  # type: ignore[no-untyped-d
         jx = x + _spread(u, nz[Z_POSITION])
         ns, nd, u = _draw(ns, nd)
         jy = y + _spread(u, nz[Z_POSITION])
-        if not _is_blocked(jx, jy, width, height, rects):
+        if not _is_blocked(jx, jy, width, height, rects, slabs):
             x, y = jx, jy
     if nz[Z_HEADING] != 0.0:
         ns, nd, u = _draw(ns, nd)
@@ -299,7 +300,7 @@ _borrowed = cast(Callable[[Any], Any], intrinsic(_borrowed_view))
 
 
 @kernel_jit()
-def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, reads, skip_cycles,  # type: ignore[no-untyped-def]
+def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, out, reads, skip_cycles,  # type: ignore[no-untyped-def]
          buf, snap_f, snap_i, snap_ok, seen, n_reads):
     """Evaluate one program in one trial; results into ``out``, events into ``ev`` (may
     have 0 rows).  Returns the read slots' bit set and count (see below).
@@ -344,6 +345,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     prog = _borrowed(prog)
     table = _borrowed(table)
     rects = _borrowed(rects)
+    slabs = _borrowed(slabs)
     field = _borrowed(field)
     params = _borrowed(params)
     ev = _borrowed(ev)
@@ -356,7 +358,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     turn_q = iparams[I_TURN]
     plain = iparams[I_PLAIN] != 0  # the plain light test (RobotModel.light_test)
     snap_ok[:] = False
-    x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects)
+    x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects, slabs)
     lit, ml, mr, pa, fa, pc, fc = _NO_READING, 0, 0, False, True, False, True  # the outputs off, forward
     moved_to = contacts = band = branches = n_ev = 0
     executed = 0
@@ -443,7 +445,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                             fc = mode == 1
                         ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
                             pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
-                            band, n_ev, ev, rects, buf, params, walls, mismatch,
+                            band, n_ev, ev, rects, slabs, buf, params, walls, mismatch,
                             speed_noise, ns, nd)
                     clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # out X
                     if motor == 0:
@@ -452,7 +454,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                         pc = mode != 0
                     ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
                         pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
-                        band, n_ev, ev, rects, buf, params, walls, mismatch,
+                        band, n_ev, ev, rects, slabs, buf, params, walls, mismatch,
                         speed_noise, ns, nd)
                 elif op == _OP_JUMP:
                     clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)
@@ -468,7 +470,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
-                                ev, rects, buf, params, walls)
+                                ev, rects, slabs, buf, params, walls)
                             r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
                             if attempt == 0 and r1 < r3:
                                 taken = True
@@ -502,19 +504,19 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                                 fc = True
                             ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
                                 pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl,
-                                contacts, band, n_ev, ev, rects, buf, params, walls,
+                                contacts, band, n_ev, ev, rects, slabs, buf, params, walls,
                                 mismatch, speed_noise, ns, nd)
                     else:
                         clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_2 == 1
                         x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                             x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
-                            rects, buf, params, walls)
-                        taken = _bumper_pressed(x, y, c, s, reach, width, height, rects)
+                            rects, slabs, buf, params, walls)
+                        taken = _bumper_pressed(x, y, c, s, reach, width, height, rects, slabs)
                         if taken and op != _OP_IF_BUMPED:
                             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_1 < SENSOR_3 (or >)
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
-                                ev, rects, buf, params, walls)
+                                ev, rects, slabs, buf, params, walls)
                             r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
                             taken = r1 < r3 if op == _OP_IF_BR else r1 > r3
                     clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # goto
@@ -537,29 +539,30 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
         pc = False
         ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
             pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
-            rects, buf, params, walls, mismatch, speed_noise, ns, nd)
+            rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
     halted = clock < timer
     x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
         x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
-        rects, buf, params, walls)
+        rects, slabs, buf, params, walls)
     _finish(out, x, y, th, clock, min_d, ttl, halted, contacts, branches, executed, draws, n_ev, ev.shape[0],
             n_reads, band, nd)
     return seen, n_reads
 
 
 @kernel_jit(nogil=True)
-def _run_trials(pop, table, rects, rect_ofs, starts, params, iparams, field, nz, keys, out, reads,  # type: ignore[no-untyped-def]
-                skip_cycles):
+def _run_trials(pop, table, rects, rect_ofs, slabs, slab_ofs, starts, params, iparams, field, nz, keys,  # type: ignore[no-untyped-def]
+                out, reads, skip_cycles):
     """:func:`_run` for each program of ``pop`` in each trial: trial ``t`` runs among
-    the obstacles ``rects[rect_ofs[t]:rect_ofs[t + 1]]`` from ``starts[t]`` with the key
+    the obstacles ``rects[rect_ofs[t]:rect_ofs[t + 1]]`` and the walls
+    ``slabs[slab_ofs[t]:slab_ofs[t + 1]]`` from ``starts[t]`` with the key
     :func:`cga.randomness.trial_key` ``(keys[i], t)``.  ``out`` ``(n, trials,
     len(OUT_FIELDS))``; ``reads`` ``(n, 49)`` int8, the slots the program read in all
     its trials.  It holds no Python object, so it releases the GIL."""
     ev = np.empty((0, 7))
     most = 0
     for t in range(starts.shape[0]):
-        most = max(most, rect_ofs[t + 1] - rect_ofs[t])
-    buf = np.empty(8 * (most + 1))
+        most = max(most, rect_ofs[t + 1] - rect_ofs[t] + slab_ofs[t + 1] - slab_ofs[t])
+    buf = np.empty(_candidate_capacity(most))
     snap_f = np.empty((7, 5))
     snap_i = np.empty((7, 14), dtype=np.int64)
     snap_ok = np.zeros(7, dtype=np.bool_)
@@ -568,13 +571,13 @@ def _run_trials(pop, table, rects, rect_ofs, starts, params, iparams, field, nz,
         n_reads = 0
         for t in range(starts.shape[0]):
             key = keys[i] + np.uint64(t) * _TRIAL_STRIDE
-            seen, n_reads = _run(pop[i], table, rects[rect_ofs[t]:rect_ofs[t + 1]], starts[t], params, iparams,
-                                 field, nz, key, ev, out[i, t], reads[i], skip_cycles, buf, snap_f, snap_i,
-                                 snap_ok, seen, n_reads)
+            seen, n_reads = _run(pop[i], table, rects[rect_ofs[t]:rect_ofs[t + 1]], slabs[slab_ofs[t]:slab_ofs[t + 1]],
+                                 starts[t], params, iparams, field, nz, key, ev, out[i, t], reads[i], skip_cycles,
+                                 buf, snap_f, snap_i, snap_ok, seen, n_reads)
 
 
 @kernel_jit()
-def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, field, nz, key, ev, out,  # type: ignore[no-untyped-def]
+def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparams, field, nz, key, ev, out,  # type: ignore[no-untyped-def]
                   buf):
     """Mirror of :func:`cga.controllers.reactive_executor.run_reactive`: one reactive
     controller (``actions`` ``(states, longest, 3)``, ``lengths`` ``(states,)``, ``sensing``
@@ -584,12 +587,13 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
     actions = _borrowed(actions)
     lengths = _borrowed(lengths)
     rects = _borrowed(rects)
+    slabs = _borrowed(slabs)
     field = _borrowed(field)
     params = _borrowed(params)
     ev = _borrowed(ev)
     buf = _borrowed(buf)
     width, height, beam, reach, radius, cost, timer, walls, speed_noise, sigma, jitter = _constants(params, iparams, nz)
-    x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects)
+    x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects, slabs)
     lit, ml, mr, pa, fa, pc, fc = _NO_READING, 0, 0, False, True, False, True  # the outputs off, forward
     moved_to = contacts = band = branches = n_ev = 0
     steps = 0
@@ -601,12 +605,12 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_2
             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
-                rects, buf, params, walls)
-            bumped = 1 if _bumper_pressed(x, y, c, s, reach, width, height, rects) else 0
+                rects, slabs, buf, params, walls)
+            bumped = 1 if _bumper_pressed(x, y, c, s, reach, width, height, rects, slabs) else 0
             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_1, SENSOR_3
             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
-                rects, buf, params, walls)
+                rects, slabs, buf, params, walls)
             r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
             if sensing == 1:
                 clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp to the picked action
@@ -632,7 +636,7 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
                     fc = sign > 0
                 ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
                     pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
-                    band, n_ev, ev, rects, buf, params, walls, mismatch, speed_noise, ns, nd)
+                    band, n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # out X
             if wheel == 0:
                 pa = sign != 0
@@ -640,7 +644,7 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
                 pc = sign != 0
             ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
                 pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
-                band, n_ev, ev, rects, buf, params, walls, mismatch, speed_noise, ns, nd)
+                band, n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
         clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # Wait
         clock = min(clock + actions[state, index, 2] * _QPT, timer)
         steps += 1
@@ -651,26 +655,27 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
                 clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp back to the first action
     x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
         x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
-        rects, buf, params, walls)
+        rects, slabs, buf, params, walls)
     _finish(out, x, y, th, clock, min_d, ttl, clock < timer, contacts, branches, steps, 0, n_ev, ev.shape[0],
             0, band, nd)
 
 
 @kernel_jit(nogil=True)
-def _run_reactive_trials(actions, lengths, sensing, rects, rect_ofs, starts, params, iparams, field, nz,  # type: ignore[no-untyped-def]
-                         keys, out):
+def _run_reactive_trials(actions, lengths, sensing, rects, rect_ofs, slabs, slab_ofs, starts, params, iparams,  # type: ignore[no-untyped-def]
+                         field, nz, keys, out):
     """:func:`_run_reactive` for each controller ``i`` (``actions[i]``, ``lengths[i]``) in
     each trial, as :func:`_run_trials` does for programs."""
     ev = np.empty((0, 7))
     most = 0
     for t in range(starts.shape[0]):
-        most = max(most, rect_ofs[t + 1] - rect_ofs[t])
-    buf = np.empty(8 * (most + 1))
+        most = max(most, rect_ofs[t + 1] - rect_ofs[t] + slab_ofs[t + 1] - slab_ofs[t])
+    buf = np.empty(_candidate_capacity(most))
     for i in range(actions.shape[0]):
         for t in range(starts.shape[0]):
             key = keys[i] + np.uint64(t) * _TRIAL_STRIDE
-            _run_reactive(actions[i], lengths[i], sensing, rects[rect_ofs[t]:rect_ofs[t + 1]], starts[t], params,
-                          iparams, field, nz, key, ev, out[i, t], buf)
+            _run_reactive(actions[i], lengths[i], sensing, rects[rect_ofs[t]:rect_ofs[t + 1]],
+                          slabs[slab_ofs[t]:slab_ofs[t + 1]], starts[t], params, iparams, field, nz, key, ev,
+                          out[i, t], buf)
 
 
 def world_params(width: float, height: float, robot: RobotModel, walls: bool) -> tuple[np.ndarray, np.ndarray]:

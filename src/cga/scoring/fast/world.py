@@ -37,9 +37,9 @@ def compile_module(module: types.ModuleType, names: tuple[str, ...], inline: tup
 
 M = compile_module(
     motion,
-    ("heading_trig", "wheel_motion", "pose_at", "_in_obstacles", "is_blocked", "_insert", "_crossings",
-     "first_contact", "bumper_pressed", "approach"),
-    inline=("heading_trig", "wheel_motion", "pose_at", "_insert"),
+    ("heading_trig", "wheel_motion", "pose_at", "_in_slab", "_in_obstacles", "is_blocked", "candidate_capacity",
+     "_insert", "_crossings", "_line_crossings", "_slab_crossings", "first_contact", "bumper_pressed", "approach"),
+    inline=("heading_trig", "wheel_motion", "pose_at", "_in_slab", "candidate_capacity", "_insert"),
 )
 L = compile_module(light, ("near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading",
                            "sensor_readings", "readings_at"))
