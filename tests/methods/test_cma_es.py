@@ -48,7 +48,8 @@ def test_decode_is_the_tabulated_policy_held_for_the_period() -> None:
     assert set(np.unique(actions[..., 2]).tolist()) == {7}
 
 
-@pytest.mark.parametrize("bad", [{"hidden": 0}, {"sigma0": 0.0}, {"popsize": 1}, {"period": 40000}])
+@pytest.mark.parametrize("bad", [{"hidden": 0}, {"sigma0": 0.0}, {"popsize": 1}, {"period": 40000},
+                                 {"restarts": "bipop"}, {"incpopsize": 0}])
 def test_bad_settings_are_refused(bad: dict[str, object]) -> None:
     with pytest.raises(ValueError):
         CMAESConfig(**bad)  # type: ignore[arg-type]
@@ -76,3 +77,39 @@ def test_settings_come_from_toml_with_unknown_keys_and_bad_values_named() -> Non
         build(CMAESConfig, {"sigma": 0.5}, "study.toml", "cma-es.")
     with pytest.raises(InputError, match="'cma-es.period'"):
         build(CMAESConfig, {"period": 0}, "study.toml", "cma-es.")
+
+
+def _flat(batch: np.ndarray, keys: np.ndarray) -> Scores:
+    """Every network scores the same: the library's flat-fitness stop ends each descent at once."""
+    z = np.zeros(len(batch))
+    return Scores(z + 1.0, z, np.full(len(batch), np.nan), z, z)
+
+
+def test_ipop_restarts_double_the_population_within_the_budget() -> None:
+    """IPOP (the default): a descent the library stops is followed by one from x0 = 0 with
+    twice the population; the budget is spent exactly, and replay gives the same run."""
+    method = CMAESMethod(CMAESConfig(budget=13 * 3 + 26 * 2 + 10), np.random.SeedSequence(5))
+    sizes = []
+    while not method.done:
+        batch, keys = method.ask()
+        sizes.append(len(batch))
+        method.tell(_flat(batch, keys))
+    assert method.descents[:3] == [13, 26, 52] and method.evaluations == 101
+    assert sum(sizes) == 101 and sizes[0] == 13 and 26 in sizes
+    again = CMAESMethod(method.config, np.random.SeedSequence(5))
+    again.restore(method.state())
+    assert again.descents == method.descents and again.evaluations == method.evaluations
+
+
+def test_without_restarts_one_descent_spends_the_budget() -> None:
+    method = CMAESMethod(CMAESConfig(budget=13 * 20, restarts="none"), np.random.SeedSequence(5))
+    while not method.done:
+        method.tell(_flat(*method.ask()))
+    assert method.descents == [13] and method.es.countiter == 20
+
+
+def test_on_a_smooth_toy_ipop_does_not_restart_early() -> None:
+    method = CMAESMethod(CMAESConfig(budget=13 * 100), np.random.SeedSequence(1))
+    while not method.done:
+        method.tell(_toy(*method.ask()))
+    assert method.descents == [13] and np.abs(method.es.mean - 0.5).max() < 0.05

@@ -17,9 +17,14 @@ implementation) searches the ``6 * hidden + 2`` weights of the network of
 * randomness: cma draws its normal samples through its ``randn`` option, which
   is given the step's generator (:func:`cga.methods.ga.generation_rng`); its ``seed``
   option is NaN, so it never seeds or reads NumPy's global state (tested);
-* the library's stop conditions (``es.stop()``) are not used: the run spends
-  the whole budget, as every method of a comparison does.  Its log files and
-  messages are turned off.
+* restarts (issue 24, ``docs/model.md`` item 84): with ``restarts = "ipop"`` (the
+  default), when the library's own stop conditions (``es.stop()``, its default
+  tolerances) end a descent, a new one starts from x0 with sigma0 and ``incpopsize``
+  times the population (Auger and Hansen's IPOP-CMA-ES, as ``cma.fmin``'s
+  ``restarts``/``incpopsize`` do it), until the budget is spent; ``"none"`` runs one
+  descent with the stop conditions off (tolfun = tolx = 0), the method before restarts.
+  Either way the run spends the whole budget, as every method of a comparison does.
+  Its log files and messages are turned off.
 
 Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay of ask and tell
 with the recorded scores).
@@ -56,6 +61,10 @@ class CMAESConfig:
         sigma0: the initial step size (default 1.0; see the module docstring).
         popsize: the batch; 0 is the library's default ``4 + floor(3 ln W)``.
         budget: evaluations of the run (default 22,464 = 64 x 351, the paper's).
+        restarts: ``"ipop"`` (default): a new descent, ``incpopsize`` times the
+            population, whenever the library's stop conditions end one; ``"none"``:
+            one descent with the stop conditions off.
+        incpopsize: the population's factor at each restart (default 2, IPOP's).
     """
 
     hidden: int = 4
@@ -63,6 +72,8 @@ class CMAESConfig:
     sigma0: float = 1.0
     popsize: int = 0
     budget: int = PAPER_BUDGET
+    restarts: str = "ipop"
+    incpopsize: int = 2
 
     def __post_init__(self) -> None:
         if not 1 <= self.hidden <= 64:
@@ -73,6 +84,14 @@ class CMAESConfig:
         if self.popsize != 0 and not 2 <= self.popsize <= 100_000:
             raise ValueError("popsize must be 0 (the library's default) or between 2 and 100,000")
         check_budget(self.budget)
+        if self.restarts not in RESTARTS:
+            raise ValueError(f"restarts must be one of {', '.join(RESTARTS)}")
+        if not 1 <= self.incpopsize <= 10:
+            raise ValueError("incpopsize must be between 1 and 10")
+
+
+#: The restart strategies: IPOP's increasing population, or one descent.
+RESTARTS = ("ipop", "none")
 
 
 class CMAESMethod(ReplayedSearch[CMAESConfig]):
@@ -91,12 +110,21 @@ class CMAESMethod(ReplayedSearch[CMAESConfig]):
         self.shape = (weight_count(self.config.hidden),)
         self._rng: np.random.Generator | None = None
         self._asked: list[np.ndarray] = []
+        #: The descents so far (1 + the restarts), and the population of each.
+        self.descents: list[int] = []
+        self._cma = cma
+        self._descend(self.config.popsize)
+
+    def _descend(self, popsize: int) -> None:
+        """Start a descent from x0 = 0 and sigma0 with ``popsize`` (0: the library's default)."""
         options: dict[str, Any] = {"seed": np.nan, "randn": self._randn, "verbose": -9, "verb_log": 0,
-                                   "verb_disp": 0, "tolfun": 0.0, "tolx": 0.0, "maxiter": np.inf,
-                                   "maxfevals": np.inf}
-        if self.config.popsize:
-            options["popsize"] = self.config.popsize
-        self.es = cma.CMAEvolutionStrategy(np.zeros(self.shape[0]), self.config.sigma0, options)
+                                   "verb_disp": 0, "maxiter": np.inf, "maxfevals": np.inf}
+        if self.config.restarts == "none":
+            options.update(tolfun=0.0, tolx=0.0)
+        if popsize:
+            options["popsize"] = popsize
+        self.es = self._cma.CMAEvolutionStrategy(np.zeros(self.shape[0]), self.config.sigma0, options)
+        self.descents.append(int(self.es.popsize))
 
     def _randn(self, *shape: int) -> np.ndarray:
         if self._rng is None:
@@ -116,6 +144,8 @@ class CMAESMethod(ReplayedSearch[CMAESConfig]):
 
     def _learn(self, batch: np.ndarray, fitness: np.ndarray) -> None:
         self.es.tell(self._asked, (-fitness).tolist())
+        if self.config.restarts == "ipop" and self.es.stop():
+            self._descend(int(self.es.popsize) * self.config.incpopsize)
 
     def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A batch of weights ``(n, W)`` as the reactive evaluator's ``(actions, lengths)``."""
