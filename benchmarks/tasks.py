@@ -1,6 +1,6 @@
 """What one evaluation of each built-in task costs (issue 11, item 7).
 
-    python benchmarks/tasks.py [--programs 128] [--repeats 5]
+    python benchmarks/tasks.py [--programs 128] [--repeats 5] [--tasks hard-maze,medium-maze]
 
 For each built-in task, the compiled evaluator's thread CPU time per evaluation
 (all the task's trials) on random programs (generation 0) and on evolved ones
@@ -48,7 +48,12 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--programs", type=int, default=128)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--tasks", default=",".join(BUILTIN_TASKS), help="built-in tasks, comma-separated (default: all)")
     args = ap.parse_args()
+    names = [t for t in args.tasks.split(",") if t]
+    unknown = sorted(set(names) - set(BUILTIN_TASKS))
+    if unknown:
+        ap.error(f"--tasks: not built-in: {', '.join(unknown)}")
     rng = np.random.default_rng(2026)
     evolved = np.stack([p.to_array() for p in parse_scheme_many(EVOLVED.read_text())])
     pops = {"random": random_population(rng, args.programs), "evolved": evolved}
@@ -57,7 +62,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|")
     paper = FastEvaluator(load_task("paper-2").trials(), memo=False)
     paper.raw(evolved[:1], draw_keys(rng, 1))
-    for name in BUILTIN_TASKS:
+    for name in names:
         trials = load_task(name).trials()
         whole = FastEvaluator(trials, memo=False)
         # trial t alone: a one-trial evaluator of its arena, with trial t's keys (the same work)
