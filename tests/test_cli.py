@@ -560,3 +560,18 @@ def test_view_of_a_runs_best_program_adds_no_file_anywhere(tmp_path, monkeypatch
     monkeypatch.chdir(tmp_path)
     assert main(["view", str(out / "best.scm")]) == 0
     assert hashes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+@pytest.mark.parametrize("text, key", [
+    ('goals = [[150.0, 150.0]]\n', "goals"),          # a goal inside an obstacle of configuration 1
+    ('goals = [[-5.0, 150.0]]\n', "goals"),           # outside the arena
+    ('hold_ticks = 30000\n', "hold_ticks"),           # longer than the timer
+    ('light_out_ticks = -10\n', "light_out_ticks"),
+    ('light_outs = [10]\n', "light_outs"),            # an unknown key
+])
+def test_a_bad_cue_setting_in_a_task_file_gets_one_line_naming_file_and_key(tmp_path, text, key) -> None:
+    path = tmp_path / "bad.toml"
+    path.write_text('name = "x"\nlayout = "1"\n' + text)
+    r = _run("evolve", "--task", str(path), "--generations", "1", "--population", "4", "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and f"{path}: key {key!r}" in r.stderr, r.stderr
+    assert not (tmp_path / "o").exists()

@@ -11,9 +11,13 @@ import numpy as np
 import pytest
 
 from cga.config import build, to_toml
+from cga.controllers.network import tabulate, weight_count
+from cga.controllers.reactive import CONTROL_PERIOD_TICKS, MOTOR_SIGNS, ReactiveController, Sensing, action_index, policy_arrays
+from cga.scoring.fast.evaluator import ReactiveEvaluator
+from cga.scoring.trials import run_trials
 from cga.errors import InputError
 from cga.world.evaluation import fitness
-from cga.tasks import BUILTIN_TASKS, Noise, Task, load_task
+from cga.tasks import BUILTIN_TASKS, Noise, Task, load_task, task_from_text
 from cga.world.arena import START, Arena, load_layout
 from cga.world.reachability import farthest_needed
 from cga.world.robot import RobotModel
@@ -117,6 +121,17 @@ def test_a_task_that_names_no_file_or_built_in() -> None:
      "repeats", "10,000,000 trials per evaluation; a task has at most 10,000"),
     ('name = "x"\nstarts = [[285.0, 285.0, 225.0], [15.0, 15.0, 0.0]]\n[generator]\ntest_count = 100000\n',
      "generator", "200,000 hidden test trials; a task has at most 100,000"),
+
+    # issue 19: a goal apart from the light, a light that changes, a hold
+    ('name = "x"\nlayout = "1"\ngoals = [[150.0, 150.0]]\n', "goals", "lies inside the obstacle"),
+    ('name = "x"\nlayout = "1"\ngoals = [[20.0, 350.0]]\n', "goals", "does not lie inside"),
+    ('name = "x"\nlayout = "1"\ngoals = [[20.0, 50.0], [1.0, 1.0]]\nlights = [[0.0, 0.0], [300.0, 0.0], '
+     '[0.0, 300.0]]\n', "goals", "2 goals and 3 lights"),
+    ('name = "x"\nlayout = "1"\nlights = [[150.0, 0.0]]\n', "lights", "not a corner"),
+    ('name = "x"\nlayout = "1"\nlight_out_ticks = -1\n', "light_out_ticks", "must not be negative"),
+    ('name = "x"\nlayout = "1"\nhold_ticks = 2500\ntimer_ticks = 2500\n', "hold_ticks", "not shorter than the timer"),
+    ('name = "x"\nlayout = "1"\nhold_ticks = -5\n', "hold_ticks", "must not be negative"),
+    ('name = "x"\nlayout = "1"\nhold_tick = 5\n', "hold_tick", "unknown key"),
 ])
 def test_a_bad_task_file_names_the_file_and_the_key(tmp_path: Path, text: str, key: str, words: str) -> None:
     path = tmp_path / "bad-task.toml"
@@ -180,3 +195,54 @@ def test_the_light_test_goes_into_the_trials_robot_and_back_out_of_task_toml() -
     task = load_task("paper-2-starts-plain")
     assert task.trials().robot.light_test == "plain"
     assert "light_test" not in to_toml(load_task("paper-2-starts"))  # the default keeps older task.toml bytes
+
+
+# ------------------------------------------------------------------ issue 19: the cue T-maze
+def test_the_cue_tmaze_runs_both_variants_the_goal_and_light_on_the_same_side() -> None:
+    task = load_task("cue-tmaze")
+    trials = task.trials()
+    assert trials.count == 2 and trials.combine == "min" and trials.robot.timer_ticks == 4000.0
+    left, right = (a.scene for a in trials.arenas)
+    assert (left.goal, left.light, right.goal, right.light) == ((20.0, 50.0), (0.0, 0.0), (280.0, 50.0), (300.0, 0.0))
+    assert left.hold_ticks == right.hold_ticks == 800 and left.light_out_ticks == right.light_out_ticks == 600
+    assert {a.start for a in trials.arenas} == {(150.0, 260.0, 270.0)}
+    # the T is mirror-symmetric about the stem's middle, x = 150
+    rects = set(trials.arenas[0].rects)
+    assert rects == {(300.0 - x1, y0, 300.0 - x0, y1) for x0, y0, x1, y1 in rects}
+    # its scenes go into task.toml and back; a paper task's file has none of the new keys
+    assert task_from_text(to_toml(task), "t") == task
+    assert not {"goals", "lights", "light_out_ticks", "hold_ticks"} & set(tomllib.loads(to_toml(load_task("paper-2"))))
+
+
+def test_a_goal_counts_in_fitness_and_success_where_the_light_does_not() -> None:
+    """Equation (1) to the goal: a robot at the goal scores the maximum; at the light, less."""
+    task = dataclasses.replace(load_task("paper-1"), goals=((100.0, 280.0),))
+    trials = task.trials()
+    fit = trials.trial_fitness(np.array([[100.0, 0.0]]).T, np.array([[280.0, 0.0]]).T, np.zeros((2, 1)))
+    assert fit[0, 0] == fitness(0.0, 0.0) and fit[1, 0] == fitness(100.0, 280.0)
+
+
+def test_a_tabulated_network_keeps_one_track_after_the_cue_so_it_succeeds_in_at_most_one_variant() -> None:
+    """A CMA-ES or NEAT controller is a table of the current reading (:mod:`cga.controllers.network`).
+    The light goes out at 6 s and the robot is let go at 8 s: from the dark on, both variants
+    read the same at the same pose, so the table picks the same actions.  Where its steps take
+    the same time during the cue (every action drives both wheels), the tracks after the
+    release are the same, event for event, in the reference; no track reaches both goals in
+    the timer, so such a controller succeeds in at most one variant (``docs/model.md`` item 85)."""
+    rng = np.random.default_rng(1985)
+    tables = tabulate(rng.normal(0.0, 2.0, size=(150, weight_count(4))), 4)
+    both_on = np.array([action_index(left or 1, right or 1) for left, right in MOTOR_SIGNS], dtype=np.int8)
+    tables = both_on[tables]
+    trials = load_task("cue-tmaze").trials()
+    hold = trials.arenas[0].scene.hold_ticks
+    actions, lengths = policy_arrays(tables, CONTROL_PERIOD_TICKS)
+    out = ReactiveEvaluator(trials, Sensing.READING).raw(actions, lengths, np.zeros(len(tables), dtype=np.uint64))
+    assert np.array_equal(out[:, 0, :3], out[:, 1, :3])      # the same final pose in both variants
+    assert not ((out[:, 0, 5] >= 0.0) & (out[:, 1, 5] >= 0.0)).any()
+    cued = 0
+    for table in tables[:: 5]:
+        left, right = run_trials(ReactiveController.policy(table, CONTROL_PERIOD_TICKS), trials, 0, record=True)
+        assert left.events is not None and right.events is not None
+        assert [e for e in left.events if e[0] > hold] == [e for e in right.events if e[0] > hold]
+        cued += [e for e in left.events if e[0] <= hold] != [e for e in right.events if e[0] <= hold]
+    assert cued >= 10   # the cue reached the tables: they acted on it while the robot was held

@@ -7,7 +7,18 @@ import math
 import numpy as np
 import pytest
 
-from cga.world.light import beam_directions, beam_hit, beam_reading, far_wall, near_wall, sensor_readings
+from cga.world.light import (
+    LIGHT_OUT_READING,
+    NO_READING,
+    beam_directions,
+    beam_hit,
+    beam_reading,
+    far_wall,
+    near_wall,
+    readings_at,
+    scene_readings,
+    sensor_readings,
+)
 from cga.world.robot import LightField, RobotModel
 
 FIELD = LightField().as_tuple()
@@ -73,3 +84,26 @@ def test_readings_at_reads_anew_where_the_pose_changed_and_reuses_them_where_not
     # at the pose of the memo, its readings come back without being computed again
     pinned = (*last[:7], -1, -2)
     assert readings_at(last[0], last[1], last[2], pinned, BEAM, 300.0, 300.0, FIELD) == (-1, -2, pinned)
+
+
+# ------------------------------------------------------------------ issue 19: the light's corner, the light out
+@pytest.mark.parametrize("x, y, deg", [(285.0, 285.0, 225.0), (40.0, 260.0, 10.0), (150.0, 20.0, 300.0),
+                                       (210.0, 90.0, 135.0)])
+def test_the_light_in_another_corner_is_the_papers_field_mirrored(x: float, y: float, deg: float) -> None:
+    th = math.radians(deg)
+    paper = readings_at(x, y, th, NO_READING, BEAM, 300.0, 300.0, FIELD)
+    assert scene_readings(x, y, th, NO_READING, BEAM, 300.0, 300.0, FIELD, 0, False) == paper
+    # the light at (300, 0) seen from (x, y) is the paper's seen from (300 - x, y), left and right swapped
+    r1, r3, _ = scene_readings(300.0 - x, y, math.pi - th, NO_READING, BEAM, 300.0, 300.0, FIELD, 1, False)
+    assert (r3, r1) == paper[:2]
+    r1, r3, _ = scene_readings(x, 300.0 - y, -th, NO_READING, BEAM, 300.0, 300.0, FIELD, 2, False)
+    assert (r3, r1) == paper[:2]
+    r1, r3, _ = scene_readings(300.0 - x, 300.0 - y, th + math.pi, NO_READING, BEAM, 300.0, 300.0, FIELD, 3, False)
+    assert (r1, r3) == paper[:2]
+
+
+def test_the_light_out_is_an_even_field_and_keeps_the_memo() -> None:
+    memo = readings_at(100.0, 100.0, 1.0, NO_READING, BEAM, 300.0, 300.0, FIELD)[2]
+    for corner in range(4):
+        assert scene_readings(5.0, 7.0, 2.0, memo, BEAM, 300.0, 300.0, FIELD, corner, True) == (
+            LIGHT_OUT_READING, LIGHT_OUT_READING, memo)

@@ -118,11 +118,14 @@ class Trials:
         return self.fitness == "wall-following"
 
     def trial_fitness(self, x: np.ndarray, y: np.ndarray, band: np.ndarray) -> np.ndarray:
-        """Each trial's fitness from its final position or its wall samples."""
+        """Each trial's fitness from its final position (``(n, trials)``; Equation (1) to
+        the trial's goal, :attr:`cga.world.scene.Scene.goal`) or its wall samples."""
         if self.walls:
             return np.asarray(band, dtype=np.float64) * (SAMPLE_QUANTA / QUANTA_PER_TICK)
         xs, ys = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        return np.asarray(fitness(xs, ys))  # type: ignore[arg-type]  # Equation (1), elementwise
+        goals = np.array([a.scene.goal for a in self.arenas], dtype=np.float64)  # (trials, 2), issue 19
+        # Equation (1) to each trial's goal, elementwise (x - 0.0 is x, bit for bit)
+        return np.asarray(fitness(xs - goals[:, 0], ys - goals[:, 1]))  # type: ignore[arg-type]
 
     def trial_success(self, time_to_light: np.ndarray, band: np.ndarray) -> np.ndarray:
         """Whether each trial succeeded: it reached the light (``time_to_light`` ticks,

@@ -27,7 +27,7 @@ from cga.randomness import draw_keys
 from cga.stats import SuccessRate, median_iqr
 from cga.tasks import Task
 from cga.scoring.trials import Trials, run_trials, trial_table
-from cga.world.arena import LIGHT, Arena
+from cga.world.arena import Arena
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
 
@@ -149,11 +149,11 @@ def _judged(program: Program | ReactiveController, spec: Trials, name: str, seed
     x, y, ttl, band = (v[0] for v in _outcomes(program, spec, [key], evaluator))
     ok = spec.trial_success(ttl, band)
     fit = spec.trial_fitness(x, y, band)
-    lx, ly = LIGHT
+    goals = [a.scene.goal for a in spec.arenas]  # the light at (0, 0) unless a task names a goal (issue 19)
     return Assessment(
         task=name, success=SuccessRate.of(int(ok.sum()), len(ok)),
         time_to_light_s=tuple(None if t < 0 else float(t) / 100.0 for t in ttl),
-        final_distance=tuple(float(math.hypot(a - lx, b - ly)) for a, b in zip(x, y)),
+        final_distance=tuple(float(math.hypot(a - gx, b - gy)) for a, b, (gx, gy) in zip(x, y, goals)),
         fitness=tuple(float(f) for f in fit), key=key, seed=seed)
 
 

@@ -24,6 +24,11 @@ file and the key), with built-in names (``docs/model.md`` item 36)::
     fitness = "paper"             # Equation (1), or "wall-following" (cga.world.walls)
     layout_text = "..."           # the layout's TOML itself (what load_task records; see below)
     light_test = "paper"          # the light instruction: the paper's turn-and-drive, or "plain"
+    # a goal apart from the light, a light that changes, a hold (issue 19; cga.world.scene)
+    goals = [[0.0, 0.0]]          # the points fitness and success measure to, one per variant
+    lights = [[0.0, 0.0]]         # the light's corner, one per variant (the paper's field mirrored)
+    light_out_ticks = 800         # the light goes out at this tick (default: never)
+    hold_ticks = 800              # the motors take effect from this tick (default: 0)
     [noise]                       # cga.world.noise.Noise, every magnitude 0 by default
     start_position = 0.0          # start-pose jitter lives here, with the other noise
     # or, instead of the table: noise = "my-robot.toml", the [noise] section of a robot
@@ -34,8 +39,9 @@ A layout file named by a task file is found relative to the task file's folder.
 built-in's too), so a task is self-contained data: its TOML (:func:`cga.config.to_toml`),
 written into a results folder, gives the same arenas from any working directory,
 whatever the layout file holds later (:func:`task_from_text`).
-The trials of one evaluation are every training layout with every start pose,
-each run ``repeats`` times; :meth:`Task.trials` gives them to an evaluator as
+The trials of one evaluation are every training layout with every start pose and
+every variant (a goal and a light corner: ``goals`` and ``lights``, a list of one
+standing for every variant), each run ``repeats`` times; :meth:`Task.trials` gives them to an evaluator as
 :class:`cga.scoring.trials.Trials`, which also makes one fitness of them.
 """
 
@@ -55,6 +61,7 @@ from cga.world.generator import LayoutGenerator
 from cga.world.noise import Noise
 from cga.world.robot import LIGHT_TESTS, RobotModel
 from cga.world.robotfile import load_robot_noise
+from cga.world.scene import Scene
 
 __all__ = [
     "Task",
@@ -79,7 +86,9 @@ BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wa
                  "paper-1-starts", "paper-2-starts", "paper-3-starts", "unseen-starts",
                  "paper-1-starts-plain", "paper-2-starts-plain", "paper-3-starts-plain", "unseen-starts-plain",
                  "paper-1-45s", "paper-2-55s", "paper-3-45s", "paper-1-45s-plain", "paper-2-55s-plain",
-                 "paper-3-45s-plain")
+                 "paper-3-45s-plain",
+                 # issue 19: a task that needs memory (docs/model.md item 85)
+                 "cue-tmaze")
 
 Pose = tuple[float, float, float]
 
@@ -104,6 +113,13 @@ class Task:
         fitness: the fitness function's name (:data:`FITNESS_FUNCTIONS`).
         layout_text: the layout's TOML text, read when the task was loaded; its
             arenas come from it (``layout`` then only names it).  None: read ``layout``.
+        goals: the points Equation (1) and success measure to (units), one per variant
+            (:attr:`cga.world.scene.Scene.goal`); the paper's: the light at (0, 0).
+        lights: the light's corner in each variant (:attr:`cga.world.scene.Scene.light`).
+            ``goals`` and ``lights`` hold as many entries as there are variants, or one
+            that stands for every variant.
+        light_out_ticks: the tick from which the light is out (None: never).
+        hold_ticks: until this tick the robot is held (its motors take effect only then).
         light_test: what the machine code's light instruction does
             (:data:`cga.world.robot.LIGHT_TESTS`): the paper's turn-and-drive (§IV.A) or
             the plain comparison (issue 19); the task's robot carries it.
@@ -124,6 +140,10 @@ class Task:
     layout_text: str | None = field(default=None, metadata={"omit_default": True})
     # a key added later: left out of task.toml at its default, so older files keep their bytes
     light_test: str = field(default="paper", metadata={"omit_default": True})
+    goals: tuple[tuple[float, float], ...] = field(default=((0.0, 0.0),), metadata={"omit_default": True})
+    lights: tuple[tuple[float, float], ...] = field(default=((0.0, 0.0),), metadata={"omit_default": True})
+    light_out_ticks: int | None = field(default=None, metadata={"omit_default": True})
+    hold_ticks: int = field(default=0, metadata={"omit_default": True})
 
     def __post_init__(self) -> None:
         if (self.layout is None) == (self.generator is None):
@@ -135,6 +155,22 @@ class Task:
         for x, y, _ in self.starts:
             if not (0.0 <= x <= ARENA_SIZE and 0.0 <= y <= ARENA_SIZE):
                 raise ValueError(f"starts: ({x:g}, {y:g}) does not lie inside the {ARENA_SIZE:g} x {ARENA_SIZE:g} arena")
+        variants = max(len(self.goals), len(self.lights))
+        if not (1 <= variants <= 100 and len(self.goals) in (1, variants) and len(self.lights) in (1, variants)):
+            raise ValueError(f"goals and lights: {len(self.goals)} goals and {len(self.lights)} lights; give 1 to 100 "
+                             "of each, as many of one as of the other, or one that stands for every variant")
+        for gx, gy in self.goals:
+            if not (0.0 <= gx <= ARENA_SIZE and 0.0 <= gy <= ARENA_SIZE):
+                raise ValueError(f"goals: ({gx:g}, {gy:g}) does not lie inside the {ARENA_SIZE:g} x "
+                                 f"{ARENA_SIZE:g} arena")
+        for lx, ly in self.lights:
+            if lx not in (0.0, ARENA_SIZE) or ly not in (0.0, ARENA_SIZE):
+                raise ValueError(f"lights: ({lx:g}, {ly:g}) is not a corner of the {ARENA_SIZE:g} x "
+                                 f"{ARENA_SIZE:g} arena")
+        if self.light_out_ticks is not None and self.light_out_ticks < 0:
+            raise ValueError(f"light_out_ticks must not be negative, got {self.light_out_ticks}")
+        if self.hold_ticks < 0:
+            raise ValueError(f"hold_ticks must not be negative, got {self.hold_ticks}")
         if not 1 <= self.repeats <= 10_000:
             raise ValueError("repeats must be between 1 and 10,000")
         if self.trials_per_evaluation > MAX_TRIALS:
@@ -146,7 +182,10 @@ class Task:
             raise ValueError(f"generator: {self.generator.test_count:,} test layouts x {len(self.starts):,} starts "
                              f"make {self.generator.test_count * len(self.starts):,} hidden test trials; a task "
                              f"has at most {MAX_TEST_TRIALS:,}")
-        _ = self.robot()  # RobotModel checks the timer and the success radius
+        timer = self.robot().timer_ticks  # RobotModel checks the timer and the success radius
+        if self.hold_ticks >= timer:
+            raise ValueError(f"hold_ticks: a hold of {self.hold_ticks} ticks is not shorter than the timer "
+                             f"({timer:g} ticks)")
         if self.combine not in COMBINE:
             raise ValueError(f"combine must be one of {', '.join(COMBINE)}")
         if self.combine == "quantile":
@@ -182,13 +221,34 @@ class Task:
 
     @property
     def trials_per_evaluation(self) -> int:
-        """Trials per evaluation: training layouts x start poses x repeats."""
+        """Trials per evaluation: training layouts x start poses x variants x repeats."""
         layouts = 1 if self.generator is None else self.generator.count
-        return layouts * len(self.starts) * self.repeats
+        return layouts * len(self.starts) * len(self.scenes()) * self.repeats
+
+    def scenes(self) -> tuple[Scene, ...]:
+        """The variants' scenes (:class:`cga.world.scene.Scene`): the paper's one by default."""
+        variants = max(len(self.goals), len(self.lights))
+        return tuple(Scene(goal=self.goals[v if len(self.goals) > 1 else 0],
+                           light=self.lights[v if len(self.lights) > 1 else 0],
+                           light_out_ticks=self.light_out_ticks, hold_ticks=self.hold_ticks)
+                     for v in range(variants))
 
     def _arenas(self, arenas: tuple[Arena, ...]) -> tuple[Arena, ...]:
-        """Each arena with each start pose, layout by layout."""
-        return tuple(dataclasses.replace(a, start=pose) for a in arenas for pose in self.starts)
+        """Each arena with each start pose and each variant's scene, layout by layout.
+
+        Raises:
+            ValueError: for a goal inside an obstacle (its message starts with ``goals``).
+        """
+        scenes = self.scenes()
+        for a in arenas:
+            for scene in scenes:
+                gx, gy = scene.goal
+                for x0, y0, x1, y1 in a.rects:
+                    if x0 < gx < x1 and y0 < gy < y1:
+                        raise ValueError(f"goals: ({gx:g}, {gy:g}) lies inside the obstacle {(x0, y0, x1, y1)} "
+                                         f"of layout {a.name!r}")
+        return tuple(dataclasses.replace(a, start=pose, scene=scene) for a in arenas for pose in self.starts
+                     for scene in scenes)
 
     def arenas(self) -> tuple[Arena, ...]:
         """The training arenas, one per (layout, start pose); each trial runs one ``repeats`` times.
@@ -283,5 +343,7 @@ def _checked(data: dict, source: str) -> Task:  # type: ignore[type-arg]
     except ValueError as exc:
         if isinstance(exc, InputError):
             raise
-        raise InputError(source, "key 'generator'" if task.generator else "key 'starts'", str(exc)) from None
+        key = "key 'goals'" if str(exc).startswith("goals") else "key 'generator'" if task.generator \
+            else "key 'starts'"
+        raise InputError(source, key, str(exc)) from None
     return task

@@ -33,6 +33,7 @@ from typing import Any
 
 from cga.config import build, load_toml, parse_toml
 from cga.errors import InputError
+from cga.world.scene import PAPER_SCENE, Scene
 
 __all__ = [
     "ARENA_SIZE",
@@ -101,6 +102,8 @@ class Arena:
         width: units along x.
         height: units along y.
         start: start pose ``(x, y, heading_deg)``.
+        scene: the trial's goal, light corner, light-out time and hold (issue 19,
+            :mod:`cga.world.scene`; default: the paper's).
     """
 
     name: str
@@ -108,6 +111,7 @@ class Arena:
     width: float = ARENA_SIZE
     height: float = ARENA_SIZE
     start: tuple[float, float, float] = START
+    scene: Scene = PAPER_SCENE
 
     def __post_init__(self) -> None:
         for i, (x0, y0, x1, y1) in enumerate(self.rects):

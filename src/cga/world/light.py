@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 __all__ = ["near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading", "sensor_readings", "NO_READING",
-           "readings_at", "LIGHT_CORNER", "KNEE", "KNEE_VALUE", "NEAR_CORNER", "FAR_CORNER", "ATTENUATION"]
+           "readings_at", "scene_readings", "LIGHT_OUT_READING", "LIGHT_CORNER", "KNEE", "KNEE_VALUE", "NEAR_CORNER", "FAR_CORNER", "ATTENUATION"]
 
 #: Positions in ``field`` (:meth:`cga.world.robot.LightField.as_tuple`): the light's
 #: corner, the knee's distance and value, the near and far corners (percent, units) and
@@ -136,3 +136,41 @@ def readings_at(x: float, y: float, th: float, last, beam_angle: float, width: f
         c1, s1, c3, s3 = beam_directions(th, beam_angle)
     r1, r3 = sensor_readings(x, y, c1, s1, c3, s3, width, height, field)
     return r1, r3, (x, y, th, c1, s1, c3, s3, r1, r3)
+
+
+#: What both light sensors read while the light is out (issue 19, ``docs/model.md`` item 82):
+#: an even field, the far corner's percent of the paper's field (the room's own light).
+LIGHT_OUT_READING = 10
+
+
+def scene_readings(x: float, y: float, th: float, last, beam_angle: float, width: float,  # type: ignore[no-untyped-def]
+                   height: float, field, corner: int, out: bool) -> tuple[int, int, tuple[float, float, float, float, float, float, float, int, int]]:
+    """``(S1, S3, memo)`` as :func:`readings_at`, with the light in ``corner`` of the arena
+    and perhaps out (issue 19; ``docs/model.md`` item 82).
+
+    ``corner``: 0 the paper's (0, 0) (§IV.B), 1 (``width``, 0), 2 (0, ``height``),
+    3 (``width``, ``height``).  The field is the paper's mirrored: the pose is mirrored
+    into the paper's field (x to ``width - x`` for corner 1 or 3, y to ``height - y`` for
+    2 or 3, the heading with it), read there, and a mirror in one axis swaps the left and
+    right beams.  ``out``: the light is out, an even field: both sensors read
+    :data:`LIGHT_OUT_READING`, and the memo stays as it was.  Corner 0 with the light on
+    is :func:`readings_at` itself, bit for bit.
+    """
+    if out:
+        return LIGHT_OUT_READING, LIGHT_OUT_READING, last
+    if corner == 0:
+        return readings_at(x, y, th, last, beam_angle, width, height, field)
+    flip_x = corner == 1 or corner == 3
+    flip_y = corner == 2 or corner == 3
+    mx = width - x if flip_x else x
+    my = height - y if flip_y else y
+    if flip_x and flip_y:
+        mth = th + math.pi
+    elif flip_x:
+        mth = math.pi - th
+    else:
+        mth = -th
+    r1, r3, memo = readings_at(mx, my, mth, last, beam_angle, width, height, field)
+    if flip_x != flip_y:
+        return r3, r1, memo
+    return r1, r3, memo

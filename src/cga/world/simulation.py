@@ -22,6 +22,12 @@ the start, then each opcode's time, each new motion's wheel speeds and each ligh
 reading.  With :class:`~cga.world.noise.Noise` all zero nothing is drawn and the
 robot is the model, bit for bit.  With ``walls``, the simulation also counts the
 wall-following samples of :mod:`cga.world.walls`.
+
+The arena's :class:`~cga.world.scene.Scene` (issue 19) sets the goal that the least
+distance, the time to the goal and Equation (1) measure to (the light at (0, 0) by
+default, §IV.B), the light's corner and when it goes out (:func:`cga.world.light.scene_readings`),
+and the hold: until ``hold_ticks`` the robot does not move, whatever its motors are set
+to (the stretch is integrated as a stand-still, with no event).
 """
 
 from __future__ import annotations
@@ -30,7 +36,7 @@ import math
 
 from cga.world.evaluation import Evaluation, Event, EventKind, fitness
 from cga.world.arena import Arena
-from cga.world.light import NO_READING, readings_at
+from cga.world.light import NO_READING, scene_readings
 from cga.world.motion import (
     approach,
     bumper_pressed,
@@ -70,6 +76,11 @@ class Simulation:
         self._speed, self._track, self._beam, self._reach = robot.as_tuple()
         self._field = robot.light.as_tuple()
         self._last_reading = NO_READING
+        scene = arena.scene
+        self._goal = scene.goal
+        self._corner = scene.corner
+        self._light_out = scene.light_out_quanta
+        self._hold = scene.hold_quanta
         self.x, self.y = arena.start[0], arena.start[1]
         self.th = math.radians(arena.start[2])
         self.noise = noise if noise is not None and not noise.silent else None
@@ -94,7 +105,8 @@ class Simulation:
         self.clock = 0
         self._moved_to = 0
         self._timer = robot.timer_quanta
-        self.min_distance = math.sqrt(self.x * self.x + self.y * self.y)
+        gx, gy = self.x - self._goal[0], self.y - self._goal[1]
+        self.min_distance = math.sqrt(gx * gx + gy * gy)
         self.time_to_light = 0.0 if self.min_distance <= robot.success_radius else -1.0
         self.contacts = 0
         self.branches = 0
@@ -165,8 +177,9 @@ class Simulation:
     def light(self) -> tuple[int, int]:
         """Read ``(S1, S3)`` now, percent."""
         self.flush()
-        r1, r3, self._last_reading = readings_at(self.x, self.y, self.th, self._last_reading, self._beam,
-                                                 self.arena.width, self.arena.height, self._field)
+        r1, r3, self._last_reading = scene_readings(self.x, self.y, self.th, self._last_reading, self._beam,
+                                                    self.arena.width, self.arena.height, self._field, self._corner,
+                                                    self.clock >= self._light_out)
         if self.noise is not None and self.noise.light_noise:
             draw, sigma = self.noise_stream.uniform, self.noise.light_noise
             r1 = noisy_reading(r1, draw(), sigma)
@@ -190,6 +203,10 @@ class Simulation:
         """Integrate the motion up to the clock."""
         if self.clock <= self._moved_to:
             return
+        if self._moved_to < self._hold:  # held: the time passes, the robot stays where it is
+            self._moved_to = min(self.clock, self._hold)
+            if self.clock <= self._moved_to:
+                return
         dt = (self.clock - self._moved_to) / QUANTA_PER_TICK
         left, right = self.motors
         v, w = wheel_motion(left * self.gains[0], right * self.gains[1], self._speed, self._track)
@@ -199,7 +216,7 @@ class Simulation:
             self.band_samples += band_samples(self.x, self.y, self.th, self._c, self._s, v, w, tc,
                                               self._moved_to, self.clock, SAMPLE_QUANTA, BAND[0], BAND[1],
                                               self.arena.width, self.arena.height)
-        dmin, t_in = approach(self.x, self.y, self.th, self._c, self._s, v, w, tc,
+        dmin, t_in = approach(self.x - self._goal[0], self.y - self._goal[1], self.th, self._c, self._s, v, w, tc,
                               self.robot.success_radius, self.min_distance)
         if dmin < self.min_distance:
             self.min_distance = dmin
@@ -222,7 +239,7 @@ class Simulation:
             y=self.y,
             heading_deg=math.degrees(self.th) % 360.0,
             time_ticks=self.ticks,
-            fitness=fitness(self.x, self.y),
+            fitness=fitness(self.x - self._goal[0], self.y - self._goal[1]),
             min_distance=self.min_distance,
             time_to_light=self.time_to_light if self.time_to_light >= 0.0 else None,
             reached=self.time_to_light >= 0.0,

@@ -38,6 +38,7 @@ from cga.world.arena import Arena, load_layout
 from cga.world.generator import LayoutGenerator
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
+from cga.world.scene import Scene
 from tests.helpers import asm
 
 SHORT = RobotModel(timer_ticks=2500.0)
@@ -393,3 +394,67 @@ def test_the_plain_light_test_changes_what_light_programs_do() -> None:
     plain = FastEvaluator(load_layout(1), dataclasses.replace(PAPER, light_test="plain")).raw(pop, keys)[0, 0]
     assert (paper[0], paper[1]) != (285.0, 285.0)
     assert (plain[0], plain[1], plain[2]) == (285.0, 285.0, math.radians(225.0))
+
+
+# ---------------------------------------------------------------- issue 19: a goal, a light that changes, a hold
+# Each trial's scene (cga.world.scene): a goal apart from the light, the light in each
+# corner, the light going out early, late or from the start, holds shorter and longer
+# than the light; the kernel held to the reference event for event, with cycle skipping.
+SCENES = (Scene(goal=(100.0, 200.0)), Scene(light=(300.0, 0.0), light_out_ticks=900),
+          Scene(light=(0.0, 300.0), hold_ticks=700), Scene(goal=(250.0, 40.0), light=(300.0, 300.0),
+                                                           light_out_ticks=0, hold_ticks=1200),
+          Scene(goal=(20.0, 50.0), light_out_ticks=1500, hold_ticks=300))
+
+
+def _scened(layout: str, robot: RobotModel, noise: Noise | None = None) -> Trials:
+    return Trials(tuple(dataclasses.replace(load_layout(layout), scene=scene) for scene in SCENES), robot,
+                  noise or Noise())
+
+
+def test_goals_changing_lights_and_holds_in_the_kernel_as_in_the_reference() -> None:
+    rng = np.random.default_rng(1919)
+    n = 0
+    for layout in ("1", "2", "3"):
+        programs = ([Program.from_array(p) for p in random_population(rng, 60)] + EVOLVED[int(layout) - 1 :: 12]
+                    + _adversarial()[:: 16])
+        n += _check_trials(programs, _scened(layout, SHORT), draw_keys(rng, len(programs)))
+    # the paper's timer: cycles are skipped once the scene is still (after the hold and the light-out)
+    n += _check_trials(EVOLVED[:: 8], _scened("2", PAPER), draw_keys(rng, len(EVOLVED[:: 8])))
+    n += _check_trials([Program.from_array(p) for p in random_population(rng, 40)],
+                       _scened("2", NOISY_TIMER, NOISY), draw_keys(rng, 40))
+    assert n >= 1500
+
+
+def test_each_scene_setting_changes_what_programs_do() -> None:
+    """Every setting reaches the kernel: the goal the distances, a corner or a light-out
+    the readings, a hold the motion (against the paper's scene, same programs, same keys)."""
+    rng = np.random.default_rng(1920)
+    pop = random_population(rng, 300)
+    keys = draw_keys(rng, len(pop))
+    paper = FastEvaluator(Trials((load_layout(1),), SHORT)).raw(pop, keys)[:, 0]
+    for scene in (Scene(goal=(100.0, 200.0)), Scene(light=(300.0, 0.0)), Scene(light_out_ticks=300),
+                  Scene(hold_ticks=300)):
+        other = FastEvaluator(Trials((dataclasses.replace(load_layout(1), scene=scene),), SHORT)).raw(pop, keys)[:, 0]
+        assert not np.array_equal(paper[:, :6], other[:, :6]), scene
+
+
+@pytest.mark.parametrize(("sensing", "longest"), REACTIVE_KINDS)
+def test_reactive_controllers_with_goals_changing_lights_and_holds(sensing: Sensing, longest: int) -> None:
+    rng = np.random.default_rng(1930 + int(sensing))
+    actions, lengths = _random_reactive(rng, sensing, 40, longest)
+    assert _check_reactive(sensing, actions, lengths, _scened("2", SHORT), draw_keys(rng, 40)) == 200
+    actions, lengths = _random_reactive(rng, sensing, 30, longest)
+    assert _check_reactive(sensing, actions, lengths, _scened("3", NOISY_TIMER, NOISY), draw_keys(rng, 30)) == 150
+
+
+def test_the_cue_tmaze_in_the_kernel_as_in_the_reference_also_on_a_noisy_robot() -> None:
+    rng = np.random.default_rng(1940)
+    task = load_task("cue-tmaze")
+    programs = [Program.from_array(p) for p in random_population(rng, 150)] + EVOLVED[:: 10] + _adversarial()[:: 16]
+    n = _check_trials(programs, task.trials(), draw_keys(rng, len(programs)))
+    noisy = dataclasses.replace(task, noise=NOISY).trials()
+    n += _check_trials(programs[:: 2], noisy, draw_keys(rng, len(programs[:: 2])))
+    for sensing, longest in REACTIVE_KINDS:
+        actions, lengths = _random_reactive(rng, sensing, 30, longest)
+        n += _check_reactive(sensing, actions, lengths, noisy, draw_keys(rng, 30))
+    assert n >= 700

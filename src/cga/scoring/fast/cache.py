@@ -35,6 +35,7 @@ KERNEL_MODULES = (
     "cga.world.motion",
     "cga.world.noise",
     "cga.world.robot",
+    "cga.world.scene",
     "cga.world.walls",
 )
 

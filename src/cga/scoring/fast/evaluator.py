@@ -104,7 +104,8 @@ class _KernelTrials:
         self._rects = np.ascontiguousarray(np.concatenate(rects))
         self._rect_ofs = np.cumsum([0] + [len(x) for x in rects]).astype(np.int64)
         self._starts = np.array([[a.start[0], a.start[1], math.radians(a.start[2])] for a in trials.arenas])
-        self._params, self._iparams = world_params(self.arena.width, self.arena.height, r, trials.walls)
+        self._params, self._iparams = world_params(self.arena.width, self.arena.height, r, trials.walls,
+                                                   tuple(a.scene for a in trials.arenas))
         self._field = np.array(r.light.as_tuple())
         self._noise = np.array(trials.noise.as_tuple())
         self._pool: Any = None
@@ -130,7 +131,7 @@ class _KernelTrials:
     def _trial(self, trial: int) -> tuple[Any, ...]:
         """One trial's kernel arguments: its obstacles, start, parameters, field and noise, and a buffer."""
         a, b = self._rect_ofs[trial], self._rect_ofs[trial + 1]
-        return (self._rects[a:b], self._starts[trial], self._params, self._iparams, self._field, self._noise,
+        return (self._rects[a:b], self._starts[trial], self._params[trial], self._iparams, self._field, self._noise,
                 np.empty(8 * (b - a + 1)))
 
     def __getstate__(self) -> dict[str, object]:
@@ -140,8 +141,10 @@ class _KernelTrials:
         return state
 
 
-def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int) -> Evaluation:
-    """The :class:`Evaluation` of one kernel result vector and its events."""
+def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int,
+                goal: tuple[float, float] = (0.0, 0.0)) -> Evaluation:
+    """The :class:`Evaluation` of one kernel result vector and its events; Equation (1)
+    measured to ``goal`` (the trial's scene's, issue 19)."""
     if record and out[12]:
         raise RuntimeError(f"more than {max_events} events; raise max_events")
     events = None
@@ -152,7 +155,7 @@ def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int) 
     ttl = float(out[5])
     return Evaluation(
         x=float(out[0]), y=float(out[1]), heading_deg=math.degrees(out[2]) % 360.0,
-        time_ticks=float(out[3]), fitness=fitness(float(out[0]), float(out[1])),
+        time_ticks=float(out[3]), fitness=fitness(float(out[0]) - goal[0], float(out[1]) - goal[1]),
         min_distance=float(out[4]), time_to_light=ttl if ttl >= 0.0 else None,
         reached=ttl >= 0.0, halted=halted, timed_out=not halted,
         contacts=int(out[7]), branches=int(out[8]), instructions=int(out[9]),
@@ -250,7 +253,7 @@ class FastEvaluator(_KernelTrials):
         _run(program.to_array(), self._table, rects, start, params, iparams, field, noise,
              np.uint64(trial_key(key, trial)), ev, out, np.zeros(49, dtype=np.int8), not record, buf,
              np.empty((7, 5)), np.empty((7, 14), dtype=np.int64), np.zeros(7, dtype=np.bool_), np.uint64(0), 0)
-        return _evaluation(out, ev, record, max_events)
+        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
 
 
 class ReactiveEvaluator(_KernelTrials):
@@ -306,7 +309,7 @@ class ReactiveEvaluator(_KernelTrials):
         rects, start, params, iparams, field, noise, buf = self._trial(trial)
         _run_reactive(controller.actions, controller.lengths, int(self.sensing), rects, start, params, iparams,
                       field, noise, np.uint64(trial_key(key, trial)), ev, out, buf)
-        return _evaluation(out, ev, record, max_events)
+        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
 
 
 def run_program_fast(program: Program, arena: Arena, robot: RobotModel | None = None,

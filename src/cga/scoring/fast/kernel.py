@@ -28,11 +28,12 @@ from cga.scoring.fast.cache import kernel_jit
 from cga.scoring.fast.world import L, M, N, W
 from cga.randomness import NOISE_OFFSET, TRIAL_STRIDE
 from cga.world.light import NO_READING
+from cga.world.scene import PAPER_SCENE, Scene
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import BAND, SAMPLE_QUANTA
 
 __all__ = ["OUT_FIELDS", "world_params", "P_WIDTH", "P_HEIGHT", "P_SPEED", "P_TRACK", "P_BEAM", "P_REACH",
-           "P_RADIUS", "I_TURN", "I_COST", "I_TIMER", "I_STARTUP", "I_WALLS", "I_PLAIN", "Z_MISMATCH", "Z_SPEED",
+           "P_RADIUS", "P_GOAL_X", "P_GOAL_Y", "P_CORNER", "P_OUT", "P_HOLD", "P_SETTLE", "I_TURN", "I_COST", "I_TIMER", "I_STARTUP", "I_WALLS", "I_PLAIN", "Z_MISMATCH", "Z_SPEED",
            "Z_LIGHT", "Z_JITTER", "Z_POSITION", "Z_HEADING"]
 
 #: Layout of the per-program result vector.
@@ -43,8 +44,12 @@ _N_OUT = len(OUT_FIELDS)
 
 #: Positions in ``params`` (float64; :func:`world_params`): the arena's width and height
 #: (units), the wheel speed (units a tick), the wheel track (units), the beam angle
-#: (rad), the bumper's reach (units) and the success radius (units).
+#: (rad), the bumper's reach (units) and the success radius (units); then the trial's
+#: scene (:meth:`cga.world.scene.Scene.as_tuple`, issue 19): the goal (units), the
+#: light's corner, the light-out time, the hold and the time from which the scene is
+#: still (quanta); ``params`` holds a row of them per trial.
 P_WIDTH, P_HEIGHT, P_SPEED, P_TRACK, P_BEAM, P_REACH, P_RADIUS = range(7)
+P_GOAL_X, P_GOAL_Y, P_CORNER, P_OUT, P_HOLD, P_SETTLE = range(7, 13)
 #: Positions in ``iparams`` (int64; :func:`world_params`): the quanta of the light
 #: instruction's turn, of an opcode and of the timer, the startup opcodes, whether wall
 #: samples are counted (0/1), whether the light instruction is the plain test (0/1).
@@ -62,7 +67,7 @@ _first_contact = M.first_contact
 _approach = M.approach
 _pose_at = M.pose_at
 _bumper_pressed = M.bumper_pressed
-_readings_at = L.readings_at
+_scene_readings = L.scene_readings
 _is_blocked = M.is_blocked
 _band_samples = W.band_samples
 _spread = N.spread
@@ -128,6 +133,11 @@ def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts
     constants (:data:`P_WIDTH` ...)."""
     if clock <= moved_to:
         return x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev
+    hold = int(params[P_HOLD])
+    if moved_to < hold:  # held: the time passes, the robot stays where it is
+        moved_to = min(clock, hold)
+        if clock <= moved_to:
+            return x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev
     width, height, speed, track = params[P_WIDTH], params[P_HEIGHT], params[P_SPEED], params[P_TRACK]
     radius = params[P_RADIUS]
     dt = (clock - moved_to) / _QPT
@@ -136,7 +146,7 @@ def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts
     if walls:
         band += _band_samples(x, y, th, c, s, v, w, tc, moved_to, clock, _SAMPLE_Q, _BAND_LO, _BAND_HI,
                               width, height)
-    dmin, t_in = _approach(x, y, th, c, s, v, w, tc, radius, min_d)
+    dmin, t_in = _approach(x - params[P_GOAL_X], y - params[P_GOAL_Y], th, c, s, v, w, tc, radius, min_d)
     if dmin < min_d:
         min_d = dmin
     if ttl < 0.0 and t_in >= 0.0:
@@ -183,10 +193,12 @@ def _note_read(seen, reads, n_reads, slot):  # type: ignore[no-untyped-def]
 
 
 @kernel_jit(inline="always")
-def _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd):  # type: ignore[no-untyped-def]
-    """``(S1, S3)`` now (off by ``sigma`` points on a noisy robot), and the memo ``lit``
-    of :func:`cga.world.light.readings_at` for the next reading."""
-    r1, r3, lit = _readings_at(x, y, th, lit, beam, width, height, field)
+def _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params):  # type: ignore[no-untyped-def]
+    """``(S1, S3)`` at ``clock`` (off by ``sigma`` points on a noisy robot), and the memo ``lit``
+    of :func:`cga.world.light.readings_at` for the next reading; the light in the trial's
+    corner, out from its time (:func:`cga.world.light.scene_readings`)."""
+    r1, r3, lit = _scene_readings(x, y, th, lit, beam, width, height, field, int(params[P_CORNER]),
+                                  clock >= params[P_OUT])
     if sigma != 0.0:
         ns, nd, u = _draw(ns, nd)
         r1 = _noisy_reading(r1, u, sigma)
@@ -237,7 +249,9 @@ def _start(start, nz, key, params, iparams, rects):  # type: ignore[no-untyped-d
     clock = 0
     for _ in range(startup):
         clock, ns, nd = _opcode(clock, cost, timer, nz[Z_JITTER], ns, nd)
-    min_d = math.sqrt(x * x + y * y)
+    gx = x - params[P_GOAL_X]
+    gy = y - params[P_GOAL_Y]
+    min_d = math.sqrt(gx * gx + gy * gy)
     ttl = 0.0 if min_d <= radius else -1.0
     return x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl
 
@@ -355,6 +369,8 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
     width, height, beam, reach, radius, cost, timer, walls, speed_noise, sigma, jitter = _constants(params, iparams, nz)
     turn_q = iparams[I_TURN]
     plain = iparams[I_PLAIN] != 0  # the plain light test (RobotModel.light_test)
+    goal_x, goal_y = params[P_GOAL_X], params[P_GOAL_Y]
+    settle = int(params[P_SETTLE])  # before it, the hold or the light may still change (issue 19)
     snap_ok[:] = False
     x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects)
     lit, ml, mr, pa, fa, pc, fc = _NO_READING, 0, 0, False, True, False, True  # the outputs off, forward
@@ -369,14 +385,15 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
         next_gene = gene + 1
         passes = 0
         while (rep == 0 or passes < rep) and clock < timer:
-            if skip_cycles and (rep == 0 or passes == 0):
+            if skip_cycles and moved_to >= settle and (rep == 0 or passes == 0):
                 if (snap_ok[gene] and snap_f[gene, 0] == x and snap_f[gene, 1] == y
                         and snap_f[gene, 2] == th and snap_f[gene, 3] == min_d
                         and snap_f[gene, 4] == ttl and snap_i[gene, 0] == ml
                         and snap_i[gene, 1] == mr
                         and (snap_i[gene, 2] == clock - moved_to
                              or (ml == 0 and mr == 0
-                                 and (ttl >= 0.0 or math.sqrt(x * x + y * y) > radius)))
+                                 and (ttl >= 0.0 or math.sqrt((x - goal_x) * (x - goal_x) + (y - goal_y) * (y - goal_y))
+                                          > radius)))
                         and snap_i[gene, 3] == draws and snap_i[gene, 8] == pa
                         and snap_i[gene, 9] == pc and snap_i[gene, 10] == fa
                         and snap_i[gene, 11] == fc and snap_i[gene, 12] == nd):
@@ -469,7 +486,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
                                 ev, rects, buf, params, walls)
-                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
+                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
                             if attempt == 0 and r1 < r3:
                                 taken = True
                                 spin = 1
@@ -515,7 +532,7 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
                                 ev, rects, buf, params, walls)
-                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
+                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
                             taken = r1 < r3 if op == _OP_IF_BR else r1 > r3
                     clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # goto
                     next_gene = table[code, 3] if taken else table[code, 4]
@@ -551,7 +568,8 @@ def _run(prog, table, rects, start, params, iparams, field, nz, key, ev, out, re
 def _run_trials(pop, table, rects, rect_ofs, starts, params, iparams, field, nz, keys, out, reads,  # type: ignore[no-untyped-def]
                 skip_cycles):
     """:func:`_run` for each program of ``pop`` in each trial: trial ``t`` runs among
-    the obstacles ``rects[rect_ofs[t]:rect_ofs[t + 1]]`` from ``starts[t]`` with the key
+    the obstacles ``rects[rect_ofs[t]:rect_ofs[t + 1]]`` from ``starts[t]`` in the world
+    ``params[t]`` (its scene's row, :data:`P_GOAL_X` ...) with the key
     :func:`cga.randomness.trial_key` ``(keys[i], t)``.  ``out`` ``(n, trials,
     len(OUT_FIELDS))``; ``reads`` ``(n, 49)`` int8, the slots the program read in all
     its trials.  It holds no Python object, so it releases the GIL."""
@@ -568,7 +586,7 @@ def _run_trials(pop, table, rects, rect_ofs, starts, params, iparams, field, nz,
         n_reads = 0
         for t in range(starts.shape[0]):
             key = keys[i] + np.uint64(t) * _TRIAL_STRIDE
-            seen, n_reads = _run(pop[i], table, rects[rect_ofs[t]:rect_ofs[t + 1]], starts[t], params, iparams,
+            seen, n_reads = _run(pop[i], table, rects[rect_ofs[t]:rect_ofs[t + 1]], starts[t], params[t], iparams,
                                  field, nz, key, ev, out[i, t], reads[i], skip_cycles, buf, snap_f, snap_i,
                                  snap_ok, seen, n_reads)
 
@@ -607,7 +625,7 @@ def _run_reactive(actions, lengths, sensing, rects, start, params, iparams, fiel
             x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
                 rects, buf, params, walls)
-            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd)
+            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
             if sensing == 1:
                 clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp to the picked action
                 now = 2 * bumped + (1 if r1 < r3 else 0)
@@ -669,17 +687,20 @@ def _run_reactive_trials(actions, lengths, sensing, rects, rect_ofs, starts, par
     for i in range(actions.shape[0]):
         for t in range(starts.shape[0]):
             key = keys[i] + np.uint64(t) * _TRIAL_STRIDE
-            _run_reactive(actions[i], lengths[i], sensing, rects[rect_ofs[t]:rect_ofs[t + 1]], starts[t], params,
+            _run_reactive(actions[i], lengths[i], sensing, rects[rect_ofs[t]:rect_ofs[t + 1]], starts[t], params[t],
                           iparams, field, nz, key, ev, out[i, t], buf)
 
 
-def world_params(width: float, height: float, robot: RobotModel, walls: bool) -> tuple[np.ndarray, np.ndarray]:
-    """``params`` and ``iparams`` of an arena ``width`` x ``height`` (units) and ``robot``
-    (:data:`P_WIDTH` ..., :data:`I_TURN` ...); ``walls``: count wall samples."""
+def world_params(width: float, height: float, robot: RobotModel, walls: bool,
+                 scenes: tuple[Scene, ...] = (PAPER_SCENE,)) -> tuple[np.ndarray, np.ndarray]:
+    """``params`` (a row per scene, one per trial) and ``iparams`` of an arena ``width`` x
+    ``height`` (units) and ``robot`` (:data:`P_WIDTH` ..., :data:`I_TURN` ...); ``walls``:
+    count wall samples."""
     speed, track, beam, reach = robot.as_tuple()
-    params = np.empty(7)
-    params[[P_WIDTH, P_HEIGHT, P_SPEED, P_TRACK, P_BEAM, P_REACH, P_RADIUS]] = (
+    params = np.empty((len(scenes), 13))
+    params[:, [P_WIDTH, P_HEIGHT, P_SPEED, P_TRACK, P_BEAM, P_REACH, P_RADIUS]] = (
         width, height, speed, track, beam, reach, robot.success_radius)
+    params[:, [P_GOAL_X, P_GOAL_Y, P_CORNER, P_OUT, P_HOLD, P_SETTLE]] = [scene.as_tuple() for scene in scenes]
     iparams = np.empty(6, dtype=np.int64)
     iparams[[I_TURN, I_COST, I_TIMER, I_STARTUP, I_WALLS, I_PLAIN]] = (
         robot.turn_ticks * QUANTA_PER_TICK, robot.opcode_quanta, robot.timer_quanta, STARTUP_OPCODES,

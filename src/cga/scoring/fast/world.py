@@ -42,7 +42,7 @@ M = compile_module(
     inline=("heading_trig", "wheel_motion", "pose_at", "_insert"),
 )
 L = compile_module(light, ("near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading",
-                           "sensor_readings", "readings_at"))
+                           "sensor_readings", "readings_at", "scene_readings"))
 N = compile_module(noise, ("spread", "jittered_quanta", "noisy_reading", "wheel_gains"),
                    inline=("spread", "jittered_quanta", "noisy_reading", "wheel_gains"))
 W = compile_module(walls, ("wall_distance", "band_samples"), uses=(M,))
