@@ -265,8 +265,10 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
     def _fitness(self) -> float:
         """The trial's fitness now (Equation (1), or the wall-following ticks)."""
         sim = self._loop.sim  # type: ignore[union-attr]
-        return float(self.trials.trial_fitness(np.array([sim.x]), np.array([sim.y]),
-                                               np.array([sim.band_samples]))[0])
+        row = np.zeros((1, self.trials.count))  # this trial's column: its goal (issue 19)
+        x, y, band = row.copy(), row.copy(), row.copy()
+        x[0, self.trial], y[0, self.trial], band[0, self.trial] = sim.x, sim.y, sim.band_samples
+        return float(self.trials.trial_fitness(x, y, band)[0, self.trial])
 
     def _observation(self) -> np.ndarray:
         s1, s3, bumped = self._reading
