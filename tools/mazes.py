@@ -3,7 +3,7 @@
 The published walls (``shared/reference/benchmarks.md`` §1; Lehman and Stanley,
 "Abandoning Objectives", 2011, as shipped by goNEAT_NS and the neat-python book code)
 are placed in the 300 x 300 arena so that the maze's goal lies in the light's corner
-(0, 0) (``docs/model.md`` item 83):
+(0, 0) (``docs/model.md`` item 87):
 
 * **hard maze** (box 5..200 x 5..200, goal (31, 20) near its corner (5, 5)): scaled by
   300 / 195 about that corner, not turned.

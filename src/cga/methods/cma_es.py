@@ -17,7 +17,7 @@ implementation) searches the ``6 * hidden + 2`` weights of the network of
 * randomness: cma draws its normal samples through its ``randn`` option, which
   is given the step's generator (:func:`cga.methods.ga.generation_rng`); its ``seed``
   option is NaN, so it never seeds or reads NumPy's global state (tested);
-* restarts (issue 24, ``docs/model.md`` item 84): with ``restarts = "ipop"`` (the
+* restarts (issue 24, ``docs/model.md`` item 88): with ``restarts = "ipop"`` (the
   default), when the library's own stop conditions (``es.stop()``, its default
   tolerances) end a descent, a new one starts from x0 with sigma0 and ``incpopsize``
   times the population (Auger and Hansen's IPOP-CMA-ES, as ``cma.fmin``'s

@@ -28,7 +28,7 @@ Unknown keys are rejected; obstacles must lie inside the arena, walls must end
 inside it (their thickness may reach past its edge), and neither may cover the start
 or the light.  A wall is a rectangle turned along its segment
 (:func:`cga.world.motion.slab`): the robot meets it as it meets a box, and the light
-sensors see through it as through a box (``docs/model.md`` item 82).
+sensors see through it as through a box (``docs/model.md`` item 86).
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ from typing import Any
 from cga.config import build, load_toml, parse_toml
 from cga.errors import InputError
 from cga.world.motion import slab
+from cga.world.scene import PAPER_SCENE, Scene
 
 __all__ = [
     "ARENA_SIZE",
@@ -140,6 +141,8 @@ class Arena:
         start: start pose ``(x, y, heading_deg)``.
         segments: the walls as ``(x0, y0, x1, y1, thickness)`` tuples, units (none in
             the paper's layouts).
+        scene: the trial's goal, light corner, light-out time and hold (issue 19,
+            :mod:`cga.world.scene`; default: the paper's).
     """
 
     name: str
@@ -148,6 +151,7 @@ class Arena:
     height: float = ARENA_SIZE
     start: tuple[float, float, float] = START
     segments: tuple[tuple[float, float, float, float, float], ...] = ()
+    scene: Scene = PAPER_SCENE
 
     def __post_init__(self) -> None:
         points = ((self.start[0], self.start[1], "start"), (*LIGHT, "light"))

@@ -108,7 +108,8 @@ class _KernelTrials:
         self._slabs = np.ascontiguousarray(np.concatenate(slabs))
         self._slab_ofs = np.cumsum([0] + [len(x) for x in slabs]).astype(np.int64)
         self._starts = np.array([[a.start[0], a.start[1], math.radians(a.start[2])] for a in trials.arenas])
-        self._params, self._iparams = world_params(self.arena.width, self.arena.height, r, trials.walls)
+        self._params, self._iparams = world_params(self.arena.width, self.arena.height, r, trials.walls,
+                                                   tuple(a.scene for a in trials.arenas))
         self._field = np.array(r.light.as_tuple())
         self._noise = np.array(trials.noise.as_tuple())
         self._pool: Any = None
@@ -136,8 +137,8 @@ class _KernelTrials:
         """One trial's kernel arguments: its obstacles, walls, start, parameters, field and noise, and a buffer."""
         a, b = self._rect_ofs[trial], self._rect_ofs[trial + 1]
         c, d = self._slab_ofs[trial], self._slab_ofs[trial + 1]
-        return (self._rects[a:b], self._slabs[c:d], self._starts[trial], self._params, self._iparams, self._field,
-                self._noise, np.empty(candidate_capacity(b - a + d - c)))
+        return (self._rects[a:b], self._slabs[c:d], self._starts[trial], self._params[trial], self._iparams,
+                self._field, self._noise, np.empty(candidate_capacity(b - a + d - c)))
 
     def __getstate__(self) -> dict[str, object]:
         # A copy sent to another process starts with its own threads.
@@ -146,8 +147,10 @@ class _KernelTrials:
         return state
 
 
-def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int) -> Evaluation:
-    """The :class:`Evaluation` of one kernel result vector and its events."""
+def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int,
+                goal: tuple[float, float] = (0.0, 0.0)) -> Evaluation:
+    """The :class:`Evaluation` of one kernel result vector and its events; Equation (1)
+    measured to ``goal`` (the trial's scene's, issue 19)."""
     if record and out[12]:
         raise RuntimeError(f"more than {max_events} events; raise max_events")
     events = None
@@ -158,7 +161,7 @@ def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int) 
     ttl = float(out[5])
     return Evaluation(
         x=float(out[0]), y=float(out[1]), heading_deg=math.degrees(out[2]) % 360.0,
-        time_ticks=float(out[3]), fitness=fitness(float(out[0]), float(out[1])),
+        time_ticks=float(out[3]), fitness=fitness(float(out[0]) - goal[0], float(out[1]) - goal[1]),
         min_distance=float(out[4]), time_to_light=ttl if ttl >= 0.0 else None,
         reached=ttl >= 0.0, halted=halted, timed_out=not halted,
         contacts=int(out[7]), branches=int(out[8]), instructions=int(out[9]),
@@ -256,7 +259,7 @@ class FastEvaluator(_KernelTrials):
         _run(program.to_array(), self._table, rects, slabs, start, params, iparams, field, noise,
              np.uint64(trial_key(key, trial)), ev, out, np.zeros(49, dtype=np.int8), not record, buf,
              np.empty((7, 5)), np.empty((7, 14), dtype=np.int64), np.zeros(7, dtype=np.bool_), np.uint64(0), 0)
-        return _evaluation(out, ev, record, max_events)
+        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
 
 
 class ReactiveEvaluator(_KernelTrials):
@@ -312,7 +315,7 @@ class ReactiveEvaluator(_KernelTrials):
         rects, slabs, start, params, iparams, field, noise, buf = self._trial(trial)
         _run_reactive(controller.actions, controller.lengths, int(self.sensing), rects, slabs, start, params, iparams,
                       field, noise, np.uint64(trial_key(key, trial)), ev, out, buf)
-        return _evaluation(out, ev, record, max_events)
+        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
 
 
 def run_program_fast(program: Program, arena: Arena, robot: RobotModel | None = None,
