@@ -13,7 +13,7 @@ import pytest
 from cga.config import build, to_toml
 from cga.controllers.network import tabulate, weight_count
 from cga.controllers.reactive import CONTROL_PERIOD_TICKS, MOTOR_SIGNS, ReactiveController, Sensing, action_index, policy_arrays
-from cga.scoring.fast.evaluator import ReactiveEvaluator
+from cga.scoring.fast.evaluator import FastEvaluator, ReactiveEvaluator
 from cga.scoring.trials import run_trials
 from cga.errors import InputError
 from cga.world.evaluation import fitness
@@ -21,6 +21,7 @@ from cga.tasks import BUILTIN_TASKS, Noise, Task, load_task, task_from_text
 from cga.world.arena import START, Arena, load_layout
 from cga.world.reachability import farthest_needed
 from cga.world.robot import RobotModel
+from tests.helpers import asm
 
 EXAMPLES = Path(__file__).parents[2] / "examples" / "tasks"
 
@@ -246,3 +247,66 @@ def test_a_tabulated_network_keeps_one_track_after_the_cue_so_it_succeeds_in_at_
         assert [e for e in left.events if e[0] > hold] == [e for e in right.events if e[0] > hold]
         cued += [e for e in left.events if e[0] <= hold] != [e for e in right.events if e[0] <= hold]
     assert cued >= 10   # the cue reached the tables: they acted on it while the robot was held
+
+
+TMAZE_SOLVER = """
+gene 0: repeat (1) {
+    if (S1 < S3) goto gene_1; else goto gene_4;
+}
+gene 1: repeat (1) {
+    Wait(500);
+    Wait(200);
+    Wait(100);
+    OnFwd(OUT_A);
+    OnFwd(OUT_C);
+    Wait(500);
+}
+gene 2: repeat (2) {
+    Wait(500);
+}
+gene 3: repeat (1) {
+    Wait(100);
+    OnRev(OUT_C);
+    Wait(50);
+    Wait(20);
+    Wait(20);
+    OnFwd(OUT_C);
+}
+gene 4: repeat (1) {
+    Wait(500);
+    Wait(200);
+    Wait(100);
+    OnFwd(OUT_A);
+    OnFwd(OUT_C);
+    Wait(500);
+}
+gene 5: repeat (1) {
+    Wait(500);
+    Wait(500);
+    Wait(100);
+    OnRev(OUT_A);
+    Wait(50);
+    Wait(20);
+}
+gene 6: forever {
+    Wait(20);
+    OnFwd(OUT_A);
+    Wait(500);
+}
+"""
+
+
+def test_a_program_of_several_loops_reads_the_cue_while_held_and_reaches_the_cued_goal_in_both() -> None:
+    """The task can be solved, by memory: gene 0 branches on the cue while the robot is held
+    (the light on its right: genes 1-3, up the stem and a right turn to the left arm; else
+    genes 4-6, a left turn to the right arm), and where it runs keeps what it read."""
+    program = asm(TMAZE_SOLVER)
+    trials = load_task("cue-tmaze").trials()
+    left, right = run_trials(program, trials, 0)
+    assert left.reached and right.reached
+    assert left.x < 20.0 and right.x > 280.0          # each at its own arm's end
+    fast = FastEvaluator(trials)(program.to_array()[None], np.zeros(1, dtype=np.uint64))
+    assert fast.time_to_light[0] == (left.time_to_light + right.time_to_light) / 2   # success in both
+    # with no cue (the light out from the start) it takes the right arm in both: the cue decides
+    dark = dataclasses.replace(load_task("cue-tmaze"), light_out_ticks=0).trials()
+    assert [r.reached for r in run_trials(program, dark, 0)] == [False, True]
