@@ -81,3 +81,18 @@ def test_a_page_of_a_maze_draws_its_walls() -> None:
     # the paper's layouts have none, and their pages keep the bytes they had
     plain = replay_page("p", rec.arena, rec.robot, [record_replay("a", rec.program, rec.arena, rec.robot, 1)])
     assert '"walls"' not in plain
+
+
+def test_a_page_of_the_cue_tmaze_draws_each_variants_light_and_goal() -> None:
+    from cga.tasks import load_task
+
+    rec = load_recorded(DATA / "evolved_config2.json")
+    trials = load_task("cue-tmaze").trials()
+    left, right = trials.arenas[0], trials.arenas[1]
+    assert (left.light, right.light) == ((0.0, 0.0), (300.0, 0.0))
+    for arena in (left, right):
+        page = replay_page("cue", arena, trials.robot, [record_replay("a", rec.program, arena, trials.robot, 1)])
+        start = page.index('id="cga-data">') + len('id="cga-data">')
+        data = json.loads(page[start:page.index("</script>", start)])
+        assert data["arena"]["light"] == list(arena.light) and data["arena"]["goal"] == list(arena.goal)
+        assert arena.goal != arena.light

@@ -148,8 +148,10 @@
       g.closePath(); g.fill();
     }
     const [lx, ly] = toCanvas(D.arena.light[0], D.arena.light[1]);
+    const goal = D.arena.goal || D.arena.light;  // the success disc is around the goal (the light unless a task sets one)
+    const [gx, gy] = toCanvas(goal[0], goal[1]);
     g.strokeStyle = "#e0a000"; g.lineWidth = 1; g.setLineDash([4, 3]);
-    g.beginPath(); g.arc(lx, ly, D.arena.success_radius * scale, 0, 2 * Math.PI); g.stroke();
+    g.beginPath(); g.arc(gx, gy, D.arena.success_radius * scale, 0, 2 * Math.PI); g.stroke();
     g.setLineDash([]);
     g.fillStyle = "#ffc000"; g.beginPath(); g.arc(lx, ly, 7, 0, 2 * Math.PI); g.fill();
     const [sx, sy] = toCanvas(start[0], start[1]);

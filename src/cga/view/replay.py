@@ -156,6 +156,8 @@ def _world(arena: Arena, robot: RobotModel) -> dict[str, Any]:
     }
     if arena.segments:  # walls as segments (issue 19); a page of the paper's layouts keeps its bytes
         world["arena"]["walls"] = [[list(c) for c in corners] for corners in arena.wall_corners]
+    if arena.goal != arena.light:  # a goal apart from the light (issue 19), likewise
+        world["arena"]["goal"] = list(arena.goal)
     return world
 
 

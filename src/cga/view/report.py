@@ -88,8 +88,9 @@ def path_points(evaluation: Evaluation, arena: Arena, robot: RobotModel) -> np.n
 
 
 def draw_arena(ax: plt.Axes, arena: Arena, robot: RobotModel) -> None:
-    """The arena on ``ax``: walls, obstacles, the light with the robot's success radius
-    (dashed) and the start, in units (300 = 8 ft), with equal axes."""
+    """The arena on ``ax``: walls, obstacles, the light, the goal with the robot's success
+    radius (dashed; the goal is the light unless a task sets one) and the start, in units
+    (300 = 8 ft), with equal axes."""
     from matplotlib.patches import Circle, Polygon, Rectangle
 
     ax.add_patch(Rectangle((0, 0), arena.width, arena.height, fill=False, lw=2, color="k"))
@@ -104,7 +105,9 @@ def draw_arena(ax: plt.Axes, arena: Arena, robot: RobotModel) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x (units; 300 = 8 ft)")
     ax.set_ylabel("y (units)")
-    ax.add_patch(Circle(arena.light, robot.success_radius, fill=False, ls="--", color="darkorange"))
+    ax.add_patch(Circle(arena.goal, robot.success_radius, fill=False, ls="--", color="darkorange"))
+    if arena.goal != arena.light:  # a goal apart from the light (issue 19): its own mark
+        ax.plot(*arena.goal, marker="X", ms=9, color="darkorange", zorder=5, label="goal")
 
 
 def figure_format(path: str | Path) -> str:

@@ -154,7 +154,7 @@ class Arena:
     scene: Scene = PAPER_SCENE
 
     def __post_init__(self) -> None:
-        points = ((self.start[0], self.start[1], "start"), (*LIGHT, "light"))
+        points = ((self.start[0], self.start[1], "start"), (*self.light, "light"))
         for i, (x0, y0, x1, y1) in enumerate(self.rects):
             if not (0 <= x0 < x1 <= self.width and 0 <= y0 < y1 <= self.height):
                 raise ValueError(f"obstacle {i} {self.rects[i]} does not lie inside the {self.width:g} x {self.height:g} arena")
@@ -196,8 +196,14 @@ class Arena:
 
     @property
     def light(self) -> tuple[float, float]:
-        """The light's position, units."""
-        return LIGHT
+        """The light's position, units: the scene's corner (the paper's (0, 0) by default)."""
+        lx, ly = self.scene.light
+        return (self.width if lx > 0.0 else 0.0, self.height if ly > 0.0 else 0.0)
+
+    @property
+    def goal(self) -> tuple[float, float]:
+        """The point that fitness and success measure to, units (the light's place by default)."""
+        return self.scene.goal
 
 
 def builtin_layout(name: str | int | Path) -> str | None:
