@@ -53,12 +53,12 @@ def test_user_layout_file(tmp_path) -> None:
         ('name = "x"\n[[obstacles]]\ncenter = [100.0, 100.0]\nsize = -1.0\n', "positive"),
         ('name = [\n', "line"),
         # walls as segments (issue 19)
-        ('name = "x"\n[[walls]]\nends = [[10.0, 10.0], [10.0, 10.0]]\n', "key 'walls[0].ends'"),
-        ('name = "x"\n[[walls]]\nends = [[10.0, 10.0], [50.0, 10.0]]\nthickness = 0.0\n', "key 'walls[0].thickness'"),
-        ('name = "x"\n[[walls]]\nends = [[10.0, 10.0], [350.0, 10.0]]\n', "key 'walls': wall 0"),
-        ('name = "x"\n[[walls]]\nends = [[250.0, 250.0], [299.0, 299.0]]\n', "covers the start"),
-        ('name = "x"\n[[walls]]\nends = [[10.0, 10.0], [50.0, 10.0]]\nheight = 3.0\n', "key 'walls[0].height'"),
-        ('name = "x"\n[[walls]]\nends = [10.0, 10.0]\n', "walls[0].ends"),
+        ('name = "x"\nobstacles = []\n[[walls]]\nends = [[10.0, 10.0], [10.0, 10.0]]\n', "key 'walls[0].ends'"),
+        ('name = "x"\nobstacles = []\n[[walls]]\nends = [[10.0, 10.0], [50.0, 10.0]]\nthickness = 0.0\n', "key 'walls[0].thickness'"),
+        ('name = "x"\nobstacles = []\n[[walls]]\nends = [[10.0, 10.0], [350.0, 10.0]]\n', "key 'walls': wall 0"),
+        ('name = "x"\nobstacles = []\n[[walls]]\nends = [[250.0, 250.0], [299.0, 299.0]]\n', "covers the start"),
+        ('name = "x"\nobstacles = []\n[[walls]]\nends = [[10.0, 10.0], [50.0, 10.0]]\nheight = 3.0\n', "key 'walls[0].height'"),
+        ('name = "x"\nobstacles = []\n[[walls]]\nends = [10.0, 10.0]\n', "walls[0].ends"),
         ('name = "x"\nstart = [100.0, 100.0, 0.0]\n[[obstacles]]\ncenter = [100.0, 100.0]\n', "covers the start"),
     ],
 )
@@ -72,7 +72,7 @@ def test_bad_layout_names_the_key(tmp_path, text: str, words: str) -> None:
 
 def test_a_layout_of_walls_and_its_own_start(tmp_path) -> None:
     p = tmp_path / "walls.toml"
-    p.write_text('name = "w"\nstart = [150.0, 150.0, 90.0]\n[[walls]]\nends = [[100.0, 50.0], [200.0, 50.0]]\n'
+    p.write_text('name = "w"\nstart = [150.0, 150.0, 90.0]\nobstacles = []\n[[walls]]\nends = [[100.0, 50.0], [200.0, 50.0]]\n'
                  '[[walls]]\nends = [[100.0, 250.0], [200.0, 150.0]]\nthickness = 10.0\n')
     arena = load_layout(p)
     assert arena.rects == () and arena.start == (150.0, 150.0, 90.0)

@@ -18,7 +18,8 @@ and a user can pass their own::
     [[obstacles]]
     center = [150.0, 150.0]   # units
     size = 37.5               # side of the square, units (default 1 ft)
-    [[walls]]                 # walls as segments (issue 19; the paper has none)
+    [[walls]]                 # walls as segments (issue 19; the paper has none;
+                              # a layout of walls only says obstacles = [] before them)
     ends = [[40.0, 60.0], [120.0, 20.0]]   # units
     thickness = 5.0           # units (default WALL_THICKNESS)
     start = [285.0, 285.0, 225.0]   # optional: the start pose (x, y, heading_deg) a task
@@ -121,7 +122,7 @@ class Layout:
     """A layout file's content."""
 
     name: str
-    obstacles: tuple[Obstacle, ...] = ()
+    obstacles: tuple[Obstacle, ...]
     description: str = ""
     walls: tuple[Wall, ...] = ()
     #: The start pose ``(x, y, heading_deg)`` of a run in this layout when its task
