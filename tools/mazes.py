@@ -24,6 +24,7 @@ a test checks that the files are what this script writes.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 #: Lehman's robot's radius, maze units; a wall is as thick as the robot (twice the radius).
@@ -45,7 +46,7 @@ MEDIUM = {
 }
 
 
-def placement(maze: dict) -> tuple[float, object]:
+def placement(maze: dict) -> tuple[float, Callable[[float, float], tuple[float, float]]]:
     """The scale and the map from maze units to arena units of a maze."""
     x0, y0, x1, y1 = maze["box"]
     scale = 300.0 / max(x1 - x0, y1 - y0)
@@ -61,21 +62,20 @@ def _grid(v: float) -> float:
 def layout(name: str, maze: dict, description: str) -> str:
     """The layout TOML of ``maze``."""
     scale, place = placement(maze)
-    sx, sy = place(*maze["start"])
-    gx, gy = place(*maze["goal"])
-    heading = (maze["heading"] + (180.0 if maze["turned"] else 0.0)) % 360.0
+    sx, sy, heading = start(maze)
+    gx, gy = goal(maze)
     thickness = 2.0 * BODY_RADIUS * scale
     x0, y0, x1, y1 = maze["box"]
     top = (y1 - y0) * scale
     lines = [
         f"# Written by tools/mazes.py from Lehman and Stanley's {name} (benchmarks.md §1): scale {scale:.6f},",
         f"# {'turned half a revolution, ' if maze['turned'] else ''}walls {thickness:.4f} units thick "
-        f"(the robot's disc of radius 8). Start ({_grid(sx):g}, {_grid(sy):g}), heading {heading:g} deg;",
+        f"(the robot's disc of radius 8). Start ({sx:g}, {sy:g}), heading {heading:g} deg;",
         f"# the published goal lies at ({gx:.4f}, {gy:.4f}). Do not edit by hand.",
         f'name = "{name}"',
         f'description = "{description}"',
         "obstacles = []",
-        f"start = [{_grid(sx):.1f}, {_grid(sy):.1f}, {heading:.1f}]",
+        f"start = [{sx:.1f}, {sy:.1f}, {heading:.1f}]",
     ]
     if top < 300.0 - 1e-9:
         mid = (300.0 + top) / 2
