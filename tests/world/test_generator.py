@@ -22,6 +22,10 @@ from cga.world.generator import (
 )
 from cga.world.reachability import disc_clear, solvable
 
+#: How far rounding a centre to 1/8 unit can move it, units, and the line of sight's length.
+ROUNDED = 0.5 * math.sqrt(2.0) / 8.0 + 1e-9
+SIGHT = math.hypot(START[0] - LIGHT[0], START[1] - LIGHT[1])
+
 seeds = st.integers(0, 2**64 - 1)
 indices = st.integers(0, 10**6)
 splits = st.sampled_from(["train", "test"])
@@ -39,8 +43,10 @@ def test_every_generated_layout_is_five_one_foot_obstacles_between_start_and_lig
         assert 0.0 <= x0 and 0.0 <= y0 and x1 <= ARENA_SIZE and y1 <= ARENA_SIZE
         assert not (x0 <= START[0] <= x1 and y0 <= START[1] <= y1)
     for o in layout.obstacles:
-        t, d = placement(o.center)  # recovered from the centre: exact but for rounding (seed 2317: 0.2 - 1 ulp)
-        assert NEAR - 1e-9 <= t <= FAR + 1e-9 and abs(d) <= SPREAD + 1e-6
+        # recovered from the centre, which the generator rounds to 1/8 unit: off by at most
+        # half a grain's diagonal (seed 13368: |d| = 165.021; seed 2317: t = 0.2 - 1 ulp)
+        t, d = placement(o.center)
+        assert NEAR - ROUNDED / SIGHT <= t <= FAR + ROUNDED / SIGHT and abs(d) <= SPREAD + ROUNDED
     assert disc_clear(arena.rects, LIGHT, 20.0)
     assert any(blocks_line(r, START[:2], LIGHT) for r in arena.rects)
     assert solvable(arena.rects, START[:2], LIGHT, 20.0)
