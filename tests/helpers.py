@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import time
@@ -183,18 +184,24 @@ def progress_files(out: Path) -> set[tuple[str, int]]:
     """The checkpoints and finished runs under ``out``, with their modification times:
     what shows that a run made progress (files may vanish meanwhile)."""
     seen = set()
-    for p in out.rglob("*") if out.exists() else ():
-        try:
-            if p.is_file() and (p.name.startswith("checkpoint") or p.name == "run.json"):
+    for p in _files(out):
+        if p.name.startswith("checkpoint") or p.name == "run.json":
+            try:
                 seen.add((str(p), p.stat().st_mtime_ns))
-        except FileNotFoundError:
-            pass
+            except FileNotFoundError:
+                pass
     return seen
+
+
+def _files(out: Path) -> list[Path]:
+    """The files under ``out`` now, ``[]`` if it does not exist. ``os.walk`` passes over a
+    folder that a running command removes meanwhile, where ``Path.rglob`` raises."""
+    return [Path(top, name) for top, _, names in os.walk(out) for name in names]
 
 
 def temporaries(out: Path) -> set[str]:
     """The temporary files of atomic writes under ``out`` (names are unique per write)."""
-    return {str(p) for p in out.rglob(".*.tmp")} if out.exists() else set()
+    return {str(p) for p in _files(out) if p.name.startswith(".") and p.name.endswith(".tmp")}
 
 
 def kill_after_progress(proc: CliProcess, out: Path, inside_write: bool, delay: float) -> bool:
