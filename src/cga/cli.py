@@ -307,6 +307,7 @@ def _check_writable(path: str, flag: str) -> None:
 _CHANGING_FLAGS = ("settings", "seed", "generations", "population", "evaluator", "robot", "runs", "layouts",
                    "baseline", "tasks", "task", "config")
 _TASKS_HELP = ("comma-separated tasks: built-in names (paper-1, paper-2, paper-3, trap, unseen, noisy, wall-following, "
+               "wall-coverage, "
                "and issue 19's paper-N-starts, unseen-starts, paper-1-45s, paper-2-55s, paper-3-45s, each also -plain) "
                "or task TOML files")
 
@@ -587,7 +588,7 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
                               for r, f, s in zip(runs, done.trial_fitness, done.success)]}))
         return 0
     many = f"{trials.combined}, " if trials.count > 1 else ""
-    what = "ticks along the walls" if trials.walls else "Equation (1)"
+    what = trials.fitness_words
     print(f"{label}: fitness {done.fitness:.1f} ({many}{what}); {int(ok.sum())}/{trials.count} trials succeeded")
     for t, (r, f, s) in enumerate(zip(runs, done.trial_fitness, done.success)):
         print(f"trial {t + 1} ({trials.arenas[t].name}): final position ({r.x:.2f}, {r.y:.2f}), "
@@ -633,7 +634,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
             raise InputError("command line", "--plot", str(exc)) from None
         spec = assessment_trials(task, rec.robot, args.trials, rec.arena if args.own_layout else None)
         table = trial_table([runs or []])
-        ok = spec.trial_success(table["time_to_light"], table["band_samples"])[0]
+        ok = spec.trial_success(table["time_to_light"], table[spec.wall_field])[0]
         with _writing(args.plot):
             plot_tracks(runs or [], spec.arenas, spec.robot, args.plot,
                         f"{Path(args.program).name} on {args.task}: {judged.success.text()}", list(ok))

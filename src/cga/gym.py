@@ -161,7 +161,7 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
         self.observation_space = spaces.MultiDiscrete([LIGHT_LEVELS, LIGHT_LEVELS, 2])
         self.action_space = spaces.Discrete(len(MOTOR_SIGNS))
         self.metadata = {**self.metadata, "render_fps": 100.0 / self.period}
-        self._scale = trials.robot.timer_ticks if trials.walls else MAX_FITNESS
+        self._scale = trials.best_fitness
         self._loop: ControlLoop | None = None
         self._over = True
         self._progress = 0.0
@@ -263,11 +263,11 @@ class ArenaEnv(gymnasium.Env[np.ndarray, np.int64]):
         return self._loop.result()
 
     def _fitness(self) -> float:
-        """The trial's fitness now (Equation (1), or the wall-following ticks)."""
+        """The trial's fitness now (Equation (1), or the wall-following ticks or stretches)."""
         sim = self._loop.sim  # type: ignore[union-attr]
         row = np.zeros((1, self.trials.count))  # this trial's column: its goal (issue 19)
         x, y, band = row.copy(), row.copy(), row.copy()
-        x[0, self.trial], y[0, self.trial], band[0, self.trial] = sim.x, sim.y, sim.band_samples
+        x[0, self.trial], y[0, self.trial], band[0, self.trial] = sim.x, sim.y, getattr(sim, self.trials.wall_field)
         return float(self.trials.trial_fitness(x, y, band)[0, self.trial])
 
     def _observation(self) -> np.ndarray:

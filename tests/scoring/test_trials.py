@@ -13,7 +13,7 @@ from cga.scoring.trials import WALL_SUCCESS, Trials, run_trials
 from cga.world.arena import load_layout
 from cga.world.noise import Noise
 from cga.world.robot import RobotModel
-from cga.world.walls import SAMPLE_QUANTA
+from cga.world.walls import N_STRETCHES, SAMPLE_QUANTA
 from tests.helpers import asm
 
 BASE = Trials((load_layout(1),) * 4)
@@ -60,6 +60,27 @@ def test_a_robot_driving_along_the_bottom_wall_follows_it_and_one_standing_still
     moving, standing = (run_trials(p, trials)[0].band_samples for p in (along, still))
     assert standing == 0
     assert 45 <= moving <= 51     # about 5 s of driving along the wall, sampled every 0.1 s
+
+
+def test_wall_coverage_counts_the_stretches_and_succeeds_on_a_lap() -> None:
+    trials = Trials((load_layout(2),), RobotModel(timer_ticks=1000.0), fitness="wall-coverage")
+    band = np.array([[0], [0b1011], [2**N_STRETCHES - 2], [2**N_STRETCHES - 1]], dtype=np.float64)
+    assert trials.trial_fitness(np.zeros((4, 1)), np.zeros((4, 1)), band)[:, 0].tolist() == [0, 3, 39, 40]
+    assert trials.trial_success(np.zeros((4, 1)), band)[:, 0].tolist() == [False, False, False, True]
+    assert trials.wall_field == "band_cover" and trials.best_fitness == N_STRETCHES
+
+
+def test_driving_along_the_bottom_wall_covers_its_stretches_one_after_another() -> None:
+    arena = dataclasses.replace(load_layout(1), start=(280.0, 15.0, 180.0))   # 15 units from the wall, facing along it
+    trials = Trials((arena,), RobotModel(timer_ticks=2000.0), fitness="wall-coverage")
+    runs = [run_trials(asm(f"gene 0: repeat ({n}) {{\n OnFwd(OUT_A);\n OnFwd(OUT_C);\n Wait(500);\n}}"), trials)[0]
+            for n in (1, 2)]
+    # 13.1 units a second along y = 0 from x = 280: to about 215 after 5 s (stretches 9, 8, 7
+    # of 30 units each), to about 150 after 10 s (down to stretch 4 or 5)
+    assert [r.x for r in runs] == [pytest.approx(215.0, abs=2.0), pytest.approx(150.0, abs=2.0)]
+    assert runs[0].band_cover == 0b111 << 7
+    assert runs[1].band_cover in (0b11111 << 5, 0b111111 << 4)
+    assert run_trials(asm("gene 0: repeat (1) {\n Wait(500);\n}"), trials)[0].band_cover == 0
 
 
 def test_trial_t_runs_with_the_trial_key_and_trial_0_with_the_evaluations() -> None:

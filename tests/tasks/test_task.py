@@ -102,7 +102,7 @@ def test_a_task_that_names_no_file_or_built_in() -> None:
     ('name = "x"\nlayout = "1"\ncombine = "quantile"\n', "quantile", "needs a quantile"),
     ('name = "x"\nlayout = "1"\ncombine = "quantile"\nquantile = 1.5\n', "quantile", "[0, 1]"),
     ('name = "x"\nlayout = "1"\nquantile = 0.5\n', "quantile", "only for combine"),
-    ('name = "x"\nlayout = "1"\nfitness = "distance"\n', "fitness", "must be one of paper, wall-following"),
+    ('name = "x"\nlayout = "1"\nfitness = "distance"\n', "fitness", "must be one of paper, wall-following, wall-coverage"),
     ('name = "x"\nlayout = "1"\nlight_test = "turn"\n', "light_test", "must be one of paper, plain"),
     ('name = "x"\nlayout = "2"\nstarts = [[150.0, 150.0, 0.0]]\n', "starts", "covers the start"),
     ('name = "x"\nlayout = "1"\nstarts = [[350.0, 150.0, 0.0]]\n', "starts", "inside"),
@@ -313,3 +313,40 @@ def test_a_program_of_several_loops_reads_the_cue_while_held_and_reaches_the_cue
     # with no cue (the light out from the start) it takes the right arm in both: the cue decides
     dark = dataclasses.replace(load_task("cue-tmaze"), light_out_ticks=0).trials()
     assert [r.reached for r in run_trials(program, dark, 0)] == [False, True]
+
+
+LAP = """
+gene 0: forever {
+    OnFwd(OUT_A);
+    OnFwd(OUT_C);
+    Wait(100);
+    Off(OUT_C);
+    Wait(20);
+    if (BUMPED) goto gene_1; else goto gene_0;
+}
+gene 1: repeat (1) {
+    OnRev(OUT_A);
+    OnRev(OUT_C);
+    Wait(50);
+    OnFwd(OUT_C);
+    Wait(50);
+    goto gene_0;
+}
+"""
+
+
+def test_wall_coverage_can_be_solved_by_going_round_the_arena() -> None:
+    """The task can be solved: curving right and backing off to the left at each bump
+    (genes 0 and 1) takes the robot round the arena in the band, through all 40 stretches,
+    where the wall-following task's fitness is saturated by time along any one wall."""
+    program = asm(LAP)
+    trials = load_task("wall-coverage").trials()
+    (lap,) = run_trials(program, trials, 0)
+    assert lap.band_cover == (1 << 40) - 1                      # every stretch, so a success
+    assert trials.trial_success(np.array([-1.0]), np.array([float(lap.band_cover)])).all()
+    fast = FastEvaluator(trials)(program.to_array()[None], np.zeros(1, dtype=np.uint64))
+    assert fast.fitness[0] == 40.0
+    # without the back-off the robot stays on the first wall it meets: a few stretches only
+    stuck = asm(LAP.replace("goto gene_1; else goto gene_0;", "goto gene_0; else goto gene_0;"))
+    (one,) = run_trials(stuck, trials, 0)
+    assert 0 < bin(one.band_cover).count("1") <= 4

@@ -148,8 +148,8 @@ def replayed(controller: Program | ReactiveController, trials: Trials, key: int,
     trials' evaluations if done already)."""
     runs = runs if runs is not None else run_trials(controller, trials, key, record=record)
     table = trial_table([runs])
-    fit = trials.trial_fitness(table["x"], table["y"], table["band_samples"])
-    ok = trials.trial_success(table["time_to_light"], table["band_samples"])[0]
+    fit = trials.trial_fitness(table["x"], table["y"], table[trials.wall_field])
+    ok = trials.trial_success(table["time_to_light"], table[trials.wall_field])[0]
     combined = float(trials.combine_fitness(fit)[0])
     return Replayed(combined, tuple(runs), tuple(float(f) for f in fit[0]), tuple(bool(s) for s in ok))
 

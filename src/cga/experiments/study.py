@@ -96,7 +96,7 @@ from cga.experiments.recorded import TASK_FILE
 from cga.experiments.run import LogAppender, layout_slug, log_csv, resume
 from cga.tasks import Task, load_task
 from cga.tasks.task import BUILTIN_TASKS
-from cga.scoring.trials import WALL_SUCCESS, Trials
+from cga.scoring.trials import Trials
 from cga.view.replay import run_title
 
 __all__ = ["STUDY", "StudyConfig", "Cell", "CellOutput", "Judgement", "load_study", "quick", "task_key",
@@ -338,9 +338,10 @@ def success_flags(scores: Scores, trials: Trials) -> np.ndarray:
     """Per evaluation of a batch, did it succeed: on a light task, reach the light (within
     the success radius, ``docs/model.md`` item 19) in every trial of the evaluation (a time
     to the light that is not NaN); on wall following, follow a wall for
-    :data:`cga.scoring.trials.WALL_SUCCESS` of the timer (its fitness, ticks)."""
+    :data:`cga.scoring.trials.WALL_SUCCESS` of the timer (its fitness, ticks), or, wall
+    coverage, move in every stretch of the band (:attr:`cga.scoring.trials.Trials.wall_success`)."""
     if trials.walls:
-        return np.asarray(scores.fitness, dtype=np.float64) >= WALL_SUCCESS * trials.robot.timer_ticks
+        return np.asarray(scores.fitness, dtype=np.float64) >= trials.wall_success
     return ~np.isnan(np.asarray(scores.time_to_light, dtype=np.float64))
 
 

@@ -46,7 +46,7 @@ class ReferenceEvaluator:
         """The scores of runs already made: each controller's evaluations, one per trial,
         as :func:`cga.scoring.trials.run_trials` returns them."""
         t = trial_table(runs)
-        return self.trials.scores(t["x"], t["y"], t["min_distance"], t["time_to_light"], t["band_samples"])
+        return self.trials.scores(t["x"], t["y"], t["min_distance"], t["time_to_light"], t[self.trials.wall_field])
 
 
 class ReactiveReferenceEvaluator(ReferenceEvaluator):

@@ -27,7 +27,7 @@ import numpy as np
 
 from cga.controllers.reactive import ReactiveController
 from cga.controllers.reactive_executor import run_reactive
-from cga.world.evaluation import Evaluation, fitness
+from cga.world.evaluation import MAX_FITNESS, Evaluation, fitness
 from cga.machine.executor import run_program
 from cga.machine.program import Program
 from cga.randomness import trial_key
@@ -35,14 +35,15 @@ from cga.machine.trace import Trace
 from cga.world.arena import Arena
 from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
-from cga.world.walls import SAMPLE_QUANTA
+from cga.world.walls import N_STRETCHES, SAMPLE_QUANTA
 
 __all__ = ["Trials", "Scores", "Evaluate", "as_trials", "run_trials", "trial_table", "FITNESS_FUNCTIONS", "COMBINE", "WALL_SUCCESS"]
 
 #: Fitness functions: ``paper`` is Equation (1) at the final position (§IV.B);
 #: ``wall-following`` the ticks spent moving in the band along the walls
-#: (:mod:`cga.world.walls`, ``docs/model.md`` item 38).
-FITNESS_FUNCTIONS = ("paper", "wall-following")
+#: (:mod:`cga.world.walls`, ``docs/model.md`` item 38); ``wall-coverage`` the band's
+#: stretches moved in (0 to :data:`cga.world.walls.N_STRETCHES`, item 89).
+FITNESS_FUNCTIONS = ("paper", "wall-following", "wall-coverage")
 #: Ways to combine the trials of one evaluation into one fitness.
 COMBINE = ("mean", "min", "quantile")
 #: A wall-following trial succeeds when the robot follows a wall for this part of the timer.
@@ -114,12 +115,21 @@ class Trials:
 
     @property
     def walls(self) -> bool:
-        """Whether the trials count wall-following samples."""
-        return self.fitness == "wall-following"
+        """Whether the trials count wall-following samples and stretches."""
+        return self.fitness in ("wall-following", "wall-coverage")
+
+    @property
+    def wall_field(self) -> str:
+        """The evaluation's field that the wall fitnesses take as ``band``:
+        ``band_cover`` (a bit set of stretches) for ``wall-coverage``, else ``band_samples``."""
+        return "band_cover" if self.fitness == "wall-coverage" else "band_samples"
 
     def trial_fitness(self, x: np.ndarray, y: np.ndarray, band: np.ndarray) -> np.ndarray:
         """Each trial's fitness from its final position (``(n, trials)``; Equation (1) to
-        the trial's goal, :attr:`cga.world.scene.Scene.goal`) or its wall samples."""
+        the trial's goal, :attr:`cga.world.scene.Scene.goal`) or its :attr:`wall_field`:
+        ticks moving in the band, or the number of the band's stretches moved in."""
+        if self.fitness == "wall-coverage":
+            return np.bitwise_count(np.asarray(band, dtype=np.float64).astype(np.int64)).astype(np.float64)
         if self.walls:
             return np.asarray(band, dtype=np.float64) * (SAMPLE_QUANTA / QUANTA_PER_TICK)
         xs, ys = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
@@ -127,13 +137,32 @@ class Trials:
         # Equation (1) to each trial's goal, elementwise (x - 0.0 is x, bit for bit)
         return np.asarray(fitness(xs - goals[:, 0], ys - goals[:, 1]))  # type: ignore[arg-type]
 
+    @property
+    def fitness_words(self) -> str:
+        """What a trial's fitness counts, in words."""
+        return {"paper": "Equation (1)", "wall-following": "ticks along the walls",
+                "wall-coverage": "stretches of the band along the walls"}[self.fitness]
+
+    @property
+    def best_fitness(self) -> float:
+        """The highest trial fitness there is: :data:`cga.world.evaluation.MAX_FITNESS`,
+        the timer (ticks, wall following) or :data:`cga.world.walls.N_STRETCHES`."""
+        return {"paper": MAX_FITNESS, "wall-following": float(self.robot.timer_ticks),
+                "wall-coverage": float(N_STRETCHES)}[self.fitness]
+
+    @property
+    def wall_success(self) -> float:
+        """The trial fitness at which a wall task's trial succeeds: :data:`WALL_SUCCESS`
+        of the timer (ticks) for ``wall-following``, every stretch (a lap) for
+        ``wall-coverage``."""
+        return float(N_STRETCHES) if self.fitness == "wall-coverage" else WALL_SUCCESS * self.robot.timer_ticks
+
     def trial_success(self, time_to_light: np.ndarray, band: np.ndarray) -> np.ndarray:
         """Whether each trial succeeded: it reached the light (``time_to_light`` ticks,
-        negative or NaN for never), or, wall following, followed a wall for
-        :data:`WALL_SUCCESS` of the timer."""
+        negative or NaN for never), or, on a wall task, its fitness reached
+        :attr:`wall_success` (``band`` its :attr:`wall_field`)."""
         if self.walls:
-            ticks = np.asarray(band, dtype=np.float64) * (SAMPLE_QUANTA / QUANTA_PER_TICK)
-            return ticks >= WALL_SUCCESS * self.robot.timer_ticks
+            return self.trial_fitness(np.zeros_like(band), np.zeros_like(band), band) >= self.wall_success
         ttl = np.asarray(time_to_light, dtype=np.float64)
         return ttl >= 0.0
 
@@ -168,7 +197,7 @@ class Trials:
 
 def trial_table(runs: Sequence[Sequence[Evaluation]]) -> dict[str, np.ndarray]:
     """``(n, trials)`` arrays of ``x``, ``y``, ``min_distance``, ``time_to_light``
-    (ticks, -1 for never, as the kernel's) and ``band_samples`` from each program's
+    (ticks, -1 for never, as the kernel's), ``band_samples`` and ``band_cover`` from each program's
     evaluations, trial by trial: what :meth:`Trials.scores` and the trial functions take."""
     def column(get: Callable[[Evaluation], float]) -> np.ndarray:
         return np.array([[get(r) for r in trials] for trials in runs], dtype=np.float64).reshape(
@@ -176,7 +205,7 @@ def trial_table(runs: Sequence[Sequence[Evaluation]]) -> dict[str, np.ndarray]:
 
     return {"x": column(lambda r: r.x), "y": column(lambda r: r.y), "min_distance": column(lambda r: r.min_distance),
             "time_to_light": column(lambda r: -1.0 if r.time_to_light is None else r.time_to_light),
-            "band_samples": column(lambda r: r.band_samples)}
+            "band_samples": column(lambda r: r.band_samples), "band_cover": column(lambda r: r.band_cover)}
 
 
 def as_trials(trials: Trials | Arena, robot: RobotModel | None = None) -> Trials:

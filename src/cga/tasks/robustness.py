@@ -109,7 +109,7 @@ def assessment_key(seed: int) -> int:
 
 def _outcomes(program: Program | ReactiveController, spec: Trials, keys: Sequence[int],
               evaluator: str = "fast") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``x``, ``y``, ``time_to_light`` and ``band_samples`` of every trial of ``spec``, one
+    """``x``, ``y``, ``time_to_light`` and the wall field (:attr:`~cga.scoring.trials.Trials.wall_field`) of every trial of ``spec``, one
     row per key: ``(len(keys), trials)`` (the fast evaluator runs them in one call)."""
     batch = np.array(keys, dtype=np.uint64)
     if evaluator == "fast":
@@ -121,10 +121,10 @@ def _outcomes(program: Program | ReactiveController, spec: Trials, keys: Sequenc
                                                                 np.repeat(program.lengths[None], n, axis=0), batch)
         else:
             out = FastEvaluator(spec, memo=False).raw(np.repeat(program.to_array()[None], len(batch), axis=0), batch)
-        x, y, ttl, band = (out[:, :, OUT_FIELDS.index(f)] for f in ("x", "y", "time_to_light", "band_samples"))
+        x, y, ttl, band = (out[:, :, OUT_FIELDS.index(f)] for f in ("x", "y", "time_to_light", spec.wall_field))
         return x, y, ttl, band
     table = trial_table([run_trials(program, spec, int(k)) for k in batch])
-    return table["x"], table["y"], table["time_to_light"], table["band_samples"]
+    return table["x"], table["y"], table["time_to_light"], table[spec.wall_field]
 
 
 def assess(program: Program | ReactiveController, task: Task, robot: RobotModel | None = None,

@@ -21,7 +21,7 @@ file and the key), with built-in names (``docs/model.md`` item 36)::
     success_radius = 20.0         # units (docs/model.md item 19; default: the robot model's)
     combine = "mean"              # "mean", "min" or "quantile"
     quantile = 0.1                # only with combine = "quantile"
-    fitness = "paper"             # Equation (1), or "wall-following" (cga.world.walls)
+    fitness = "paper"             # Equation (1), "wall-following" or "wall-coverage" (cga.world.walls)
     layout_text = "..."           # the layout's TOML itself (what load_task records; see below)
     light_test = "paper"          # the light instruction: the paper's turn-and-drive, or "plain"
     # a goal apart from the light, a light that changes, a hold (issue 19; cga.world.scene)
@@ -82,7 +82,7 @@ MAX_TRIALS = 10_000
 MAX_TEST_TRIALS = 100_000
 
 #: Names of the tasks that ship with the package (``cga/tasks/builtin/NAME.toml``).
-BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wall-following",
+BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wall-following", "wall-coverage",
                  # issue 19: tasks that need sensing (docs/model.md items 76-78)
                  "paper-1-starts", "paper-2-starts", "paper-3-starts", "unseen-starts",
                  "paper-1-starts-plain", "paper-2-starts-plain", "paper-3-starts-plain", "unseen-starts-plain",

@@ -70,7 +70,7 @@ def task_words(name: str, trials: Trials, fitness: float, shown: int = 0) -> str
     the task's fitness as its run recorded it (the trials' combined), and which trial a track is."""
     how = f"{trials.quantile:g} quantile" if trials.combine == "quantile" else \
         {"mean": "mean", "min": "least"}[trials.combine]
-    what = "ticks along the walls" if trials.walls else "Equation (1)"
+    what = trials.fitness_words
     many = f"{how} of {trials.count} trials, " if trials.count > 1 else ""
     return f"task {name}: fitness {fitness:.1f} ({many}{what}); trial {shown + 1} of {trials.count} shown"
 

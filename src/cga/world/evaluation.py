@@ -73,6 +73,8 @@ class Evaluation:
         random_draws: numbers drawn by ``Wait(Random(50))``.
         events: the trajectory, when it was recorded.
         band_samples: wall-following samples (:mod:`cga.world.walls`), when counted.
+        band_cover: the band's stretches those samples lie in, a bit set
+            (:func:`cga.world.walls.band_stretch`), when counted.
     """
 
     x: float
@@ -91,6 +93,7 @@ class Evaluation:
     random_draws: int
     events: tuple[Event, ...] | None = None
     band_samples: int = 0
+    band_cover: int = 0
 
     @property
     def elapsed_s(self) -> float:

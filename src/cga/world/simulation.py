@@ -96,6 +96,8 @@ class Simulation:
         self._walls = walls
         #: Wall-following samples so far (:func:`cga.world.walls.band_samples`).
         self.band_samples = 0
+        #: The band's stretches moved in so far, a bit set (:func:`cga.world.walls.band_stretch`).
+        self.band_cover = 0
         #: Motor signs (-1, 0, 1) of OUT_A (left) and OUT_C (right).
         self.motors = [0, 0]
         #: The RCX's view of each output: on (True) or off (brake), and forward or not.
@@ -214,9 +216,11 @@ class Simulation:
         tc = first_contact(self.x, self.y, self.th, self._c, self._s, v, w, dt, self.arena.width,
                            self.arena.height, self._rects, self._slabs, self._buf)
         if self._walls:
-            self.band_samples += band_samples(self.x, self.y, self.th, self._c, self._s, v, w, tc,
+            samples, stretches = band_samples(self.x, self.y, self.th, self._c, self._s, v, w, tc,
                                               self._moved_to, self.clock, SAMPLE_QUANTA, BAND[0], BAND[1],
                                               self.arena.width, self.arena.height)
+            self.band_samples += samples
+            self.band_cover |= stretches
         dmin, t_in = approach(self.x - self._goal[0], self.y - self._goal[1], self.th, self._c, self._s, v, w, tc,
                               self.robot.success_radius, self.min_distance)
         if dmin < self.min_distance:
@@ -252,4 +256,5 @@ class Simulation:
             random_draws=random_draws,
             events=tuple(self.events) if self.events is not None else None,
             band_samples=self.band_samples,
+            band_cover=self.band_cover,
         )

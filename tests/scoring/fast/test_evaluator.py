@@ -200,6 +200,7 @@ def _check_trials(programs: list[Program], trials: Trials, keys: np.ndarray) -> 
             assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
                 ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws), (i, t)
             assert int(batch[i, t, OUT_FIELDS.index("band_samples")]) == ref.band_samples, (i, t)
+            assert int(batch[i, t, OUT_FIELDS.index("band_cover")]) == ref.band_cover, (i, t)
     _same_scores(fast(pop, keys), ReferenceEvaluator(trials).score(runs))
     _same_scores(fast(pop[::SCORED_AGAIN], keys[::SCORED_AGAIN]), ReferenceEvaluator(trials)(pop[::SCORED_AGAIN], keys[::SCORED_AGAIN]))
     return len(programs) * trials.count
@@ -247,12 +248,20 @@ def test_wall_following_counts_the_same_samples_as_the_reference() -> None:
     for robot, every in ((SHORT, 1), (PAPER, 5)):
         trials = Trials((load_layout(2),), robot, fitness="wall-following")
         assert _check_trials(programs[::every], trials, keys[::every]) >= 60
-    # cycle skipping still skips where a cycle's period is whole samples, and only there
-    fast = FastEvaluator(Trials((load_layout(2),), PAPER, fitness="wall-following"))
+    # the same runs scored by the stretches they moved in (issue 19): both evaluators alike
     pop = np.stack([p.to_array() for p in programs])
+    coverage = Trials((load_layout(2),), PAPER, fitness="wall-coverage")
+    _same_scores(FastEvaluator(coverage)(pop[::5], keys[::5]), ReferenceEvaluator(coverage)(pop[::5], keys[::5]))
+    # cycle skipping still skips where a cycle's period is whole samples, and only there;
+    # a skipped cycle adds no stretch
+    fast = FastEvaluator(Trials((load_layout(2),), PAPER, fitness="wall-following"))
     skipped, full = fast.raw(pop, keys)[:, 0], fast.raw(pop, keys, skip_cycles=False)[:, 0]
     assert np.array_equal(skipped[:, :11], full[:, :11])
     assert np.array_equal(skipped[:, 15], full[:, 15]) and skipped[:, 15].max() > 0
+    cover = OUT_FIELDS.index("band_cover")
+    assert np.array_equal(skipped[:, cover], full[:, cover])
+    stretches = np.bitwise_count(skipped[:, cover].astype(np.int64))
+    assert stretches.max() >= 10 and len(set(stretches.tolist())) >= 5
 
 
 def test_one_trial_of_a_task_is_the_papers_evaluation_bit_for_bit() -> None:
@@ -303,6 +312,7 @@ def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, 
             assert (bool(halted), int(contacts), int(branches), int(executed), int(draws)) == (
                 ref.halted, ref.contacts, ref.branches, ref.instructions, ref.random_draws), (i, t)
             assert int(batch[i, t, OUT_FIELDS.index("band_samples")]) == ref.band_samples, (i, t)
+            assert int(batch[i, t, OUT_FIELDS.index("band_cover")]) == ref.band_cover, (i, t)
     reference = ReactiveReferenceEvaluator(trials, sensing)
     _same_scores(fast(actions, lengths, keys), reference.score(runs))
     some = slice(None, None, SCORED_AGAIN)

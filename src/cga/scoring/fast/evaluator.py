@@ -166,12 +166,14 @@ def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int,
         reached=ttl >= 0.0, halted=halted, timed_out=not halted,
         contacts=int(out[7]), branches=int(out[8]), instructions=int(out[9]),
         random_draws=int(out[10]), events=events, band_samples=int(out[15]),
+        band_cover=int(out[17]),
     )
 
 
 def _scores(trials: Trials, out: np.ndarray) -> Scores:
     """The GA's scores of ``(n, trials, len(OUT_FIELDS))`` result vectors."""
-    return trials.scores(out[:, :, 0], out[:, :, 1], out[:, :, 4], out[:, :, 5], out[:, :, 15])
+    return trials.scores(out[:, :, 0], out[:, :, 1], out[:, :, 4], out[:, :, 5],
+                         out[:, :, OUT_FIELDS.index(trials.wall_field)])
 
 
 class FastEvaluator(_KernelTrials):

@@ -39,7 +39,7 @@ __all__ = ["OUT_FIELDS", "world_params", "P_WIDTH", "P_HEIGHT", "P_SPEED", "P_TR
 #: Layout of the per-program result vector.
 OUT_FIELDS = ("x", "y", "th", "clock", "min_distance", "time_to_light", "halted",
               "contacts", "branches", "instructions", "random_draws", "events", "overflow",
-              "simulated_events", "slots_read", "band_samples", "noise_draws")
+              "simulated_events", "slots_read", "band_samples", "noise_draws", "band_cover")
 _N_OUT = len(OUT_FIELDS)
 
 #: Positions in ``params`` (float64; :func:`world_params`): the arena's width and height
@@ -126,27 +126,28 @@ def _opcode(clock, cost, timer, jitter, ns, nd):  # type: ignore[no-untyped-def]
 
 
 @kernel_jit(inline="always")
-def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,  # type: ignore[no-untyped-def]
+def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,  # type: ignore[no-untyped-def]
            rects, slabs, buf, params, walls):
     """Mirror of :meth:`cga.world.simulation.Simulation.flush` (clock in quanta);
     ``c``, ``s``: the heading's cosine and sine, handed on with it; ``gl``, ``gr``:
     the wheels' speed fractions (noise); ``params``: the world's
     constants (:data:`P_WIDTH` ...)."""
     if clock <= moved_to:
-        return x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev
+        return x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev
     hold = int(params[P_HOLD])
     if moved_to < hold:  # held: the time passes, the robot stays where it is
         moved_to = min(clock, hold)
         if clock <= moved_to:
-            return x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev
+            return x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev
     width, height, speed, track = params[P_WIDTH], params[P_HEIGHT], params[P_SPEED], params[P_TRACK]
     radius = params[P_RADIUS]
     dt = (clock - moved_to) / _QPT
     v, w = _wheel_motion(ml * gl, mr * gr, speed, track)
     tc = _first_contact(x, y, th, c, s, v, w, dt, width, height, rects, slabs, buf)
     if walls:
-        band += _band_samples(x, y, th, c, s, v, w, tc, moved_to, clock, _SAMPLE_Q, _BAND_LO, _BAND_HI,
-                              width, height)
+        samples, stretches = _band_samples(x, y, th, c, s, v, w, tc, moved_to, clock, _SAMPLE_Q, _BAND_LO,
+                                           _BAND_HI, width, height)
+        wall = (wall[0] + samples, wall[1] | stretches)
     dmin, t_in = _approach(x - params[P_GOAL_X], y - params[P_GOAL_Y], th, c, s, v, w, tc, radius, min_d)
     if dmin < min_d:
         min_d = dmin
@@ -156,11 +157,11 @@ def _flush(x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts
     kind = 1 if tc < dt else 0
     contacts += kind
     _event(ev, n_ev, clock, kind, x, y, th, ml, mr)
-    return x, y, th, c, s, clock, min_d, ttl, contacts, band, n_ev + 1
+    return x, y, th, c, s, clock, min_d, ttl, contacts, wall, n_ev + 1
 
 
 @kernel_jit(inline="always")
-def _drive(pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts, band,  # type: ignore[no-untyped-def]
+def _drive(pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts, wall,  # type: ignore[no-untyped-def]
            n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd):
     """Mirror of ``Simulation._drive`` for both outputs: give the wheels the signs of
     their outputs' (power, direction), integrating the motion first if one changes;
@@ -168,8 +169,8 @@ def _drive(pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_
     sa = (1 if fa else -1) if pa else 0
     sc = (1 if fc else -1) if pc else 0
     if sa != ml or sc != mr:
-        x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
-            x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+        x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
+            x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,
             rects, slabs, buf, params, walls)
         if speed_noise != 0.0:
             # each wheel's change draws a pair (the reference sets one wheel at a time)
@@ -179,7 +180,7 @@ def _drive(pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_
                 ns, nd, ul = _draw(ns, nd)
                 ns, nd, ur = _draw(ns, nd)
             gl, gr = _wheel_gains(mismatch, ul, ur, speed_noise)
-    return sa, sc, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd
+    return sa, sc, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev, ns, nd
 
 
 @kernel_jit(inline="always")
@@ -259,7 +260,7 @@ def _start(start, nz, key, params, iparams, rects, slabs):  # type: ignore[no-un
 
 @kernel_jit(inline="always")
 def _finish(out, x, y, th, clock, min_d, ttl, halted, contacts, branches, executed, draws, n_ev, ev_rows,  # type: ignore[no-untyped-def]
-            n_reads, band, nd):
+            n_reads, wall, nd):
     """Write the result vector (:data:`OUT_FIELDS`)."""
     out[0] = x
     out[1] = y
@@ -276,8 +277,9 @@ def _finish(out, x, y, th, clock, min_d, ttl, halted, contacts, branches, execut
     out[12] = 1.0 if n_ev > ev_rows else 0.0
     out[13] = n_ev  # motions and branches actually simulated (skipped cycles excluded)
     out[14] = n_reads
-    out[15] = band
+    out[15] = wall[0]
     out[16] = nd
+    out[17] = wall[1]  # the band's stretches moved in, a bit set (exact in a float: 40 bits)
 
 
 def _borrowed_view(typingctx, arr):  # type: ignore[no-untyped-def]
@@ -329,7 +331,8 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
     cosine and sine, and ``lit`` the last light reading with its pose and beams
     (:func:`cga.world.light.readings_at`).  ``nz`` is :meth:`cga.world.noise.Noise.as_tuple`; the
     noise stream ``ns`` draws in the reference's order, ``nd`` counts its draws.
-    ``band`` counts wall-following samples (:mod:`cga.world.walls`) if ``iparams[4]``; the
+    ``wall`` holds the wall-following samples (:mod:`cga.world.walls`) if ``iparams[4]``, and
+    their stretches (a bit set; a skipped cycle repeats its path and adds none); the
     light instruction is the plain test (``RobotModel.light_test``) if ``iparams[5]``.
 
     ``reads`` receives the program's slots (``7 * gene + position``, position 0
@@ -376,7 +379,8 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
     snap_ok[:] = False
     x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects, slabs)
     lit, ml, mr, pa, fa, pc, fc = _NO_READING, 0, 0, False, True, False, True  # the outputs off, forward
-    moved_to = contacts = band = branches = n_ev = 0
+    moved_to = contacts = branches = n_ev = 0
+    wall = (0, 0)
     executed = 0
     draws = 0
     state = np.uint64(key)
@@ -409,7 +413,7 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
                         contacts += k * (contacts - snap_i[gene, 5])
                         branches += k * (branches - snap_i[gene, 6])
                         executed += k * (executed - snap_i[gene, 7])
-                        band += k * (band - snap_i[gene, 13])
+                        wall = (wall[0] + k * (wall[0] - snap_i[gene, 13]), wall[1])  # no new stretch
                     snap_ok[:] = False
                 else:
                     snap_ok[gene] = True
@@ -431,7 +435,7 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
                     snap_i[gene, 10] = fa
                     snap_i[gene, 11] = fc
                     snap_i[gene, 12] = nd
-                    snap_i[gene, 13] = band
+                    snap_i[gene, 13] = wall[0]
             jumped = False
             for j in range(1, 7):
                 if clock >= timer:
@@ -460,18 +464,18 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
                             fa = mode == 1
                         else:
                             fc = mode == 1
-                        ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
+                        ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev, ns, nd = _drive(
                             pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
-                            band, n_ev, ev, rects, slabs, buf, params, walls, mismatch,
+                            wall, n_ev, ev, rects, slabs, buf, params, walls, mismatch,
                             speed_noise, ns, nd)
                     clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # out X
                     if motor == 0:
                         pa = mode != 0
                     else:
                         pc = mode != 0
-                    ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
+                    ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev, ns, nd = _drive(
                         pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
-                        band, n_ev, ev, rects, slabs, buf, params, walls, mismatch,
+                        wall, n_ev, ev, rects, slabs, buf, params, walls, mismatch,
                         speed_noise, ns, nd)
                 elif op == _OP_JUMP:
                     clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)
@@ -485,8 +489,8 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
                         spin = 0  # +1 clockwise, -1 counter-clockwise, 0 straight on
                         for attempt in range(1 if plain else 2):
                             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)
-                            x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
-                                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
+                            x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
+                                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev,
                                 ev, rects, slabs, buf, params, walls)
                             r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
                             if attempt == 0 and r1 < r3:
@@ -519,20 +523,20 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
                             else:
                                 fa = True
                                 fc = True
-                            ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
+                            ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev, ns, nd = _drive(
                                 pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl,
-                                contacts, band, n_ev, ev, rects, slabs, buf, params, walls,
+                                contacts, wall, n_ev, ev, rects, slabs, buf, params, walls,
                                 mismatch, speed_noise, ns, nd)
                     else:
                         clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_2 == 1
-                        x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
-                            x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+                        x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
+                            x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,
                             rects, slabs, buf, params, walls)
                         taken = _bumper_pressed(x, y, c, s, reach, width, height, rects, slabs)
                         if taken and op != _OP_IF_BUMPED:
                             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_1 < SENSOR_3 (or >)
-                            x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
-                                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev,
+                            x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
+                                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev,
                                 ev, rects, slabs, buf, params, walls)
                             r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
                             taken = r1 < r3 if op == _OP_IF_BR else r1 > r3
@@ -554,15 +558,15 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
         clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # end: Off(OUT_A+OUT_C)
         pa = False
         pc = False
-        ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
-            pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+        ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev, ns, nd = _drive(
+            pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,
             rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
     halted = clock < timer
-    x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
-        x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+    x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
+        x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,
         rects, slabs, buf, params, walls)
     _finish(out, x, y, th, clock, min_d, ttl, halted, contacts, branches, executed, draws, n_ev, ev.shape[0],
-            n_reads, band, nd)
+            n_reads, wall, nd)
     return seen, n_reads
 
 
@@ -613,7 +617,8 @@ def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparam
     width, height, beam, reach, radius, cost, timer, walls, speed_noise, sigma, jitter = _constants(params, iparams, nz)
     x, y, th, c, s, ns, nd, mismatch, gl, gr, clock, min_d, ttl = _start(start, nz, key, params, iparams, rects, slabs)
     lit, ml, mr, pa, fa, pc, fc = _NO_READING, 0, 0, False, True, False, True  # the outputs off, forward
-    moved_to = contacts = band = branches = n_ev = 0
+    moved_to = contacts = branches = n_ev = 0
+    wall = (0, 0)
     steps = 0
     state = -1
     index = 0
@@ -621,13 +626,13 @@ def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparam
         now = 0
         if sensing != 0:
             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_2
-            x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
-                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+            x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
+                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,
                 rects, slabs, buf, params, walls)
             bumped = 1 if _bumper_pressed(x, y, c, s, reach, width, height, rects, slabs) else 0
             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # chk SENSOR_1, SENSOR_3
-            x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
-                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+            x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
+                x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,
                 rects, slabs, buf, params, walls)
             r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
             if sensing == 1:
@@ -652,17 +657,17 @@ def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparam
                     fa = sign > 0
                 else:
                     fc = sign > 0
-                ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
+                ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev, ns, nd = _drive(
                     pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
-                    band, n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
+                    wall, n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
             clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # out X
             if wheel == 0:
                 pa = sign != 0
             else:
                 pc = sign != 0
-            ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev, ns, nd = _drive(
+            ml, mr, gl, gr, x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev, ns, nd = _drive(
                 pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
-                band, n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
+                wall, n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
         clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # Wait
         clock = min(clock + actions[state, index, 2] * _QPT, timer)
         steps += 1
@@ -671,11 +676,11 @@ def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparam
             index = 0
             if sensing == 0:
                 clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp back to the first action
-    x, y, th, c, s, moved_to, min_d, ttl, contacts, band, n_ev = _flush(
-        x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, band, n_ev, ev,
+    x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
+        x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,
         rects, slabs, buf, params, walls)
     _finish(out, x, y, th, clock, min_d, ttl, clock < timer, contacts, branches, steps, 0, n_ev, ev.shape[0],
-            0, band, nd)
+            0, wall, nd)
 
 
 @kernel_jit(nogil=True)

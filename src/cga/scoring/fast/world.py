@@ -45,4 +45,4 @@ L = compile_module(light, ("near_wall", "far_wall", "beam_directions", "beam_hit
                            "sensor_readings", "readings_at", "scene_readings"))
 N = compile_module(noise, ("spread", "jittered_quanta", "noisy_reading", "wheel_gains"),
                    inline=("spread", "jittered_quanta", "noisy_reading", "wheel_gains"))
-W = compile_module(walls, ("wall_distance", "band_samples"), uses=(M,))
+W = compile_module(walls, ("wall_distance", "band_stretch", "band_samples"), uses=(M,))
