@@ -162,7 +162,7 @@ def on_robot(program: Program | ReactiveController, trials: Trials, noise: Noise
     """The check before download (issue 23): ``program`` in its own ``trials`` (their
     arenas in turn, ``count`` trials in all), each with fresh draws of ``noise``, the
     success judged as the trials judge it (the light reached within the radius; wall
-    following for half the timer), with the key of :func:`assessment_key` ``(seed)``."""
+    following for half the timer; wall coverage: all 40 stretches), with the key of :func:`assessment_key` ``(seed)``."""
     if count < 1:
         raise ValueError("a check needs at least one trial")
     arenas = tuple(trials.arenas[t % trials.count] for t in range(count))
