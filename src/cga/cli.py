@@ -579,7 +579,8 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
 
         with _writing(args.plot):
             plot_trajectory(runs[shown], trials.arenas[shown], trials.robot, args.plot,
-                            f"{Path(args.program).name}, trial {shown + 1} of {trials.count} of {label}")
+                            f"{Path(args.program).name}, trial {shown + 1} of {trials.count} of {label}",
+                            trials.trial_words(runs[shown]))
     ok = np.array(done.success)
     if args.json:
         print(json.dumps({"task": label, "fitness": done.fitness, "key": rec.key, "combine": trials.combine,

@@ -81,6 +81,12 @@ def test_driving_along_the_bottom_wall_covers_its_stretches_one_after_another() 
     assert runs[0].band_cover == 0b111 << 7
     assert runs[1].band_cover in (0b11111 << 5, 0b111111 << 4)
     assert run_trials(asm("gene 0: repeat (1) {\n Wait(500);\n}"), trials)[0].band_cover == 0
+    # a figure's caption says what the task counts, not Equation (1)'s distance to the light
+    assert trials.trial_words(runs[0]) == "fitness 3 (stretches of the band along the walls), not a success"
+    ticks = dataclasses.replace(trials, fitness="wall-following").trial_words(runs[0])
+    assert ticks.startswith("fitness 5") and ticks.endswith("(ticks along the walls), not a success")
+    light = dataclasses.replace(trials, fitness="paper").trial_words(runs[0])
+    assert light == runs[0].outcome() == f"fitness {runs[0].fitness:.0f}, did not reach the light"
 
 
 def test_trial_t_runs_with_the_trial_key_and_trial_0_with_the_evaluations() -> None:

@@ -51,7 +51,7 @@ def best_files(program: Program, meta: Mapping[str, Any], trials: Trials, evalua
     files = {f"best{suffix}": text.encode() for suffix, text in save_formats(program, dict(meta)).items()}
     files["best.nqc"] = to_nqc(program, dict(meta), robot).encode()
     files["trajectory.csv"] = trajectory_csv(evaluation).encode()
-    files["trajectory.png"] = render_trajectory(evaluation, arena, robot, title)
+    files["trajectory.png"] = render_trajectory(evaluation, arena, robot, title, caption=trials.trial_words(evaluation))
     words = task_words(task, trials, float(meta["fitness"])) if task else ""
     files[RUN_REPLAY] = replay_page(title, arena, robot, [Replay(label, program, evaluation, trace, task=words)]).encode()
     return files

@@ -124,7 +124,8 @@ class ReactiveKind:
         words = task_words(task, trials, float(meta["fitness"])) if task else ""
         files = {"best.json": (json.dumps(record) + "\n").encode(), "best.txt": listing(decoded).encode(),
                  "trajectory.csv": trajectory_csv(evaluation).encode(),
-                 "trajectory.png": render_trajectory(evaluation, arena, robot, title),
+                 "trajectory.png": render_trajectory(evaluation, arena, robot, title,
+                                                     caption=trials.trial_words(evaluation)),
                  RUN_REPLAY: replay_page(title, arena, robot, [Replay(label, decoded, evaluation, trace, task=words)]).encode()}
         if decoded.sensing is Sensing.READING:
             files["policy.png"] = render_policy(_table(decoded), title)

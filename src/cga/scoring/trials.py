@@ -157,6 +157,17 @@ class Trials:
         ``wall-coverage``."""
         return float(N_STRETCHES) if self.fitness == "wall-coverage" else WALL_SUCCESS * self.robot.timer_ticks
 
+    def trial_words(self, evaluation: Evaluation) -> str:
+        """A trial's outcome in words, for a figure's caption: on a wall task its fitness by
+        :attr:`fitness_words` and whether it succeeded (``37 stretches of the band along the
+        walls, not a success``), else :meth:`cga.world.evaluation.Evaluation.outcome`."""
+        if not self.walls:
+            return evaluation.outcome()
+        band = np.array([float(getattr(evaluation, self.wall_field))])
+        value = float(self.trial_fitness(np.zeros(1), np.zeros(1), band)[0])
+        ok = "a success" if value >= self.wall_success else "not a success"
+        return f"fitness {value:.0f} ({self.fitness_words}), {ok}"
+
     def trial_success(self, time_to_light: np.ndarray, band: np.ndarray) -> np.ndarray:
         """Whether each trial succeeded: it reached the light (``time_to_light`` ticks,
         negative or NaN for never), or, on a wall task, its fitness reached

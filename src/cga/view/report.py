@@ -140,14 +140,16 @@ def save_figure(fig: plt.Figure, path: str | Path) -> None:
 
 
 def plot_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, path: str | Path,
-                    title: str = "") -> None:
+                    title: str = "", caption: str | None = None) -> None:
     """Write :func:`render_trajectory` to ``path`` (atomically), in the format its suffix names."""
-    atomic_write_bytes(path, render_trajectory(evaluation, arena, robot, title, figure_format(path)))
+    atomic_write_bytes(path, render_trajectory(evaluation, arena, robot, title, figure_format(path), caption))
 
 
 def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, title: str = "",
-                      fmt: str = "png") -> bytes:
-    """Figures 4-5 as bytes (PNG by default): the path over the arena; contacts marked, the radius drawn."""
+                      fmt: str = "png", caption: str | None = None) -> bytes:
+    """Figures 4-5 as bytes (PNG by default): the path over the arena; contacts marked, the radius drawn.
+    ``caption``: the outcome under the title (:meth:`cga.scoring.trials.Trials.trial_words`;
+    default :meth:`cga.world.evaluation.Evaluation.outcome`, a light task's)."""
     fig, ax = pyplot().subplots(figsize=(5.5, 5.5))
     draw_arena(ax, arena, robot)
     pts = path_points(evaluation, arena, robot)
@@ -158,9 +160,8 @@ def render_trajectory(evaluation: Evaluation, arena: Arena, robot: RobotModel, t
         h = np.asarray(hits)
         ax.plot(h[:, 0], h[:, 1], "x", color="tab:red", ms=5, label="bump")
     ax.plot(evaluation.x, evaluation.y, marker="s", color="tab:blue", zorder=6, label="end")
-    ttl = evaluation.time_to_light_s
-    reached = f"reached the light at {ttl:.1f} s" if ttl is not None else "did not reach the light"
-    ax.set_title((title + "\n" if title else "") + f"fitness {evaluation.fitness:.0f}, {reached}", fontsize=9)
+    words = evaluation.outcome() if caption is None else caption
+    ax.set_title((title + "\n" if title else "") + words, fontsize=9)
     ax.legend(loc="upper left", fontsize=7, framealpha=0.9)
     return figure_bytes(fig, fmt)
 

@@ -105,6 +105,13 @@ class Evaluation:
         """Simulated seconds until the robot first reached the light, or None."""
         return None if self.time_to_light is None else self.time_to_light / 100.0
 
+    def outcome(self) -> str:
+        """The outcome in words on a light task, for a figure's caption: ``fitness 179990,
+        reached the light at 41.2 s`` (Equation (1), §IV.B; seconds of simulated time)."""
+        ttl = self.time_to_light_s
+        reached = f"reached the light at {ttl:.1f} s" if ttl is not None else "did not reach the light"
+        return f"fitness {self.fitness:.0f}, {reached}"
+
     def summary(self) -> dict[str, object]:
         """The JSON object of ``cga simulate --json``."""
         return {
