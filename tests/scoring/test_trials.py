@@ -12,7 +12,7 @@ from cga.machine.executor import run_program
 from cga.scoring.trials import WALL_SUCCESS, Trials, run_trials
 from cga.world.arena import load_layout
 from cga.world.noise import Noise
-from cga.world.robot import RobotModel
+from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import N_STRETCHES, SAMPLE_QUANTA
 from tests.helpers import asm
 
@@ -83,8 +83,10 @@ def test_driving_along_the_bottom_wall_covers_its_stretches_one_after_another() 
     assert run_trials(asm("gene 0: repeat (1) {\n Wait(500);\n}"), trials)[0].band_cover == 0
     # a figure's caption says what the task counts, not Equation (1)'s distance to the light
     assert trials.trial_words(runs[0]) == "fitness 3 (stretches of the band along the walls), not a success"
-    ticks = dataclasses.replace(trials, fitness="wall-following").trial_words(runs[0])
-    assert ticks.startswith("fitness 5") and ticks.endswith("(ticks along the walls), not a success")
+    ticks = runs[0].band_samples * SAMPLE_QUANTA // QUANTA_PER_TICK   # a sample each 0.1 s
+    assert 450 <= ticks <= 510                                 # about 5 s along the wall
+    assert dataclasses.replace(trials, fitness="wall-following").trial_words(runs[0]) == \
+        f"fitness {ticks} (ticks along the walls), not a success"    # a success takes half the 2000-tick timer
     light = dataclasses.replace(trials, fitness="paper").trial_words(runs[0])
     assert light == runs[0].outcome() == f"fitness {runs[0].fitness:.0f}, did not reach the light"
 

@@ -37,17 +37,41 @@ from cga.world.noise import Noise
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import N_STRETCHES, SAMPLE_QUANTA
 
-__all__ = ["Trials", "Scores", "Evaluate", "as_trials", "run_trials", "trial_table", "FITNESS_FUNCTIONS", "COMBINE", "WALL_SUCCESS"]
+__all__ = ["Trials", "Scores", "Evaluate", "as_trials", "run_trials", "trial_table", "FITNESS_FUNCTIONS", "COMBINE", "WALL_SUCCESS",
+           "WALL_MEASURES", "WallMeasure"]
 
-#: Fitness functions: ``paper`` is Equation (1) at the final position (§IV.B);
-#: ``wall-following`` the ticks spent moving in the band along the walls
-#: (:mod:`cga.world.walls`, ``docs/model.md`` item 38); ``wall-coverage`` the band's
-#: stretches moved in (0 to :data:`cga.world.walls.N_STRETCHES`, item 89).
-FITNESS_FUNCTIONS = ("paper", "wall-following", "wall-coverage")
 #: Ways to combine the trials of one evaluation into one fitness.
 COMBINE = ("mean", "min", "quantile")
 #: A wall-following trial succeeds when the robot follows a wall for this part of the timer.
 WALL_SUCCESS = 0.5
+
+
+class WallMeasure(NamedTuple):
+    """How a wall fitness reads a trial: the evaluation's ``field`` (``band_samples`` or
+    ``band_cover``), that field as a fitness, the best fitness there is and the fitness
+    at which a trial succeeds (both from the timer, ticks), and what it counts in words."""
+
+    field: str
+    score: Callable[[np.ndarray], np.ndarray]
+    best: Callable[[float], float]
+    success: Callable[[float], float]
+    words: str
+
+
+#: The wall fitnesses (:mod:`cga.world.walls`): ``wall-following`` the ticks spent moving
+#: in the band along the walls (``docs/model.md`` item 38), ``wall-coverage`` the band's
+#: stretches moved in, 0 to :data:`cga.world.walls.N_STRETCHES` (item 89).
+WALL_MEASURES = {
+    "wall-following": WallMeasure(
+        "band_samples", lambda band: band * (SAMPLE_QUANTA / QUANTA_PER_TICK),
+        lambda timer: timer, lambda timer: WALL_SUCCESS * timer, "ticks along the walls"),
+    "wall-coverage": WallMeasure(
+        "band_cover", lambda band: np.bitwise_count(band.astype(np.int64)).astype(np.float64),
+        lambda timer: float(N_STRETCHES), lambda timer: float(N_STRETCHES), "stretches of the band along the walls"),
+}
+#: Fitness functions: ``paper`` is Equation (1) at the final position (§IV.B), then
+#: :data:`WALL_MEASURES`.
+FITNESS_FUNCTIONS = ("paper", *WALL_MEASURES)
 
 
 class Scores(NamedTuple):
@@ -116,22 +140,20 @@ class Trials:
     @property
     def walls(self) -> bool:
         """Whether the trials count wall-following samples and stretches."""
-        return self.fitness in ("wall-following", "wall-coverage")
+        return self.fitness in WALL_MEASURES
 
     @property
     def wall_field(self) -> str:
-        """The evaluation's field that the wall fitnesses take as ``band``:
-        ``band_cover`` (a bit set of stretches) for ``wall-coverage``, else ``band_samples``."""
-        return "band_cover" if self.fitness == "wall-coverage" else "band_samples"
+        """The evaluation's field that the fitness takes as ``band``
+        (:attr:`WallMeasure.field`; ``band_samples``, unused, for Equation (1))."""
+        return WALL_MEASURES[self.fitness].field if self.walls else "band_samples"
 
     def trial_fitness(self, x: np.ndarray, y: np.ndarray, band: np.ndarray) -> np.ndarray:
         """Each trial's fitness from its final position (``(n, trials)``; Equation (1) to
-        the trial's goal, :attr:`cga.world.scene.Scene.goal`) or its :attr:`wall_field`:
-        ticks moving in the band, or the number of the band's stretches moved in."""
-        if self.fitness == "wall-coverage":
-            return np.bitwise_count(np.asarray(band, dtype=np.float64).astype(np.int64)).astype(np.float64)
+        the trial's goal, :attr:`cga.world.scene.Scene.goal`) or its :attr:`wall_field`
+        (:attr:`WallMeasure.score`)."""
         if self.walls:
-            return np.asarray(band, dtype=np.float64) * (SAMPLE_QUANTA / QUANTA_PER_TICK)
+            return WALL_MEASURES[self.fitness].score(np.asarray(band, dtype=np.float64))
         xs, ys = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
         goals = np.array([a.scene.goal for a in self.arenas], dtype=np.float64)  # (trials, 2), issue 19
         # Equation (1) to each trial's goal, elementwise (x - 0.0 is x, bit for bit)
@@ -140,33 +162,29 @@ class Trials:
     @property
     def fitness_words(self) -> str:
         """What a trial's fitness counts, in words."""
-        return {"paper": "Equation (1)", "wall-following": "ticks along the walls",
-                "wall-coverage": "stretches of the band along the walls"}[self.fitness]
+        return WALL_MEASURES[self.fitness].words if self.walls else "Equation (1)"
 
     @property
     def best_fitness(self) -> float:
         """The highest trial fitness there is: :data:`cga.world.evaluation.MAX_FITNESS`,
-        the timer (ticks, wall following) or :data:`cga.world.walls.N_STRETCHES`."""
-        return {"paper": MAX_FITNESS, "wall-following": float(self.robot.timer_ticks),
-                "wall-coverage": float(N_STRETCHES)}[self.fitness]
+        or :attr:`WallMeasure.best` of the timer."""
+        return WALL_MEASURES[self.fitness].best(float(self.robot.timer_ticks)) if self.walls else MAX_FITNESS
 
     @property
     def wall_success(self) -> float:
-        """The trial fitness at which a wall task's trial succeeds: :data:`WALL_SUCCESS`
-        of the timer (ticks) for ``wall-following``, every stretch (a lap) for
-        ``wall-coverage``."""
-        return float(N_STRETCHES) if self.fitness == "wall-coverage" else WALL_SUCCESS * self.robot.timer_ticks
+        """The trial fitness at which a wall task's trial succeeds (:attr:`WallMeasure.success`):
+        :data:`WALL_SUCCESS` of the timer (ticks) for ``wall-following``, every stretch
+        (a lap) for ``wall-coverage``."""
+        return WALL_MEASURES[self.fitness].success(float(self.robot.timer_ticks))
 
     def trial_words(self, evaluation: Evaluation) -> str:
         """A trial's outcome in words, for a figure's caption: on a wall task its fitness by
-        :attr:`fitness_words` and whether it succeeded (``37 stretches of the band along the
-        walls, not a success``), else :meth:`cga.world.evaluation.Evaluation.outcome`."""
+        :attr:`fitness_words` and whether it succeeded (``fitness 37 (stretches of the band
+        along the walls), not a success``), else :meth:`cga.world.evaluation.Evaluation.outcome`."""
         if not self.walls:
             return evaluation.outcome()
-        band = np.array([float(getattr(evaluation, self.wall_field))])
-        value = float(self.trial_fitness(np.zeros(1), np.zeros(1), band)[0])
-        ok = "a success" if value >= self.wall_success else "not a success"
-        return f"fitness {value:.0f} ({self.fitness_words}), {ok}"
+        value = float(self.trial_fitness(np.zeros(1), np.zeros(1), np.array([float(getattr(evaluation, self.wall_field))]))[0])
+        return f"fitness {value:.0f} ({self.fitness_words}), {'a success' if value >= self.wall_success else 'not a success'}"
 
     def trial_success(self, time_to_light: np.ndarray, band: np.ndarray) -> np.ndarray:
         """Whether each trial succeeded: it reached the light (``time_to_light`` ticks,
