@@ -195,6 +195,16 @@ def test_the_short_timer_tasks_are_the_paper_layouts_with_a_shorter_timer(name: 
     assert straight < task.robot().timer_ticks < 2.0 * straight
 
 
+def test_the_four_starts_with_the_short_timer_are_both_tasks_in_one() -> None:
+    # item 90: paper-2-starts-plain's starts and minimum, paper-2-55s-plain's timer (the paper
+    # start's route is the longest of the four, so item 78's rule gives configuration 2's 55 s)
+    task = load_task("paper-2-starts-55s-plain")
+    starts, short = load_task("paper-2-starts-plain"), load_task("paper-2-55s-plain")
+    assert task.arenas() == starts.arenas() and task.trials().combine == "min" == starts.combine
+    assert task.robot() == short.robot() and task.robot().light_test == "plain"
+    assert task.trials_per_evaluation == 4
+
+
 def test_the_light_test_goes_into_the_trials_robot_and_back_out_of_task_toml() -> None:
     task = load_task("paper-2-starts-plain")
     assert task.trials().robot.light_test == "plain"

@@ -87,7 +87,7 @@ BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wa
                  "paper-1-starts", "paper-2-starts", "paper-3-starts", "unseen-starts",
                  "paper-1-starts-plain", "paper-2-starts-plain", "paper-3-starts-plain", "unseen-starts-plain",
                  "paper-1-45s", "paper-2-55s", "paper-3-45s", "paper-1-45s-plain", "paper-2-55s-plain",
-                 "paper-3-45s-plain",
+                 "paper-3-45s-plain", "paper-2-starts-55s-plain",
                  # issue 19: a task that needs memory (docs/model.md item 85)
                  "cue-tmaze",
                  # issue 19: Lehman and Stanley's mazes, walls as segments (docs/model.md item 87)
