@@ -108,6 +108,7 @@ class Simulation:
         self.clock = 0
         self._moved_to = 0
         self._timer = robot.timer_quanta
+        self._opcode_quanta = robot.opcode_quanta
         gx, gy = self.x - self._goal[0], self.y - self._goal[1]
         self.min_distance = math.sqrt(gx * gx + gy * gy)
         self.time_to_light = 0.0 if self.min_distance <= robot.success_radius else -1.0
@@ -146,7 +147,7 @@ class Simulation:
 
     def opcode(self) -> None:
         """Let one opcode's time pass (``RobotModel.opcode_ticks``, jittered on a noisy robot)."""
-        quanta = self.robot.opcode_quanta
+        quanta = self._opcode_quanta
         if self.noise is not None and self.noise.opcode_jitter:
             quanta = jittered_quanta(quanta, self.noise_stream.uniform(), self.noise.opcode_jitter)
         self.spend(quanta)

@@ -155,8 +155,10 @@ def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int,
         raise RuntimeError(f"more than {max_events} events; raise max_events")
     events = None
     if record:
-        events = tuple(Event(float(e[0]), int(e[1]), float(e[2]), float(e[3]), float(e[4]),
-                             int(e[5]), int(e[6])) for e in ev[: int(out[11])])
+        rows = ev[: int(out[11])]
+        t, _, x, y, th, _, _ = rows.T.tolist()  # Python floats, column by column
+        kind, a, b = rows[:, [1, 5, 6]].astype(np.int64).T.tolist()
+        events = tuple(map(Event, t, kind, x, y, th, a, b))
     halted = bool(out[6])
     ttl = float(out[5])
     return Evaluation(
@@ -255,7 +257,7 @@ class FastEvaluator(_KernelTrials):
             max_events: int = 200_000, trial: int = 0) -> Evaluation:
         """Evaluate one program in one trial, with its events if asked (same record as
         :func:`cga.machine.executor.run_program` with the trial's arena, key and noise)."""
-        ev = np.zeros((max_events if record else 0, 7))
+        ev = np.empty((max_events if record else 0, 7))  # the kernel writes the rows it reports
         out = np.zeros(_N_OUT)
         rects, slabs, start, params, iparams, field, noise, buf = self._trial(trial)
         _run(program.to_array(), self._table, rects, slabs, start, params, iparams, field, noise,
@@ -312,7 +314,7 @@ class ReactiveEvaluator(_KernelTrials):
         :func:`cga.controllers.reactive_executor.run_reactive` in the trial's arena, with its key and noise)."""
         if controller.sensing != self.sensing:
             raise ValueError(f"this evaluator runs {self.sensing.name} controllers, not {controller.sensing.name}")
-        ev = np.zeros((max_events if record else 0, 7))
+        ev = np.empty((max_events if record else 0, 7))  # the kernel writes the rows it reports
         out = np.zeros(_N_OUT)
         rects, slabs, start, params, iparams, field, noise, buf = self._trial(trial)
         _run_reactive(controller.actions, controller.lengths, int(self.sensing), rects, slabs, start, params, iparams,
