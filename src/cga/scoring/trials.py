@@ -183,7 +183,8 @@ class Trials:
         along the walls), not a success``), else :meth:`cga.world.evaluation.Evaluation.outcome`."""
         if not self.walls:
             return evaluation.outcome()
-        value = float(self.trial_fitness(np.zeros(1), np.zeros(1), np.array([float(getattr(evaluation, self.wall_field))]))[0])
+        measure = WALL_MEASURES[self.fitness]
+        value = float(measure.score(np.array([float(getattr(evaluation, measure.field))]))[0])
         return f"fitness {value:.0f} ({self.fitness_words}), {'a success' if value >= self.wall_success else 'not a success'}"
 
     def trial_success(self, time_to_light: np.ndarray, band: np.ndarray) -> np.ndarray:
