@@ -129,8 +129,6 @@ class RobotModel:
             raise ValueError("beam_angle_deg must be a whole number of degrees in 1..89")
         if self.opcode_ticks <= 0:
             raise ValueError("opcode_ticks must be positive: it bounds programs that never wait")
-        if abs(self.opcode_ticks * QUANTA_PER_TICK - round(self.opcode_ticks * QUANTA_PER_TICK)) > 1e-9:
-            raise ValueError("opcode_ticks must be a whole number of 0.01 ticks (0.1 ms)")
         if self.timer_ticks != int(self.timer_ticks):
             raise ValueError("timer_ticks must be a whole number of ticks")
         if not 0 < self.bumper_reach < 1:
@@ -140,6 +138,9 @@ class RobotModel:
         for name, most in (("wheel_track", 1e6), ("spin_deg_per_tick", 360.0), ("opcode_ticks", 1e6)):
             if not getattr(self, name) <= most:
                 raise ValueError(f"{name} is absurdly large (at most {most:g})")
+        # after the bound: a huge value has no whole number of quanta to round to
+        if abs(self.opcode_ticks * QUANTA_PER_TICK - round(self.opcode_ticks * QUANTA_PER_TICK)) > 1e-9:
+            raise ValueError("opcode_ticks must be a whole number of 0.01 ticks (0.1 ms)")
         if self.success_radius <= 0:
             raise ValueError("success_radius must be positive")
 
