@@ -13,7 +13,7 @@ from cga.world.robot import QUANTA_PER_TICK, RobotModel
 
 
 def test_states_are_numbered_as_documented() -> None:
-    assert [STATES[s] for s in Sensing] == [1, 4, 20402]
+    assert [STATES[s] for s in Sensing] == [1, 4, 20402, 9]
     assert state_of(Sensing.NONE, 40, 90, True) == 0
     assert [state_of(Sensing.BRIGHTER, a, b, p) for a, b, p in
             ((50, 50, False), (10, 50, False), (60, 50, True), (10, 50, True))] == [0, 1, 2, 3]

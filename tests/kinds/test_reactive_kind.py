@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cga.controllers.reactive import Sensing, policy_arrays
+from cga.controllers.reactive import Sensing, policy_arrays, recurrent_arrays
+from cga.controllers.recurrent import pack
 from cga.kinds.reactive_kind import ReactiveKind, load_reactive
 from cga.controllers.segments import SEGMENT_PER_STATE
 from cga.errors import InputError
@@ -64,6 +65,39 @@ def test_a_policy_kind_draws_its_table_and_keeps_it_in_best_json(tmp_path: Path)
     controller, record = load_reactive(tmp_path / "best.json")
     assert controller == kind.controller(table) and record["period"] == 20 and "actions" not in record
     assert run_trials(controller, trials, 1)[0].fitness == kind.reference_fitness(table, trials, 1)
+
+
+def _networks(batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return recurrent_arrays(len(batch), 20)
+
+
+#: Recurrent networks of a run: a latch on the bumper, and one that steers by the light sensors.
+NETWORKS = np.stack([pack([(5, "tanh", "sum", -1.0, 1.0, [(5, 3.0), (2, 8.0)]), (3, "tanh", "sum", 0.5, 1.0, [(5, -2.0)]),
+                           (4, "identity", "sum", 1.0, 1.0, [])], 6),
+                     pack([(3, "tanh", "sum", 0.2, 1.0, [(1, 2.0), (0, -1.0), (3, 0.5)]),
+                           (4, "tanh", "max", 0.2, 1.0, [(0, 2.0), (1, -1.0), (4, 0.5)])], 5)])
+
+
+def test_a_recurrent_kind_scores_its_networks_alike_and_keeps_them_in_best_json(tmp_path: Path) -> None:
+    kind = ReactiveKind("recurrent-network", Sensing.RECURRENT, _networks)
+    trials = load_task("unseen").trials(RobotModel(timer_ticks=3000.0))
+    keys = np.array([3, 4], dtype=np.uint64)
+    fast, ref = kind.evaluator(trials)(NETWORKS, keys), kind.evaluator(trials, evaluator="reference")(NETWORKS, keys)
+    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(fast, ref))
+    one = Trials((load_layout(3),), RobotModel(timer_ticks=3000.0))
+    files = kind.files(NETWORKS[1], {"key": 5, "fitness": 1.0}, trials=one, key=5, title="t", label="l")
+    assert "policy.png" not in files and "h1" not in files["best.txt"].decode()
+    (tmp_path / "best.json").write_bytes(files["best.json"])
+    controller, record = load_reactive(tmp_path / "best.json")
+    assert controller == kind.controller(NETWORKS[1]) and record["period"] == 20 and "table" not in record
+    assert run_trials(controller, one, 5)[0].fitness == kind.reference_fitness(NETWORKS[1], one, 5)
+    rates = kind.test_success(NETWORKS[1], load_task("unseen"), RobotModel(timer_ticks=3000.0), [9])
+    assert rates == [assess(controller, load_task("unseen"), RobotModel(timer_ticks=3000.0), 200, seed=9,
+                            evaluator="reference")[0].success.rate]
+    record["network"][1] = 7.0  # more evaluated nodes than the network holds
+    (tmp_path / "best.json").write_text(json.dumps(record))
+    with pytest.raises(InputError, match="key 'network'"):
+        load_reactive(tmp_path / "best.json")
 
 
 def test_test_success_is_the_assessment_on_the_hidden_layouts() -> None:

@@ -10,7 +10,7 @@ from cga.controllers.reactive import Sensing
 from cga.scoring.fast.evaluator import ReactiveEvaluator
 from cga.methods.ga import Evaluate, Scores
 from cga.methods.cma_es import CMAESConfig, CMAESMethod
-from cga.methods.neat_method import NEATConfig, NEATMethod
+from cga.methods.neat_method import NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod
 from cga.methods.replayed import ReplayedSearch
 from cga.world.arena import load_layout
 from cga.world.robot import RobotModel
@@ -21,7 +21,18 @@ MakeNeuro = Callable[[np.random.SeedSequence], CMAESMethod | NEATMethod]
 NEURO: dict[str, MakeNeuro] = {
     "cma-es": lambda seed: CMAESMethod(CMAESConfig(budget=100), seed),           # 7 x 13 + 9
     "neat": lambda seed: NEATMethod(NEATConfig(pop_size=16, budget=100), seed),   # ~6 x 16 + the rest
+    "neat-recurrent": lambda seed: RecurrentNEATMethod(RecurrentNEATConfig(pop_size=16, budget=100), seed),
 }
+
+
+def sensing_of(method: CMAESMethod | NEATMethod) -> Sensing:
+    """What the method's controllers read: a recurrent network, or a policy over the reading."""
+    return Sensing.RECURRENT if isinstance(method, RecurrentNEATMethod) else Sensing.READING
+
+
+def networks_of(method: CMAESMethod | NEATMethod, batch: np.ndarray) -> np.ndarray | None:
+    """The packed networks that go beside a decoded batch (a recurrent method's batch itself)."""
+    return batch if sensing_of(method) is Sensing.RECURRENT else None
 
 
 def reactive_evaluate(timer_ticks: float = 2000.0) -> ReactiveEvaluator:
@@ -30,9 +41,12 @@ def reactive_evaluate(timer_ticks: float = 2000.0) -> ReactiveEvaluator:
 
 
 def evaluator_of(method: CMAESMethod | NEATMethod, reactive: ReactiveEvaluator) -> Evaluate:
-    """Scores ``method``'s batches: decode, then the compiled evaluator."""
+    """Scores ``method``'s batches: decode, then the compiled evaluator (``reactive``'s
+    trials, for what the method's controllers read)."""
+    fast = reactive if reactive.sensing is sensing_of(method) else ReactiveEvaluator(reactive.trials, sensing_of(method))
+
     def evaluate(batch: np.ndarray, keys: np.ndarray) -> Scores:
-        return reactive(*method.decode(batch), keys)
+        return fast(*method.decode(batch), keys, networks_of(method, batch))
 
     return evaluate
 

@@ -1,8 +1,10 @@
-"""NEAT through neat-python: its networks tabulated as the library computes them, private randomness."""
+"""NEAT through neat-python: its networks tabulated, or stepped when recurrent, as the library computes them;
+private randomness."""
 
 from __future__ import annotations
 
 import os
+import random
 import subprocess
 import sys
 from pathlib import Path
@@ -13,7 +15,10 @@ import pytest
 from cga.config import build
 from cga.controllers.network import READINGS, action_index, motor_sign
 from cga.errors import InputError
-from cga.methods.neat_method import NEATConfig, NEATMethod, config_text, neat_method
+from cga.controllers.reactive_executor import NetworkStep
+from cga.controllers.recurrent import NETWORK_SIZE, activate
+from cga.methods.neat_method import (NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod, config_text,
+                                     neat_method, private_random)
 from tests.methods.helpers import fingerprint
 from tests.methods.neuro import drive, evaluator_of, reactive_evaluate
 
@@ -113,3 +118,65 @@ def test_settings_come_from_toml_with_unknown_keys_and_bad_values_named() -> Non
         build(NEATConfig, {"pop_sise": 32}, "study.toml", "neat.")
     with pytest.raises(InputError, match="'neat.compatibility_threshold'"):
         build(NEATConfig, {"compatibility_threshold": 0.0}, "study.toml", "neat.")
+
+
+# ------------------------------------------------------------ recurrent NEAT (issue 24)
+
+
+def _grown_genomes(activation: str, aggregation: str, seed: int, count: int) -> tuple[object, list[object]]:
+    """The library's configuration with ``feed_forward = False``, and ``count`` genomes
+    mutated 40 times each (hidden nodes, cycles, self-loops), from a private generator."""
+    import neat
+    import neat.nn
+
+    method = RecurrentNEATMethod(RecurrentNEATConfig(pop_size=2, activation=activation, aggregation=aggregation,
+                                                     node_add_prob=0.6, conn_add_prob=0.9),
+                                 np.random.SeedSequence(seed))
+    config = method.neat_config
+    genomes = []
+    with private_random(random.Random(seed)):
+        for key in range(count):
+            genome = neat.DefaultGenome(key)
+            genome.configure_new(config.genome_config)
+            for _ in range(40):
+                genome.mutate(config.genome_config)
+            genomes.append(genome)
+    return method, genomes
+
+
+@pytest.mark.parametrize(("activation", "aggregation"), [("tanh", "sum"), ("sigmoid", "max"),
+                                                         ("relu", "sum"), ("identity", "max")])
+def test_a_recurrent_step_is_the_librarys_activate_bit_for_bit(activation: str, aggregation: str) -> None:
+    """Over 200 steps of random readings, each output equal (nan included) and the action
+    the runner picks from them; the genomes do hold cycles and hidden nodes."""
+    import neat.nn
+
+    method, genomes = _grown_genomes(activation, aggregation, 11, 12)
+    rng = np.random.default_rng(12)
+    loops = hidden = 0
+    for genome in genomes:
+        library = neat.nn.RecurrentNetwork.create(genome, method.neat_config)
+        packed = method.encode([genome])[0]
+        step = NetworkStep(packed)
+        links = {(i, node) for node, *_, inputs in library.node_evals for i, _ in inputs}
+        loops += any(i == o for i, o in links)
+        hidden += any(node > 1 for node, *_ in library.node_evals)
+        for s1, s3, bumped in zip(rng.integers(0, 101, 200), rng.integers(0, 101, 200), rng.random(200) < 0.2):
+            left, right = library.activate([s1 / 100.0, s3 / 100.0, float(bumped)])
+            ours = activate(packed, np.array(step.previous), np.array(step.current), int(s1), int(s3), bool(bumped))
+            assert np.array_equal([left, right], ours, equal_nan=True)
+            assert step(int(s1), int(s3), bool(bumped)) == action_index(motor_sign(left), motor_sign(right))
+    assert loops >= 3 and hidden >= 3
+
+
+def test_recurrent_neat_runs_the_library_with_cycles_allowed_and_packs_its_batch() -> None:
+    method = RecurrentNEATMethod(RecurrentNEATConfig(pop_size=8), np.random.SeedSequence(0))
+    assert not method.neat_config.genome_config.feed_forward
+    assert "feed_forward = False\n" in config_text(RecurrentNEATConfig(), feed_forward=False)
+    batch, _ = method.ask()
+    assert batch.shape == (8, NETWORK_SIZE) and batch.dtype == np.float64
+    # a first genome: every input to both outputs and each output to itself (the library's
+    # "full" when recurrent), no hidden node
+    assert batch[0, 0] == 5 and batch[0, 1] == 2 and batch[0, 2] == 8
+    with pytest.raises(ValueError, match="aggregation must be one of sum, max"):
+        RecurrentNEATConfig(aggregation="mean")

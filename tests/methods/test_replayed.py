@@ -1,4 +1,4 @@
-"""CMA-ES and NEAT behind the method interface: seeds, budget, best so far, resume by replay."""
+"""CMA-ES, NEAT and recurrent NEAT behind the method interface: seeds, budget, best so far, resume by replay."""
 
 from __future__ import annotations
 
@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 
 from cga.methods.checkpoint import load_checkpoint, save_checkpoint
-from cga.controllers.reactive import Sensing
 from cga.scoring.evaluator import ReactiveReferenceEvaluator
 from cga.scoring.fast.evaluator import ReactiveEvaluator
 from tests.methods.helpers import assert_same_state, fingerprint, through_npz
-from tests.methods.neuro import NEURO, MakeNeuro, drive, evaluator_of, reactive_evaluate
+from tests.methods.neuro import NEURO, MakeNeuro, drive, evaluator_of, networks_of, reactive_evaluate, sensing_of
 
 
 @pytest.fixture(scope="module")
@@ -126,8 +125,9 @@ def test_the_reference_runner_scores_a_decoded_best_as_the_compiled_evaluator(ma
     batch = np.stack([method.history[-1].best_program, method.history[0].best_program])
     keys = np.array([method.history[-1].best_key, 7], dtype=np.uint64)
     actions, lengths = method.decode(batch)
-    fast = reactive(actions, lengths, keys)
-    reference = ReactiveReferenceEvaluator(reactive.trials, Sensing.READING)(actions, lengths, keys)
+    fast = evaluator_of(method, reactive)(batch, keys)
+    reference = ReactiveReferenceEvaluator(reactive.trials, sensing_of(method))(actions, lengths, keys,
+                                                                              networks_of(method, batch))
     for name in ("fitness", "min_distance", "x", "y"):
         assert np.array_equal(getattr(fast, name), getattr(reference, name)), name
     assert float(fast.fitness[0]) == method.history[-1].best

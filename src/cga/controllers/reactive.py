@@ -30,8 +30,10 @@ from typing import TypeVar
 
 import numpy as np
 
+from cga.controllers.recurrent import check_network, network_lines
+
 __all__ = ["Sensing", "ReactiveController", "LIGHT_LEVELS", "STATES", "ACTION_FIELDS", "MOTOR_SIGNS",
-           "state_of", "policy_arrays", "MOTOR_WORDS", "action_index", "check_period", "CONTROL_PERIOD_TICKS", "MAX_TICKS", "state_name", "listing", "listing_table", "trace_position"]
+           "state_of", "policy_arrays", "recurrent_arrays", "MOTOR_WORDS", "action_index", "check_period", "CONTROL_PERIOD_TICKS", "MAX_TICKS", "state_name", "listing", "listing_table", "trace_position"]
 
 #: Whole-percent light readings, 0..100 (§III.B).
 LIGHT_LEVELS = 101
@@ -66,14 +68,19 @@ class Sensing(IntEnum):
     NONE = 0  # open loop: one state
     BRIGHTER = 1  # bumper x (S1 < S3): 4 states
     READING = 2  # (S1, S3, bumper): 101 x 101 x 2 states
+    RECURRENT = 3  # (S1, S3, bumper) into a recurrent network: its state is the action it picks
 
 
 #: Sensor states of each :class:`Sensing`.
-STATES = {Sensing.NONE: 1, Sensing.BRIGHTER: 4, Sensing.READING: LIGHT_LEVELS * LIGHT_LEVELS * 2}
+STATES = {Sensing.NONE: 1, Sensing.BRIGHTER: 4, Sensing.READING: LIGHT_LEVELS * LIGHT_LEVELS * 2,
+          Sensing.RECURRENT: len(MOTOR_SIGNS)}
 
 
 def state_of(sensing: Sensing, s1: int, s3: int, bumped: bool) -> int:
-    """The sensor state of a reading (``s1``, ``s3`` percent, the bumper)."""
+    """The sensor state of a reading (``s1``, ``s3`` percent, the bumper); a recurrent
+    network's state is its step's (:func:`cga.controllers.recurrent.activate`), not the reading's."""
+    if sensing is Sensing.RECURRENT:
+        raise ValueError("a recurrent network's state is the action its step picks, not a function of the reading")
     if sensing is Sensing.NONE:
         return 0
     if sensing is Sensing.BRIGHTER:
@@ -91,15 +98,20 @@ class ReactiveController:
             ``actions[s, :lengths[s]]``, each ``(left, right, ticks)``; rows past a
             segment's length are ignored (keep them 0).
         lengths: ``(states,)`` int16, each segment's length (at least 1).
+        network: a recurrent network's packed vector (:mod:`cga.controllers.recurrent`),
+            with ``Sensing.RECURRENT`` only; its ``actions`` are then the 9 of
+            :data:`MOTOR_SIGNS` in order, each held the control period.
 
     Raises:
         ValueError: for shapes that do not fit ``sensing``, signs outside -1..1,
-            ticks below 1 or above 32767, or lengths outside 1..longest.
+            ticks below 1 or above 32767, lengths outside 1..longest, or a network
+            missing, not packed, or given to other sensing.
     """
 
     sensing: Sensing
     actions: np.ndarray
     lengths: np.ndarray
+    network: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         actions = np.ascontiguousarray(self.actions, dtype=np.int16)
@@ -115,18 +127,33 @@ class ReactiveController:
         live = actions[used]
         if live.size and (np.abs(live[:, :2]).max() > 1 or live[:, 2].min() < 1):
             raise ValueError("an action's signs must be -1, 0 or 1 and its ticks at least 1")
+        network = None
+        if Sensing(self.sensing) is Sensing.RECURRENT:
+            if self.network is None:
+                raise ValueError("a recurrent controller has a network")
+            network = check_network(self.network)
+            period = int(actions[0, 0, 2])
+            if not np.array_equal(actions, recurrent_arrays(1, period)[0][0]):
+                raise ValueError("a recurrent controller's actions are the 9 motor settings in order, "
+                                 "each held one control period")
+        elif self.network is not None:
+            raise ValueError(f"{Sensing(self.sensing).name} controllers have no network")
         actions.setflags(write=False)
         lengths.setflags(write=False)
         object.__setattr__(self, "sensing", Sensing(self.sensing))
         object.__setattr__(self, "actions", actions)
         object.__setattr__(self, "lengths", lengths)
+        object.__setattr__(self, "network", network)
 
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, ReactiveController) and self.sensing == other.sensing
-                and np.array_equal(self.actions, other.actions) and np.array_equal(self.lengths, other.lengths))
+                and np.array_equal(self.actions, other.actions) and np.array_equal(self.lengths, other.lengths)
+                and (self.network is None if other.network is None
+                     else self.network is not None and np.array_equal(self.network, other.network)))
 
     def __hash__(self) -> int:
-        return hash((int(self.sensing), self.actions.tobytes(), self.lengths.tobytes()))
+        network = b"" if self.network is None else self.network.tobytes()
+        return hash((int(self.sensing), self.actions.tobytes(), self.lengths.tobytes(), network))
 
     def action(self, state: int, index: int) -> tuple[int, int, int]:
         """Action ``index`` of segment ``state``: ``(left, right, ticks)``."""
@@ -140,6 +167,13 @@ class ReactiveController:
         actions, lengths = policy_arrays(np.asarray(table)[None], ticks)
         return cls(Sensing.READING, actions[0], lengths[0])
 
+    @classmethod
+    def recurrent(cls, network: np.ndarray, ticks: int) -> ReactiveController:
+        """A recurrent network (its packed vector, :mod:`cga.controllers.recurrent`) deciding
+        every ``ticks`` (the control period)."""
+        actions, lengths = recurrent_arrays(1, ticks)
+        return cls(Sensing.RECURRENT, actions[0], lengths[0], np.asarray(network))
+
 
 def policy_arrays(tables: np.ndarray, ticks: int) -> tuple[np.ndarray, np.ndarray]:
     """Policy tables ``(n, 20402)`` of action indices (0..8) as the reactive evaluators
@@ -149,13 +183,25 @@ def policy_arrays(tables: np.ndarray, ticks: int) -> tuple[np.ndarray, np.ndarra
     states = STATES[Sensing.READING]
     if tables.ndim != 2 or tables.shape[1] != states or (tables.size and (tables.min() < 0 or tables.max() > 8)):
         raise ValueError(f"policy tables are (n, {states}) action indices 0..8, got shape {tables.shape}")
+    return _held(tables, ticks), np.ones((len(tables), states), dtype=np.int16)
+
+
+def _held(indices: np.ndarray, ticks: int) -> np.ndarray:
+    """Action indices ``(n, k)`` (0..8) as actions ``(n, k, 1, 3)``, each held ``ticks``."""
     check_period(ticks)
     by_index = np.empty((len(MOTOR_SIGNS), ACTION_FIELDS), dtype=np.int16)
     by_index[:, :2] = MOTOR_SIGNS
     by_index[:, 2] = ticks
     # one gather: 8 times faster than filling the signs and the ticks apart (0.05 ms a table)
-    actions = np.take(by_index, tables.astype(np.intp), axis=0).reshape(len(tables), states, 1, ACTION_FIELDS)
-    return actions, np.ones((len(tables), states), dtype=np.int16)
+    return np.take(by_index, indices.astype(np.intp), axis=0).reshape(*indices.shape, 1, ACTION_FIELDS)
+
+
+def recurrent_arrays(n: int, ticks: int) -> tuple[np.ndarray, np.ndarray]:
+    """The reactive evaluators' ``actions`` ``(n, 9, 1, 3)`` and ``lengths`` ``(n, 9)`` of ``n``
+    recurrent networks deciding every ``ticks``: state ``a`` is action ``a`` of
+    :data:`MOTOR_SIGNS`, held ``ticks``."""
+    states = len(MOTOR_SIGNS)
+    return _held(np.tile(np.arange(states), (n, 1)), ticks), np.ones((n, states), dtype=np.int16)
 
 
 #: A motor sign in a listing.
@@ -167,6 +213,9 @@ def state_name(sensing: Sensing, state: int) -> str:
     """A sensor state in words (S1 is the left light sensor, S3 the right)."""
     if sensing is Sensing.NONE:
         return "always"
+    if sensing is Sensing.RECURRENT:
+        left, right = MOTOR_SIGNS[state]
+        return f"the network picks A {MOTOR_WORDS[left]} C {MOTOR_WORDS[right]}"
     bumped = state % 2 if sensing is Sensing.READING else state // 2
     touch = "bumped" if bumped else "clear"
     if sensing is Sensing.BRIGHTER:
@@ -183,6 +232,18 @@ def listing_table(controller: ReactiveController) -> tuple[list[str], list[list[
     lines = [f"# reactive controller: {controller.sensing.name.lower()} sensing, "
              f"{len(controller.lengths)} state{'s' if len(controller.lengths) > 1 else ''}"]
     table: list[list[int]] = []
+    if controller.sensing is Sensing.RECURRENT:
+        assert controller.network is not None
+        lines[0] = "# reactive controller: a recurrent network (its state is the action it picks)"
+        lines.append(f"# it decides every {int(controller.actions[0, 0, 2])} ticks, from S1/100, S3/100 and the "
+                     "bumper; an output below -1/3 is rev, above 1/3 fwd, else off")
+        lines += network_lines(controller.network)
+        lines.append("actions:")
+        table.append([])
+        for left, right in MOTOR_SIGNS:
+            table[-1].append(len(lines))
+            lines.append(f"  A {MOTOR_WORDS[left]} C {MOTOR_WORDS[right]}")
+        return lines, table
     if controller.sensing is Sensing.READING:
         signs = [tuple(int(v) for v in a[0, :2]) for a in controller.actions]
         lines.append(f"# every action is held {int(controller.actions[0, 0, 2])} ticks")
@@ -211,6 +272,8 @@ def trace_position(controller: ReactiveController, state: int, index: int) -> tu
     if controller.sensing is Sensing.READING:
         left, right = (int(v) for v in controller.actions[state, 0, :2])
         return state % 2, action_index(left, right)
+    if controller.sensing is Sensing.RECURRENT:
+        return 0, state
     return state, index
 
 

@@ -17,6 +17,9 @@ sensing costs are the model's (``docs/model.md`` item 50).
      the bumper (one ``chk``) and then the light sensors (one ``chk`` that reads
      both): 1 opcode each; the segment controller's translation then jumps to
      the action it picked (one ``jmp``: 3 opcodes in all).
+     A recurrent network (``Sensing.RECURRENT``, issue 24) reads as a policy does
+     (2 opcodes), and its step (:func:`cga.controllers.recurrent.activate`) gives the
+     state: the action it picks.
   2. If the state differs from the last step's, the segment of the new state
      starts at its first action (a branch, as a jump is in the machine code);
      otherwise the segment's next action, cyclically.
@@ -34,7 +37,13 @@ for statement (``tests/scoring/fast/test_evaluator.py``).
 
 from __future__ import annotations
 
-from cga.controllers.reactive import ReactiveController, Sensing, state_of, trace_position
+from collections.abc import Callable
+
+import numpy as np
+
+from cga.controllers.network import motor_sign
+from cga.controllers.reactive import ReactiveController, Sensing, action_index, state_of, trace_position
+from cga.controllers.recurrent import activate
 from cga.world.evaluation import Evaluation
 from cga.machine.executor import STARTUP_OPCODES
 from cga.machine.trace import Trace
@@ -43,7 +52,22 @@ from cga.world.noise import Noise
 from cga.world.robot import RobotModel
 from cga.world.simulation import Simulation
 
-__all__ = ["ControlLoop", "run_reactive"]
+__all__ = ["ControlLoop", "NetworkStep", "run_reactive"]
+
+
+class NetworkStep:
+    """A recurrent network's memory and step: called with a reading ``(S1, S3, bumped)``,
+    it runs one step of the packed network (:func:`cga.controllers.recurrent.activate`)
+    and gives the action index its outputs pick; the values start at 0.0."""
+
+    def __init__(self, network: np.ndarray) -> None:
+        self.network = network
+        self.previous = np.zeros(int(network[0]))
+        self.current = np.zeros(int(network[0]))
+
+    def __call__(self, s1: int, s3: int, bumped: bool) -> int:
+        left, right = activate(self.network, self.previous, self.current, s1, s3, bumped)
+        return action_index(motor_sign(left), motor_sign(right))
 
 
 class ControlLoop:
@@ -87,12 +111,13 @@ class ControlLoop:
             self.sim.opcode()  # jmp to the action the two tests picked
         return s1, s3, bumped
 
-    def observe(self, sensing: Sensing) -> bool:
-        """:meth:`sense`, then the sensor state (:func:`cga.controllers.reactive.state_of`):
+    def observe(self, sensing: Sensing, decide: Callable[[int, int, bool], int] | None = None) -> bool:
+        """:meth:`sense`, then the sensor state (:func:`cga.controllers.reactive.state_of`, or
+        ``decide`` of the reading: a recurrent network's :class:`NetworkStep`):
         :attr:`reading` and :attr:`state`.  A change of state after the first is a
         branch (an event, counted in ``branches``).  True if the state changed."""
         self.reading = self.sense(sensing)
-        now = state_of(sensing, *self.reading)
+        now = state_of(sensing, *self.reading) if decide is None else decide(*self.reading)
         if now == self.state:
             return False
         if self.state >= 0:
@@ -126,9 +151,10 @@ def run_reactive(controller: ReactiveController, arena: Arena, robot: RobotModel
     :func:`cga.controllers.reactive.trace_position`), to it."""
     loop = ControlLoop(arena, robot, key, record, noise, walls, trace)
     sim = loop.sim
+    decide = None if controller.network is None else NetworkStep(controller.network)
     index = 0
     while not sim.expired:
-        if loop.observe(controller.sensing):
+        if loop.observe(controller.sensing, decide):
             index = 0
         if sim.expired:
             break

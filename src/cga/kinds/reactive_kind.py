@@ -12,7 +12,8 @@ A run folder holds the final best as:
 
 * ``best.json``: the method's array as given (``"genome"``), the kind, the stamp
   (seed, generation, fitness, key) and the decoded controller (``"sensing"``, and
-  ``"actions"`` and ``"lengths"``, or for a policy ``"table"`` and ``"period"``):
+  ``"actions"`` and ``"lengths"``, or for a policy ``"table"`` and ``"period"``, or
+  for a recurrent network ``"network"``, its packed vector, and ``"period"``):
   :func:`load_reactive` reads it back, so the run's fitness can be recomputed from
   the folder (tested);
 * ``best.txt``: the listing (each state's segment; a policy's share of each action);
@@ -59,14 +60,17 @@ Decode = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 @dataclass(frozen=True, slots=True)
 class _Decoded:
-    """An evaluator of a method's batches: decode, then score (picklable, for workers)."""
+    """An evaluator of a method's batches: decode, then score (picklable, for workers);
+    a batch of recurrent networks is also their packed vectors."""
 
     inner: Any
     decode: Decode
+    networks: bool = False
 
     def __call__(self, batch: np.ndarray, keys: np.ndarray) -> Scores:
-        actions, lengths = self.decode(np.asarray(batch))
-        return self.inner(actions, lengths, keys)  # type: ignore[no-any-return]
+        batch = np.asarray(batch)
+        actions, lengths = self.decode(batch)
+        return self.inner(actions, lengths, keys, batch if self.networks else None)  # type: ignore[no-any-return]
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,17 +91,19 @@ class ReactiveKind:
     def controller(self, array: np.ndarray) -> ReactiveController:
         """One of the method's arrays as a :class:`ReactiveController`."""
         actions, lengths = self.decode(np.asarray(array)[None])
-        return ReactiveController(self.sensing, actions[0], lengths[0])
+        network = np.asarray(array) if self.sensing is Sensing.RECURRENT else None
+        return ReactiveController(self.sensing, actions[0], lengths[0], network)
 
     def evaluator(self, trials: Trials, *, evaluator: str = "fast", threads: int = 1,
                   memo: bool = True) -> Evaluate:
         """The compiled evaluator (``"fast"``; there is no memo for these) or the reference."""
+        networks = self.sensing is Sensing.RECURRENT
         if evaluator == "fast":
             from cga.scoring.fast.evaluator import ReactiveEvaluator
 
-            return _Decoded(ReactiveEvaluator(trials, self.sensing, threads=threads), self.decode)
+            return _Decoded(ReactiveEvaluator(trials, self.sensing, threads=threads), self.decode, networks)
         if evaluator == "reference":
-            return _Decoded(ReactiveReferenceEvaluator(trials, self.sensing), self.decode)
+            return _Decoded(ReactiveReferenceEvaluator(trials, self.sensing), self.decode, networks)
         raise ValueError(f"unknown evaluator {evaluator!r} (choose from fast, reference)")
 
     def reference_fitness(self, controller: np.ndarray, trials: Trials, key: int) -> float:
@@ -116,6 +122,8 @@ class ReactiveKind:
                   "sensing": decoded.sensing.name}
         if decoded.sensing is Sensing.READING:  # a policy: its table and period (a third of the actions' size)
             record |= {"table": _table(decoded).tolist(), "period": int(decoded.actions[0, 0, 2])}
+        elif decoded.network is not None:  # a recurrent network: the genome is its packed vector
+            record |= {"network": decoded.network.tolist(), "period": int(decoded.actions[0, 0, 2])}
         else:
             record |= {"actions": decoded.actions.tolist(), "lengths": decoded.lengths.tolist()}
         trace = Trace()
@@ -155,13 +163,17 @@ def load_reactive(path: str | Path) -> tuple[ReactiveController, dict[str, Any]]
     try:
         if record["sensing"] == Sensing.READING.name:
             controller = ReactiveController.policy(np.array(record["table"], dtype=np.int16), int(record["period"]))
+        elif record["sensing"] == Sensing.RECURRENT.name:
+            controller = ReactiveController.recurrent(np.array(record["network"], dtype=np.float64),
+                                                      int(record["period"]))
         else:
             controller = ReactiveController(Sensing[record["sensing"]], np.array(record["actions"], dtype=np.int16),
                                             np.array(record["lengths"], dtype=np.int16))
     except KeyError as exc:
         raise InputError(str(path), f"key {exc.args[0]!r}", "missing or unknown") from None
     except (ValueError, TypeError) as exc:
-        raise InputError(str(path), "key 'actions'", str(exc)) from None
+        key = {Sensing.READING.name: "table", Sensing.RECURRENT.name: "network"}.get(record["sensing"], "actions")
+        raise InputError(str(path), f"key {key!r}", str(exc)) from None
     return controller, record
 
 

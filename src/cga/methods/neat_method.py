@@ -32,6 +32,15 @@ So two runs interleaved give the bytes of the two run one after the other (teste
 Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay with the recorded
 scores); a replayed step tabulates only the genome that becomes the best so far,
 the one the log keeps, so a resume costs the library's steps, not 22,464 tabulations.
+
+**Recurrent NEAT** (issue 24, :class:`RecurrentNEATMethod`, ``neat-recurrent``): the
+same settings and library with ``feed_forward = False``, so connections may form
+cycles and a network carries values from one decision to the next
+(:class:`neat.nn.RecurrentNetwork`).  Such a network is not a function of the reading
+and cannot be tabulated: each genome's network is packed
+(:func:`pack_network`, :mod:`cga.controllers.recurrent`) and the evaluators run one
+step of it at each decision.  Aggregation ``mean`` is not offered there
+(:mod:`cga.controllers.recurrent` says why).
 """
 
 from __future__ import annotations
@@ -48,12 +57,16 @@ from typing import Any
 import numpy as np
 
 from cga.controllers.network import INPUTS, OUTPUTS, READINGS, actions_of
-from cga.controllers.reactive import CONTROL_PERIOD_TICKS, STATES, Sensing, check_period, policy_arrays
+from cga.controllers.reactive import (CONTROL_PERIOD_TICKS, STATES, Sensing, check_period, policy_arrays,
+                                      recurrent_arrays)
+from cga.controllers.recurrent import AGGREGATIONS as RECURRENT_AGGREGATIONS
+from cga.controllers.recurrent import INPUT_VALUES, NETWORK_SIZE, OUTPUT_VALUES, pack
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch
 
 __all__ = ["NEATConfig", "NEATMethod", "neat_method", "decode", "config_text", "tabulate_network", "private_random",
-           "ACTIVATIONS", "AGGREGATIONS"]
+           "ACTIVATIONS", "AGGREGATIONS", "RecurrentNEATConfig", "RecurrentNEATMethod", "recurrent_neat_method",
+           "decode_networks", "pack_network"]
 
 _Array = np.ndarray
 
@@ -158,8 +171,20 @@ class NEATConfig:
         check_budget(self.budget)
 
 
-def config_text(cfg: NEATConfig) -> str:
-    """neat-python's configuration file for ``cfg`` (all four sections)."""
+@dataclass(frozen=True, slots=True)
+class RecurrentNEATConfig(NEATConfig):
+    """Settings of recurrent NEAT: :class:`NEATConfig`'s, the same defaults; ``aggregation``
+    is ``sum`` or ``max`` (:data:`cga.controllers.recurrent.AGGREGATIONS`)."""
+
+    def __post_init__(self) -> None:
+        NEATConfig.__post_init__(self)
+        if self.aggregation not in RECURRENT_AGGREGATIONS:
+            raise ValueError(f"a recurrent network's aggregation must be one of {', '.join(RECURRENT_AGGREGATIONS)}")
+
+
+def config_text(cfg: NEATConfig, feed_forward: bool = True) -> str:
+    """neat-python's configuration file for ``cfg`` (all four sections); ``feed_forward``
+    False lets connections form cycles (recurrent NEAT)."""
     mutation = (f"mutate_power = {cfg.weight_mutate_power!r}\n"
                 f"{{0}}_mutate_rate = {cfg.weight_mutate_rate!r}\n{{0}}_replace_rate = {cfg.weight_replace_rate!r}\n")
     floats = "".join(f"{name}_init_mean = 0.0\n{name}_init_stdev = 1.0\n{name}_max_value = 30.0\n"
@@ -175,7 +200,7 @@ no_fitness_termination = True
 num_inputs = {INPUTS}
 num_outputs = {OUTPUTS}
 num_hidden = 0
-feed_forward = True
+feed_forward = {feed_forward}
 initial_connection = full
 activation_default = {cfg.activation}
 activation_mutate_rate = 0.0
@@ -277,8 +302,10 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
         seed: the run's seed sequence.
     """
 
-    shape = (STATES[Sensing.READING],)
-    dtype = np.int8
+    shape: tuple[int, ...] = (STATES[Sensing.READING],)
+    dtype: type = np.int8
+    #: Whether the library's networks are feed-forward (False: recurrent NEAT).
+    feed_forward = True
 
     def _start(self) -> None:
         import neat  # type: ignore[import-untyped]
@@ -286,7 +313,7 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
 
         with tempfile.TemporaryDirectory() as folder:
             path = Path(folder) / "neat.ini"
-            path.write_text(config_text(self.config), encoding="utf-8")
+            path.write_text(config_text(self.config, self.feed_forward), encoding="utf-8")
             self.neat_config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
                                            neat.DefaultStagnation, str(path))
         genome = self.neat_config.genome_config
@@ -312,14 +339,18 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
             out[i] = tabulate_network(net, self._activations, self._aggregations)
         return out
 
+    def encode(self, genomes: list[Any]) -> np.ndarray:
+        """The batch of ``genomes``: their policy tables (:meth:`tables`)."""
+        return self.tables(genomes)
+
     def _propose(self, rng: np.random.Generator, n: int) -> np.ndarray:
         self._step_seed = int(rng.integers(0, 2**63))
         self._genomes = [g for _, g in sorted(self.population.population.items())][:n]
         if self._needed == -1:
-            return self.tables(self._genomes)
-        batch = np.zeros((n, STATES[Sensing.READING]), dtype=np.int8)   # a replay: only the best so far
+            return self.encode(self._genomes)
+        batch: np.ndarray = np.zeros((n, *self.shape), dtype=self.dtype)   # a replay: only the best so far
         if self._needed is not None:
-            batch[self._needed] = self.tables([self._genomes[self._needed]])[0]
+            batch[self._needed] = self.encode([self._genomes[self._needed]])[0]
         return batch
 
     def _learn(self, batch: np.ndarray, fitness: np.ndarray) -> None:
@@ -346,3 +377,59 @@ def decode(settings: NEATConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndar
 def neat_method(settings: NEATConfig, seed: np.random.SeedSequence, budget: int) -> NEATMethod:
     """The registry's factory: NEAT with ``settings`` and ``budget`` evaluations."""
     return NEATMethod(replace(settings, budget=budget), seed)
+
+
+def pack_network(network: Any, activations: dict[Any, str], aggregations: dict[Any, str]) -> np.ndarray:
+    """A :class:`neat.nn.RecurrentNetwork`'s packed vector (:func:`cga.controllers.recurrent.pack`):
+    its inputs (S1/100, S3/100, bumper) are values 0-2, its outputs (left, right) 3 and 4,
+    every other node the library names (evaluated, or a link's source) 5 on in the
+    order of their keys; the evaluated nodes in the library's order.
+
+    Args:
+        network: the library's network.
+        activations, aggregations: the name of each of the library's functions.
+    """
+    index = {k: i for k, i in zip(network.input_nodes, INPUT_VALUES)} | dict(zip(network.output_nodes, OUTPUT_VALUES))
+    others = {node for node, *_ in network.node_evals} | {i for *_, links in network.node_evals for i, _ in links}
+    for k in sorted(others - set(index)):
+        index[k] = len(index)
+    evals = [(index[node], activations[act], aggregations[agg], float(bias), float(response),
+              [(index[i], float(w)) for i, w in links])
+             for node, act, agg, bias, response, links in network.node_evals]
+    return pack(evals, len(index))
+
+
+class RecurrentNEATMethod(NEATMethod):
+    """Recurrent NEAT behind the method interface: :class:`NEATMethod` with the library's
+    ``feed_forward = False``; the batch is the genomes' packed networks ``(n,
+    NETWORK_SIZE)`` float64 (:func:`pack_network`)."""
+
+    shape = (NETWORK_SIZE,)
+    dtype = np.float64
+    feed_forward = False
+
+    def encode(self, genomes: list[Any]) -> np.ndarray:
+        """The packed networks of ``genomes``."""
+        import neat.nn  # type: ignore[import-untyped]
+
+        out = np.empty((len(genomes), NETWORK_SIZE))
+        for i, genome in enumerate(genomes):
+            net = neat.nn.RecurrentNetwork.create(genome, self.neat_config)
+            out[i] = pack_network(net, self._activations, self._aggregations)
+        return out
+
+    def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A batch of packed networks as the reactive evaluator's ``(actions, lengths)`` (the
+        networks themselves go beside them)."""
+        return decode_networks(self.config, batch)
+
+
+def decode_networks(settings: NEATConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Packed networks ``(n, NETWORK_SIZE)`` as the reactive evaluator's ``(actions, lengths)``:
+    the 9 actions, each held ``settings.period``."""
+    return recurrent_arrays(len(batch), settings.period)
+
+
+def recurrent_neat_method(settings: RecurrentNEATConfig, seed: np.random.SeedSequence, budget: int) -> RecurrentNEATMethod:
+    """The registry's factory: recurrent NEAT with ``settings`` and ``budget`` evaluations."""
+    return RecurrentNEATMethod(replace(settings, budget=budget), seed)

@@ -15,7 +15,8 @@ so the budget must be a multiple of its population), ``random-search``,
 ``one-plus-lambda``, ``novelty-search`` and ``map-elites``; the paper's GA on the
 chromosomes of Parker's earlier CGAs, ``single-loop-cga`` and ``segment-cga``
 (:mod:`cga.controllers.segments`); and on reactive controllers, ``cma-es`` (a network's
-weights) and ``neat`` (a policy table's topology and weights).  The ``budget`` of
+weights), ``neat`` (a policy table's topology and weights) and ``neat-recurrent`` (a
+recurrent network's, run a step at each decision).  The ``budget`` of
 every method but the GAs' is the study's.  A method whose library is an optional
 extra names it, and a study that names the method says how to install it.
 """
@@ -45,7 +46,7 @@ from cga.methods.cyclic_ga import CyclicGAMethod
 from cga.methods.evolution_strategy import OnePlusLambda, OnePlusLambdaConfig
 from cga.methods.map_elites import MapElites, MapElitesConfig
 from cga.methods.method import Method
-from cga.methods.neat_method import NEATConfig, NEATMethod
+from cga.methods.neat_method import NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod, decode_networks
 from cga.methods.neat_method import decode as decode_tables
 from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig
 from cga.methods.random_search import RandomSearch, RandomSearchConfig
@@ -164,9 +165,16 @@ def _table_kind(settings: NEATConfig) -> ReactiveKind:
     return ReactiveKind("policy-table", Sensing.READING, partial(decode_tables, settings))
 
 
-# Neuroevolution (§I): a reactive network's weights by CMA-ES, its topology and weights by NEAT.
+def _recurrent_kind(settings: RecurrentNEATConfig) -> ReactiveKind:
+    return ReactiveKind("recurrent-network", Sensing.RECURRENT, partial(decode_networks, settings))
+
+
+# Neuroevolution (§I): a reactive network's weights by CMA-ES, its topology and weights by NEAT,
+# and a recurrent network's by NEAT (issue 24: a network with memory).
 register_method(MethodEntry("cma-es", CMAESConfig, _own_budget, CMAESMethod, _network_kind, ("budget",), ("cma",)))
 register_method(MethodEntry("neat", NEATConfig, _own_budget, NEATMethod, _table_kind, ("budget",), ("neat",)))
+register_method(MethodEntry("neat-recurrent", RecurrentNEATConfig, _own_budget, RecurrentNEATMethod, _recurrent_kind,
+                            ("budget",), ("neat",)))
 # Methods of the field for deceptive tasks (issue 24): the paper's GA selecting on novelty
 # (Lehman and Stanley), and MAP-Elites over the final position with pyribs.
 register_method(MethodEntry("novelty-search", NoveltySearchConfig, _own_budget, NoveltySearch, MACHINE_CODE_KIND,

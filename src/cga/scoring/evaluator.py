@@ -52,14 +52,18 @@ class ReferenceEvaluator:
 class ReactiveReferenceEvaluator(ReferenceEvaluator):
     """Scores batches of reactive controllers with the reference runner, as
     :class:`cga.scoring.fast.evaluator.ReactiveEvaluator` takes them: ``actions`` ``(n, states,
-    longest, 3)``, ``lengths`` ``(n, states)``, keys ``(n,)``."""
+    longest, 3)``, ``lengths`` ``(n, states)``, keys ``(n,)``, and recurrent networks' packed
+    vectors ``(n, NETWORK_SIZE)``."""
 
     def __init__(self, trials: Trials | Arena, sensing: Sensing, robot: RobotModel | None = None) -> None:
         super().__init__(trials, robot)
         self.sensing = Sensing(sensing)
 
-    def __call__(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray) -> Scores:  # type: ignore[override]
-        return self.scores([ReactiveController(self.sensing, a, n) for a, n in zip(actions, lengths)], keys)
+    def __call__(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray,  # type: ignore[override]
+                 networks: np.ndarray | None = None) -> Scores:
+        nets = [None] * len(actions) if networks is None else list(networks)
+        return self.scores([ReactiveController(self.sensing, a, n, net) for a, n, net in zip(actions, lengths, nets)],
+                           keys)
 
 
 def make_evaluator(name: str, trials: Trials | Arena, robot: RobotModel | None = None, memo: bool = True,

@@ -117,8 +117,10 @@ def _outcomes(program: Program | ReactiveController, spec: Trials, keys: Sequenc
 
         if isinstance(program, ReactiveController):
             n = len(batch)
+            networks = None if program.network is None else np.repeat(program.network[None], n, axis=0)
             out = ReactiveEvaluator(spec, program.sensing).raw(np.repeat(program.actions[None], n, axis=0),
-                                                                np.repeat(program.lengths[None], n, axis=0), batch)
+                                                                np.repeat(program.lengths[None], n, axis=0), batch,
+                                                                networks)
         else:
             out = FastEvaluator(spec, memo=False).raw(np.repeat(program.to_array()[None], len(batch), axis=0), batch)
         x, y, ttl, band = (out[:, :, OUT_FIELDS.index(f)] for f in ("x", "y", "time_to_light", spec.wall_field))

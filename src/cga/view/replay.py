@@ -113,6 +113,8 @@ def listing_lines(program: Program | ReactiveController) -> tuple[list[str], lis
 
 def _reactive_where(controller: ReactiveController) -> list[str]:
     """What the rows and columns of a reactive controller's listing are called on the page."""
+    if controller.sensing is Sensing.RECURRENT:
+        return ["network", "action"]
     return ["bumper", "action"] if controller.sensing is Sensing.READING else ["state", "action"]
 
 

@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cga.controllers.reactive import STATES, ReactiveController, Sensing
+from cga.controllers.reactive import STATES, ReactiveController, Sensing, recurrent_arrays
+from cga.controllers.recurrent import ACTIVATIONS, AGGREGATIONS, NETWORK_SIZE, pack
 from cga.controllers.reactive_executor import run_reactive
 from cga.scoring.evaluator import ReactiveReferenceEvaluator, ReferenceEvaluator
 from cga.machine.executor import run_program
@@ -279,10 +280,34 @@ def test_one_trial_of_a_task_is_the_papers_evaluation_bit_for_bit() -> None:
 # cga.controllers.reactive_executor.run_reactive, event for event and in the batch.
 
 
+def _random_networks(rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` random packed recurrent networks: up to 4 hidden nodes, every activation and
+    aggregation, self-loops and cycles, an output sometimes never evaluated, some weights 0."""
+    nets = np.empty((n, NETWORK_SIZE))
+    for i in range(n):
+        nodes = 5 + int(rng.integers(0, 5))
+        targets = [int(t) for t in rng.permutation(np.arange(3, nodes))]
+        evals = []
+        for target in targets[: int(rng.integers(1, len(targets) + 1))]:
+            links = [(int(rng.integers(0, nodes)), float(rng.choice([0.0, 1.0, rng.normal(0.0, 3.0)])))
+                     for _ in range(int(rng.integers(0, 5)))]
+            evals.append((target, str(rng.choice(ACTIVATIONS, p=[0.55, 0.15, 0.15, 0.15])), str(rng.choice(AGGREGATIONS)),
+                          float(rng.normal(0.0, 1.0)), float(rng.choice([1.0, rng.normal(1.0, 0.5)])), links))
+        nets[i] = pack(evals, nodes)
+    return nets
+
+
 def _random_reactive(rng: np.random.Generator, sensing: Sensing, n: int, longest: int,
-                     most_ticks: int = 60) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` random controllers: ``actions`` ``(n, states, longest, 3)`` and ``lengths``;
+                     most_ticks: int = 60) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """``n`` random controllers: ``actions`` ``(n, states, longest, 3)``, ``lengths``, and for
+    recurrent networks their packed vectors (each deciding every 1..``most_ticks`` ticks);
     a tenth of them hold actions of one tick, and some segments stand still."""
+    if sensing is Sensing.RECURRENT:
+        periods = rng.integers(1, most_ticks + 1, size=n)
+        periods[: n // 10] = 1
+        arrays = [recurrent_arrays(1, int(p)) for p in periods]
+        return (np.concatenate([a for a, _ in arrays]), np.concatenate([b for _, b in arrays]),
+                _random_networks(rng, n))
     states = STATES[sensing]
     actions = np.zeros((n, states, longest, 3), dtype=np.int16)
     actions[..., :2] = rng.integers(-1, 2, size=(n, states, longest, 2))
@@ -290,18 +315,18 @@ def _random_reactive(rng: np.random.Generator, sensing: Sensing, n: int, longest
     actions[: n // 10, ..., 2] = 1
     actions[n // 10: n // 5, ..., :2] = 0
     lengths = rng.integers(1, longest + 1, size=(n, states)).astype(np.int16)
-    return actions, lengths
+    return actions, lengths, None
 
 
-def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, trials: Trials,
-                    keys: np.ndarray) -> int:
+def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, nets: np.ndarray | None,
+                    trials: Trials, keys: np.ndarray) -> int:
     """Every trial of every controller: the recorded runs equal, every batch result
     equal, and both evaluators' scores equal."""
     fast = ReactiveEvaluator(trials, sensing)
-    batch = fast.raw(actions, lengths, keys)
+    batch = fast.raw(actions, lengths, keys, nets)
     runs = []
     for i in range(len(actions)):
-        controller = ReactiveController(sensing, actions[i], lengths[i])
+        controller = ReactiveController(sensing, actions[i], lengths[i], None if nets is None else nets[i])
         runs.append(run_trials(controller, trials, int(keys[i]), record=True))
         for t, ref in enumerate(runs[-1]):
             assert fast.run(controller, int(keys[i]), record=True, trial=t) == ref, (i, t)
@@ -314,14 +339,17 @@ def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, 
             assert int(batch[i, t, OUT_FIELDS.index("band_samples")]) == ref.band_samples, (i, t)
             assert int(batch[i, t, OUT_FIELDS.index("band_cover")]) == ref.band_cover, (i, t)
     reference = ReactiveReferenceEvaluator(trials, sensing)
-    _same_scores(fast(actions, lengths, keys), reference.score(runs))
+    _same_scores(fast(actions, lengths, keys, nets), reference.score(runs))
     some = slice(None, None, SCORED_AGAIN)
-    _same_scores(fast(actions[some], lengths[some], keys[some]), reference(actions[some], lengths[some], keys[some]))
+    sub = None if nets is None else nets[some]
+    _same_scores(fast(actions[some], lengths[some], keys[some], sub),
+                 reference(actions[some], lengths[some], keys[some], sub))
     return len(actions) * trials.count
 
 
 #: (sensing, longest segment): the single-loop CGA's 16 genes, 4 genes a state, a policy table.
-REACTIVE_KINDS = [(Sensing.NONE, 16), (Sensing.BRIGHTER, 4), (Sensing.READING, 1)]
+#: And a recurrent network (issue 24), whose state is the action its step picks.
+REACTIVE_KINDS = [(Sensing.NONE, 16), (Sensing.BRIGHTER, 4), (Sensing.READING, 1), (Sensing.RECURRENT, 1)]
 
 
 @pytest.mark.parametrize(("sensing", "longest"), REACTIVE_KINDS)
@@ -329,11 +357,11 @@ def test_reactive_controllers_in_the_paper_layouts(sensing: Sensing, longest: in
     rng = np.random.default_rng(120 + int(sensing))
     n = 0
     for layout in ("1", "2", "3"):
-        actions, lengths = _random_reactive(rng, sensing, 300, longest)
-        n += _check_reactive(sensing, actions, lengths, Trials((load_layout(layout),), SHORT),
+        actions, lengths, nets = _random_reactive(rng, sensing, 300, longest)
+        n += _check_reactive(sensing, actions, lengths, nets, Trials((load_layout(layout),), SHORT),
                              draw_keys(rng, len(actions)))
-        actions, lengths = _random_reactive(rng, sensing, 20, longest, most_ticks=200)
-        n += _check_reactive(sensing, actions, lengths, Trials((load_layout(layout),), PAPER),
+        actions, lengths, nets = _random_reactive(rng, sensing, 20, longest, most_ticks=200)
+        n += _check_reactive(sensing, actions, lengths, nets, Trials((load_layout(layout),), PAPER),
                              draw_keys(rng, len(actions)))
     assert n == 960
 
@@ -343,11 +371,11 @@ def test_reactive_controllers_on_a_noisy_robot_in_several_trials(sensing: Sensin
     rng = np.random.default_rng(130 + int(sensing))
     task = Task("t", generator=LayoutGenerator(seed=4, count=2, test_count=1),
                 starts=((285.0, 285.0, 225.0), (285.0, 150.0, 180.0)), timer_ticks=1500, noise=NOISY)
-    actions, lengths = _random_reactive(rng, sensing, 150, longest)
-    assert _check_reactive(sensing, actions, lengths, task.trials(), draw_keys(rng, len(actions))) == 600
+    actions, lengths, nets = _random_reactive(rng, sensing, 150, longest)
+    assert _check_reactive(sensing, actions, lengths, nets, task.trials(), draw_keys(rng, len(actions))) == 600
     walls = Trials((load_layout(2),), SHORT, fitness="wall-following")
-    actions, lengths = _random_reactive(rng, sensing, 150, longest)
-    assert _check_reactive(sensing, actions, lengths, walls, draw_keys(rng, len(actions))) == 150
+    actions, lengths, nets = _random_reactive(rng, sensing, 150, longest)
+    assert _check_reactive(sensing, actions, lengths, nets, walls, draw_keys(rng, len(actions))) == 150
 
 
 def test_the_reactive_kernel_reads_the_sensors_it_is_told_to() -> None:
@@ -470,8 +498,8 @@ def test_the_mazes_for_programs_and_reactive_controllers_also_on_a_noisy_robot()
         noisy = Trials((maze, dataclasses.replace(maze, start=(150.0, 120.0, 45.0))), NOISY_TIMER, NOISY)
         n += _check_trials(programs[::2], noisy, draw_keys(rng, len(programs[::2])))
         for sensing, longest in REACTIVE_KINDS:
-            actions, lengths = _random_reactive(rng, sensing, 60, longest)
-            n += _check_reactive(sensing, actions, lengths, noisy, draw_keys(rng, len(actions)))
+            actions, lengths, nets = _random_reactive(rng, sensing, 60, longest)
+            n += _check_reactive(sensing, actions, lengths, nets, noisy, draw_keys(rng, len(actions)))
     assert n >= 1300
 
 
@@ -520,10 +548,10 @@ def test_each_scene_setting_changes_what_programs_do() -> None:
 @pytest.mark.parametrize(("sensing", "longest"), REACTIVE_KINDS)
 def test_reactive_controllers_with_goals_changing_lights_and_holds(sensing: Sensing, longest: int) -> None:
     rng = np.random.default_rng(1930 + int(sensing))
-    actions, lengths = _random_reactive(rng, sensing, 40, longest)
-    assert _check_reactive(sensing, actions, lengths, _scened("2", SHORT), draw_keys(rng, 40)) == 200
-    actions, lengths = _random_reactive(rng, sensing, 30, longest)
-    assert _check_reactive(sensing, actions, lengths, _scened("3", NOISY_TIMER, NOISY), draw_keys(rng, 30)) == 150
+    actions, lengths, nets = _random_reactive(rng, sensing, 40, longest)
+    assert _check_reactive(sensing, actions, lengths, nets, _scened("2", SHORT), draw_keys(rng, 40)) == 200
+    actions, lengths, nets = _random_reactive(rng, sensing, 30, longest)
+    assert _check_reactive(sensing, actions, lengths, nets, _scened("3", NOISY_TIMER, NOISY), draw_keys(rng, 30)) == 150
 
 
 def test_the_cue_tmaze_in_the_kernel_as_in_the_reference_also_on_a_noisy_robot() -> None:
@@ -534,6 +562,6 @@ def test_the_cue_tmaze_in_the_kernel_as_in_the_reference_also_on_a_noisy_robot()
     noisy = dataclasses.replace(task, noise=NOISY).trials()
     n += _check_trials(programs[:: 2], noisy, draw_keys(rng, len(programs[:: 2])))
     for sensing, longest in REACTIVE_KINDS:
-        actions, lengths = _random_reactive(rng, sensing, 30, longest)
-        n += _check_reactive(sensing, actions, lengths, noisy, draw_keys(rng, 30))
+        actions, lengths, nets = _random_reactive(rng, sensing, 30, longest)
+        n += _check_reactive(sensing, actions, lengths, nets, noisy, draw_keys(rng, 30))
     assert n >= 700

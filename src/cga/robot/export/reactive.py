@@ -40,11 +40,16 @@ _MODE = {1: MotorMode.FWD, -1: MotorMode.REV, 0: MotorMode.OFF}
 _COMMENT_COLUMN = 40
 _SENSING_WORDS = {Sensing.NONE: "open loop (no sensing): one cycle of actions",
                   Sensing.BRIGHTER: "a segment of actions for each of bumper x (S1 < S3), 4 states",
-                  Sensing.READING: "a policy over the whole reading (S1, S3, bumper): 20,402 states"}
+                  Sensing.READING: "a policy over the whole reading (S1, S3, bumper): 20,402 states",
+                  Sensing.RECURRENT: "a recurrent network over the reading (S1, S3, bumper)"}
 
 
 def refusal(controller: ReactiveController, target: str) -> str | None:
     """Why ``target`` cannot hold ``controller``, in one sentence; None if it can."""
+    if controller.sensing is Sensing.RECURRENT:
+        return ("a recurrent network has no export yet: its step is not written for a brick (the RCX has no "
+                "floating point; an NXC or Pybricks translation would have to reproduce the C library's tanh "
+                "bit for bit to run as simulated)")
     if target == "nqc" and controller.sensing is Sensing.READING:
         return (f"a policy over the whole reading has {STATES[Sensing.READING]:,} states, and the RCX has no "
                 "arrays and 32 variables: export it with --target nxc or --target pybricks (the NXT and the hubs "

@@ -27,6 +27,9 @@ __all__ = ["KERNEL_MODULES", "source_digest", "kernel_jit"]
 #: module that imports from a cga module not listed here, and not listed in
 #: ``tests/scoring/fast/test_cache.py`` as used by Python code only, fails that test.
 KERNEL_MODULES = (
+    "cga.controllers.network",
+    "cga.controllers.reactive",
+    "cga.controllers.recurrent",
     "cga.scoring.fast.cache",
     "cga.scoring.fast.kernel",
     "cga.scoring.fast.world",

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from cga.controllers.reactive import STATES, ReactiveController, Sensing
+from cga.controllers.recurrent import check_network
 from cga.world.evaluation import Evaluation, Event, fitness
 from cga.scoring.fast.kernel import OUT_FIELDS, _N_OUT, _run, _run_reactive, _run_reactive_trials, _run_trials, world_params
 from cga.scoring.fast.memo import EvaluationMemo
@@ -281,15 +282,23 @@ class ReactiveEvaluator(_KernelTrials):
         super().__init__(trials, robot, threads)
         self.sensing = Sensing(sensing)
 
-    def raw(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    def raw(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray,
+            networks: np.ndarray | None = None) -> np.ndarray:
         """``(n, trials, len(OUT_FIELDS))`` result vectors for ``actions`` ``(n, states, longest, 3)``
-        and ``lengths`` ``(n, states)`` (each controller's, as :class:`ReactiveController` holds them)."""
+        and ``lengths`` ``(n, states)`` (each controller's, as :class:`ReactiveController` holds them),
+        and for recurrent networks their packed vectors ``networks`` ``(n, NETWORK_SIZE)``
+        (each checked: the kernel trusts its indices)."""
+        if (networks is None) != (self.sensing is not Sensing.RECURRENT):
+            raise ValueError("recurrent controllers, and only they, come with their networks")
+        nets = (np.zeros((len(actions), 1)) if networks is None
+                else np.ascontiguousarray([check_network(n) for n in networks], dtype=np.float64))
         actions = np.ascontiguousarray(actions, dtype=np.int16)
         lengths = np.ascontiguousarray(lengths, dtype=np.int16)
         keys = np.ascontiguousarray(keys, dtype=np.uint64)
         states = STATES[self.sensing]
         if actions.ndim != 4 or actions.shape[1] != states or actions.shape[3] != 3 \
-                or lengths.shape != actions.shape[:2] or keys.shape != actions.shape[:1]:
+                or lengths.shape != actions.shape[:2] or keys.shape != actions.shape[:1] \
+                or len(nets) != len(actions):
             raise ValueError(f"expected actions (n, {states}, longest, 3), lengths (n, {states}) and keys (n,); "
                              f"got {actions.shape}, {lengths.shape}, {keys.shape}")
         signs = actions[..., :2]
@@ -300,13 +309,15 @@ class ReactiveEvaluator(_KernelTrials):
         world = self._world()
 
         def call(a: int, b: int) -> None:
-            _run_reactive_trials(actions[a:b], lengths[a:b], int(self.sensing), *world, keys[a:b], out[a:b])
+            _run_reactive_trials(actions[a:b], lengths[a:b], nets[a:b], int(self.sensing), *world, keys[a:b],
+                                 out[a:b])
 
         self._split(len(actions), call)
         return out
 
-    def __call__(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray) -> Scores:
-        return _scores(self.trials, self.raw(actions, lengths, keys))
+    def __call__(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray,
+                 networks: np.ndarray | None = None) -> Scores:
+        return _scores(self.trials, self.raw(actions, lengths, keys, networks))
 
     def run(self, controller: ReactiveController, key: int = 0, record: bool = False,
             max_events: int = 200_000, trial: int = 0) -> Evaluation:
@@ -317,8 +328,9 @@ class ReactiveEvaluator(_KernelTrials):
         ev = np.empty((max_events if record else 0, 7))  # the kernel writes the rows it reports
         out = np.zeros(_N_OUT)
         rects, slabs, start, params, iparams, field, noise, buf = self._trial(trial)
-        _run_reactive(controller.actions, controller.lengths, int(self.sensing), rects, slabs, start, params, iparams,
-                      field, noise, np.uint64(trial_key(key, trial)), ev, out, buf)
+        network = np.zeros(1) if controller.network is None else controller.network
+        _run_reactive(controller.actions, controller.lengths, network, int(self.sensing), rects, slabs, start, params,
+                      iparams, field, noise, np.uint64(trial_key(key, trial)), ev, out, buf)
         return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
 
 

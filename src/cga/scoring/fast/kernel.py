@@ -25,7 +25,7 @@ from numba.extending import intrinsic
 
 from cga.machine.executor import STARTUP_OPCODES
 from cga.scoring.fast.cache import kernel_jit
-from cga.scoring.fast.world import L, M, N, W
+from cga.scoring.fast.world import C, L, M, N, W
 from cga.randomness import NOISE_OFFSET, TRIAL_STRIDE
 from cga.world.light import NO_READING
 from cga.world.scene import PAPER_SCENE, Scene
@@ -75,6 +75,9 @@ _spread = N.spread
 _jittered_quanta = N.jittered_quanta
 _noisy_reading = N.noisy_reading
 _wheel_gains = N.wheel_gains
+_activate = C.activate
+_motor_sign = C.motor_sign
+_action_index = C.action_index
 _NO_READING = NO_READING
 _SAMPLE_Q = SAMPLE_QUANTA
 _BAND_LO, _BAND_HI = BAND
@@ -599,15 +602,17 @@ def _run_trials(pop, table, rects, rect_ofs, slabs, slab_ofs, starts, params, ip
 
 
 @kernel_jit()
-def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparams, field, nz, key, ev, out,  # type: ignore[no-untyped-def]
-                  buf):
+def _run_reactive(actions, lengths, network, sensing, rects, slabs, start, params, iparams, field, nz, key, ev,  # type: ignore[no-untyped-def]
+                  out, buf):
     """Mirror of :func:`cga.controllers.reactive_executor.run_reactive`: one reactive
     controller (``actions`` ``(states, longest, 3)``, ``lengths`` ``(states,)``, ``sensing``
-    a :class:`cga.controllers.reactive.Sensing`) in one trial; results into ``out`` (the
-    fields of :data:`OUT_FIELDS`; ``instructions`` counts actions), events into ``ev``.
-    The state and the helpers are :func:`_run`'s."""
+    a :class:`cga.controllers.reactive.Sensing`; ``network`` the packed recurrent
+    network of ``Sensing.RECURRENT``, any float64 vector otherwise) in one trial;
+    results into ``out`` (the fields of :data:`OUT_FIELDS`; ``instructions`` counts
+    actions), events into ``ev``.  The state and the helpers are :func:`_run`'s."""
     actions = _borrowed(actions)
     lengths = _borrowed(lengths)
+    network = _borrowed(network)
     rects = _borrowed(rects)
     slabs = _borrowed(slabs)
     field = _borrowed(field)
@@ -622,6 +627,9 @@ def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparam
     steps = 0
     state = -1
     index = 0
+    nodes = int(network[0]) if sensing == 3 else 0
+    previous = np.zeros(nodes)  # a recurrent network's values (cga.controllers.reactive_executor.NetworkStep)
+    current = np.zeros(nodes)
     while clock < timer:
         now = 0
         if sensing != 0:
@@ -638,6 +646,9 @@ def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparam
             if sensing == 1:
                 clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp to the picked action
                 now = 2 * bumped + (1 if r1 < r3 else 0)
+            elif sensing == 3:
+                left, right = _activate(network, previous, current, r1, r3, bumped != 0)
+                now = _action_index(_motor_sign(left), _motor_sign(right))
             else:
                 now = (r1 * 101 + r3) * 2 + bumped
         if now != state:
@@ -684,10 +695,10 @@ def _run_reactive(actions, lengths, sensing, rects, slabs, start, params, iparam
 
 
 @kernel_jit(nogil=True)
-def _run_reactive_trials(actions, lengths, sensing, rects, rect_ofs, slabs, slab_ofs, starts, params, iparams,  # type: ignore[no-untyped-def]
-                         field, nz, keys, out):
-    """:func:`_run_reactive` for each controller ``i`` (``actions[i]``, ``lengths[i]``) in
-    each trial, as :func:`_run_trials` does for programs."""
+def _run_reactive_trials(actions, lengths, networks, sensing, rects, rect_ofs, slabs, slab_ofs, starts, params,  # type: ignore[no-untyped-def]
+                         iparams, field, nz, keys, out):
+    """:func:`_run_reactive` for each controller ``i`` (``actions[i]``, ``lengths[i]``,
+    ``networks[i]``) in each trial, as :func:`_run_trials` does for programs."""
     ev = np.empty((0, 7))
     most = 0
     for t in range(starts.shape[0]):
@@ -696,7 +707,7 @@ def _run_reactive_trials(actions, lengths, sensing, rects, rect_ofs, slabs, slab
     for i in range(actions.shape[0]):
         for t in range(starts.shape[0]):
             key = keys[i] + np.uint64(t) * _TRIAL_STRIDE
-            _run_reactive(actions[i], lengths[i], sensing, rects[rect_ofs[t]:rect_ofs[t + 1]],
+            _run_reactive(actions[i], lengths[i], networks[i], sensing, rects[rect_ofs[t]:rect_ofs[t + 1]],
                           slabs[slab_ofs[t]:slab_ofs[t + 1]], starts[t], params[t], iparams, field, nz, key, ev,
                           out[i, t], buf)
 

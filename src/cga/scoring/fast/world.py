@@ -1,4 +1,6 @@
-"""The world's pure functions compiled by numba, from the same source (:mod:`cga.world`).
+"""The world's pure functions compiled by numba, from the same source (:mod:`cga.world`),
+and the controllers' few that the reactive loop calls (a recurrent network's step and
+the thresholds of its outputs, :mod:`cga.controllers`).
 
 :func:`compile_module` re-creates each named function of a module with a
 globals table in which its helpers are the compiled ones, then compiles it with
@@ -12,9 +14,10 @@ from typing import Any
 
 from cga.scoring.fast.cache import kernel_jit
 
+from cga.controllers import network, reactive, recurrent
 from cga.world import light, motion, noise, walls
 
-__all__ = ["compile_module", "M", "L", "N", "W"]
+__all__ = ["compile_module", "M", "L", "N", "W", "C"]
 
 
 def compile_module(module: types.ModuleType, names: tuple[str, ...], inline: tuple[str, ...] = (),
@@ -46,3 +49,9 @@ L = compile_module(light, ("near_wall", "far_wall", "beam_directions", "beam_hit
 N = compile_module(noise, ("spread", "jittered_quanta", "noisy_reading", "wheel_gains"),
                    inline=("spread", "jittered_quanta", "noisy_reading", "wheel_gains"))
 W = compile_module(walls, ("wall_distance", "band_stretch", "band_samples"), uses=(M,))
+#: The controllers' functions the reactive loop calls: a recurrent network's step, and
+#: the thresholds and the action index that turn its two outputs into an action.
+C = types.SimpleNamespace(
+    **vars(compile_module(recurrent, ("_clamp", "_activation", "_aggregate", "activate"), inline=("_clamp",))),
+    **vars(compile_module(network, ("motor_sign",), inline=("motor_sign",))),
+    **vars(compile_module(reactive, ("action_index",), inline=("action_index",))))

@@ -1,0 +1,234 @@
+"""A recurrent network as data, and the one step that runs it (issue 24, "Fairer neural baselines").
+
+A reactive policy (:mod:`cga.controllers.network`) is a function of the current
+reading, so it can be tabulated; a network with recurrent links carries values from
+one decision to the next, and so has memory: it can "back off for a second, then
+turn", or keep which side a cue was on.  This is neat-python's
+:class:`neat.nn.RecurrentNetwork` (``feed_forward = False``) as plain data, run one
+decision at a time:
+
+* **Values**: ``nodes`` float64 values, index 0-2 the inputs (``S1 / 100``,
+  ``S3 / 100``, the bumper 0 or 1, as :mod:`cga.controllers.network`), 3 and 4 the
+  outputs (the left motor, OUT_A; the right, OUT_C), then the hidden nodes.  All start
+  at 0.0.
+* **A step** (:func:`activate`): the inputs are set; each evaluated node, in order, is
+  ``activation(bias + response * aggregation(value_i * weight_i))`` over its links,
+  every ``value_i`` the one of the *previous* step (the library's two buffers); the two
+  outputs are returned, and the runner thresholds them at -1/3 and 1/3
+  (:func:`cga.controllers.network.motor_sign`) into one of the 9 actions
+  (:data:`cga.controllers.reactive.MOTOR_SIGNS`).  A node no link reaches keeps 0.0.
+* **Packed** into one float64 vector of :data:`NETWORK_SIZE` (the method's chromosome,
+  fixed in size so that a batch is one array; integers are held exactly): a header
+  ``(nodes, evaluated, links)``, then per evaluated node :data:`EVAL_FIELDS` values
+  ``(target, activation, aggregation, links, bias, response)``, then per link ``(source,
+  weight)``, node by node; the rest 0.0.  :func:`check_network` refuses anything else.
+
+Activations (:data:`ACTIVATIONS`) and aggregations (:data:`AGGREGATIONS`) are
+neat-python's, written out so that the reference (this function, interpreted) and the
+compiled kernel (the same source, compiled by :mod:`cga.scoring.fast.world`) compute
+the same floats (Python floats in the reference, so an overflow to infinity is silent,
+as in the kernel): both call the C library's ``tanh`` and ``exp``, as the library does
+(``tests/controllers/test_recurrent.py`` holds them to the library's ``activate``).
+``mean`` is not offered: the library's is :func:`statistics.mean`, exact in rationals.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+
+__all__ = ["NETWORK_SIZE", "HEADER", "EVAL_FIELDS", "INPUT_VALUES", "OUTPUT_VALUES", "ACTIVATIONS",
+           "AGGREGATIONS", "COMPENSATED_SUM", "activate", "check_network", "pack", "network_lines"]
+
+#: Floats in a packed network (32 kB): room for 200 evaluated nodes and 1,400 links.
+NETWORK_SIZE = 4096
+#: The header: values, evaluated nodes, links.
+HEADER = 3
+#: Fields of an evaluated node: target, activation, aggregation, links, bias, response.
+EVAL_FIELDS = 6
+#: The values of the inputs (S1 / 100, S3 / 100, bumper) and of the outputs (left, right).
+INPUT_VALUES = (0, 1, 2)
+OUTPUT_VALUES = (3, 4)
+#: Activation ids, as neat-python names them (``tanh`` is its ``tanh(2.5 z)``).
+ACTIVATIONS = ("tanh", "sigmoid", "relu", "identity")
+#: Aggregation ids, as neat-python names them.
+AGGREGATIONS = ("sum", "max")
+#: Python 3.12's ``sum()`` of floats is compensated (Neumaier); neat-python's ``sum`` aggregation is ``sum()``.
+COMPENSATED_SUM = sys.version_info >= (3, 12)
+
+
+def _clamp(z: float) -> float:
+    """neat-python's ``max(-60.0, min(60.0, z))``, comparisons as Python's (a NaN gives 60.0)."""
+    z = z if z < 60.0 else 60.0
+    return z if z > -60.0 else -60.0
+
+
+def _activation(kind: int, z: float) -> float:
+    """Activation ``kind`` (:data:`ACTIVATIONS`) of ``z``, as neat-python computes it."""
+    if kind == 0:
+        return math.tanh(_clamp(2.5 * z))
+    if kind == 1:
+        return 1.0 / (1.0 + math.exp(-_clamp(5.0 * z)))
+    if kind == 2:
+        return z if z > 0.0 else 0.0
+    return z
+
+
+def _aggregate(kind: int, net: np.ndarray, first: int, links: int, values: np.ndarray) -> float:
+    """Aggregation ``kind`` (:data:`AGGREGATIONS`) of ``values[source] * weight`` over the
+    ``links`` links at ``net[first:]``: ``sum()`` from 0 left to right (compensated where
+    Python's is), or ``max()`` (the first of equals; 0.0 for none)."""
+    if kind == 1:
+        best = 0.0
+        for j in range(links):
+            x = float(values[int(net[first + 2 * j])]) * float(net[first + 2 * j + 1])
+            if j == 0 or x > best:
+                best = x
+        return best
+    total = 0.0
+    compensation = 0.0
+    for j in range(links):
+        x = float(values[int(net[first + 2 * j])]) * float(net[first + 2 * j + 1])
+        t = total + x
+        if COMPENSATED_SUM:
+            if abs(total) >= abs(x):
+                compensation += (total - t) + x
+            else:
+                compensation += (x - t) + total
+        total = t
+    if COMPENSATED_SUM and compensation != 0.0 and math.isfinite(compensation):
+        total += compensation
+    return total
+
+
+def activate(net: np.ndarray, previous: np.ndarray, current: np.ndarray, s1: int, s3: int,
+             bumped: bool) -> tuple[float, float]:
+    """One step of the packed network ``net`` on a reading (``s1``, ``s3`` whole percent,
+    the bumper): its two outputs (the left motor's, the right's).
+
+    ``previous`` holds the values of the last step (zeros before the first) and
+    ``current`` receives this step's; both ``(nodes,)`` float64, and afterwards
+    ``previous`` holds this step's too, ready for the next."""
+    previous[0] = s1 / 100.0
+    previous[1] = s3 / 100.0
+    previous[2] = 1.0 if bumped else 0.0
+    evaluated = int(net[1])
+    row = HEADER
+    link = HEADER + EVAL_FIELDS * evaluated
+    for _ in range(evaluated):
+        links = int(net[row + 3])
+        s = _aggregate(int(net[row + 2]), net, link, links, previous)
+        current[int(net[row])] = _activation(int(net[row + 1]), float(net[row + 4]) + float(net[row + 5]) * s)
+        row += EVAL_FIELDS
+        link += 2 * links
+    row = HEADER
+    for _ in range(evaluated):
+        target = int(net[row])
+        previous[target] = current[target]
+        row += EVAL_FIELDS
+    return float(current[OUTPUT_VALUES[0]]), float(current[OUTPUT_VALUES[1]])
+
+
+def _whole(value: float, low: int, high: int) -> bool:
+    return bool(math.isfinite(value) and value == int(value) and low <= value <= high)
+
+
+def check_network(net: np.ndarray) -> np.ndarray:
+    """``net`` as a read-only float64 vector of :data:`NETWORK_SIZE`, after checking that it
+    is a packed network: whole counts that fit, every target a node past the inputs
+    and evaluated once, every source a node, known activations and aggregations, finite
+    weights, biases and responses, and zeros past the last link.
+
+    Raises:
+        ValueError: naming what is wrong.
+    """
+    net = np.array(net, dtype=np.float64)
+    if net.shape != (NETWORK_SIZE,):
+        raise ValueError(f"a packed network has {NETWORK_SIZE} values, got shape {net.shape}")
+    if not np.isfinite(net).all():
+        raise ValueError("a packed network holds only finite values")
+    nodes, evaluated, links = net[:HEADER]
+    if not _whole(nodes, 5, NETWORK_SIZE) or not _whole(evaluated, 0, NETWORK_SIZE) \
+            or not _whole(links, 0, NETWORK_SIZE):
+        raise ValueError("a packed network's header is its whole numbers of values (at least 5), "
+                         "evaluated nodes and links")
+    end = HEADER + EVAL_FIELDS * int(evaluated) + 2 * int(links)
+    if end > NETWORK_SIZE:
+        raise ValueError(f"the network needs {end} values, more than {NETWORK_SIZE}")
+    rows = net[HEADER:HEADER + EVAL_FIELDS * int(evaluated)].reshape(-1, EVAL_FIELDS)
+    pairs = net[HEADER + EVAL_FIELDS * int(evaluated):end].reshape(-1, 2)
+    top = int(nodes) - 1
+    if not all(_whole(t, len(INPUT_VALUES), top) for t in rows[:, 0]) or len(set(rows[:, 0].tolist())) != len(rows):
+        raise ValueError("every evaluated node is a node past the inputs, evaluated once")
+    if not all(_whole(a, 0, len(ACTIVATIONS) - 1) for a in rows[:, 1]) \
+            or not all(_whole(a, 0, len(AGGREGATIONS) - 1) for a in rows[:, 2]):
+        raise ValueError(f"activations are ids 0..{len(ACTIVATIONS) - 1} ({', '.join(ACTIVATIONS)}), "
+                         f"aggregations 0..{len(AGGREGATIONS) - 1} ({', '.join(AGGREGATIONS)})")
+    if not all(_whole(n, 0, NETWORK_SIZE) for n in rows[:, 3]) or int(rows[:, 3].sum()) != int(links):
+        raise ValueError("the evaluated nodes' link counts must add up to the header's links")
+    if not all(_whole(s, 0, top) for s in pairs[:, 0]):
+        raise ValueError("every link's source is a node of the network")
+    if net[end:].any():
+        raise ValueError("a packed network is 0.0 past its last link")
+    net.setflags(write=False)
+    return net
+
+
+def pack(evals: list[tuple[int, str, str, float, float, list[tuple[int, float]]]], nodes: int) -> np.ndarray:
+    """A packed network of ``nodes`` values from its evaluated nodes in order, each
+    ``(target, activation, aggregation, bias, response, [(source, weight), ...])`` with
+    value indices (:data:`INPUT_VALUES`, :data:`OUTPUT_VALUES`, then hidden) and names
+    of :data:`ACTIVATIONS` and :data:`AGGREGATIONS`.
+
+    Raises:
+        ValueError: for a name not offered, or a network that does not fit.
+    """
+    for _, activation, aggregation, *_ in evals:
+        if activation not in ACTIVATIONS or aggregation not in AGGREGATIONS:
+            raise ValueError(f"a recurrent network's nodes use activations {', '.join(ACTIVATIONS)} and "
+                             f"aggregations {', '.join(AGGREGATIONS)}, not {activation} / {aggregation}")
+    links = sum(len(e[5]) for e in evals)
+    end = HEADER + EVAL_FIELDS * len(evals) + 2 * links
+    if end > NETWORK_SIZE:
+        raise ValueError(f"a network of {len(evals)} evaluated nodes and {links} links needs {end} values, "
+                         f"more than {NETWORK_SIZE}")
+    net = np.zeros(NETWORK_SIZE)
+    net[:HEADER] = nodes, len(evals), links
+    row, link = HEADER, HEADER + EVAL_FIELDS * len(evals)
+    for target, activation, aggregation, bias, response, inputs in evals:
+        net[row:row + EVAL_FIELDS] = (target, ACTIVATIONS.index(activation), AGGREGATIONS.index(aggregation),
+                                      len(inputs), bias, response)
+        row += EVAL_FIELDS
+        for source, weight in inputs:
+            net[link:link + 2] = source, weight
+            link += 2
+    return check_network(net)
+
+
+_VALUE_NAMES = ("S1/100", "S3/100", "bumper", "left", "right")
+
+
+def _value_name(index: int) -> str:
+    return _VALUE_NAMES[index] if index < len(_VALUE_NAMES) else f"h{index - len(_VALUE_NAMES) + 1}"
+
+
+def network_lines(net: np.ndarray) -> list[str]:
+    """The packed network in words, one line per evaluated node:
+    ``left = tanh(0.5 + 1 * sum(1.2 * S1/100, -0.3 * left))``; a value on the right is the
+    previous step's."""
+    net = check_network(net)
+    evaluated = int(net[1])
+    lines = [f"# {int(net[0])} values ({int(net[0]) - 5} hidden), {evaluated} evaluated, {int(net[2])} links; "
+             "each value on the right is the previous step's"]
+    row, link = HEADER, HEADER + EVAL_FIELDS * evaluated
+    for _ in range(evaluated):
+        target, activation, aggregation, links, bias, response = net[row:row + EVAL_FIELDS]
+        terms = ", ".join(f"{net[link + 2 * j + 1]:.4g} * {_value_name(int(net[link + 2 * j]))}"
+                          for j in range(int(links)))
+        lines.append(f"{_value_name(int(target))} = {ACTIVATIONS[int(activation)]}({bias:.4g} + {response:.4g} * "
+                     f"{AGGREGATIONS[int(aggregation)]}({terms}))")
+        row += EVAL_FIELDS
+        link += 2 * int(links)
+    return lines
