@@ -1,12 +1,12 @@
-"""The neuroevolution methods (CMA-ES, NEAT, recurrent NEAT) on the paper's configurations: time and result of one run.
+"""The neuroevolution methods (CMA-ES, NEAT and their recurrent forms) on the paper's configurations: time and result of one run.
 
     python benchmarks/neuro.py [--layouts 1,2,3] [--seed 1] [--budget 22464] [--timer 25000]
 
 For each method with its default settings and each configuration, one run with
 the seed of ``cga reproduce``'s run 1 there (:func:`cga.experiments.experiment.run_seed`):
 the seconds spent in the method (ask and tell: cma or neat-python, and the
-tabulation of every network into its policy table, or for recurrent NEAT the packing
-of every network) against those in the compiled reactive evaluator, the evaluations, the steps, the final best fitness and whether
+tabulation of every network into its policy table, or for the recurrent methods the
+packing of every network) against those in the compiled reactive evaluator, the evaluations, the steps, the final best fitness and whether
 the final best reaches the light.  With a budget smaller than the paper's, the
 last column scales the run's seconds to 22,464 evaluations (the method's steps
 cost the same from step to step; the evaluator's cost grows as programs get
@@ -31,7 +31,7 @@ import numpy as np
 from cga.controllers.reactive import Sensing
 from cga.experiments.experiment import run_seed
 from cga.scoring.fast.evaluator import ReactiveEvaluator
-from cga.methods.cma_es import CMAESConfig, CMAESMethod, cma_es
+from cga.methods.cma_es import CMAESConfig, CMAESMethod, cma_es, networks, recurrent_cma_es
 from cga.methods.method import PAPER_BUDGET
 from cga.methods.neat_method import NEATConfig, NEATMethod, RecurrentNEATConfig, neat_method, recurrent_neat_method
 from cga.world.arena import load_layout
@@ -41,8 +41,16 @@ from cga.world.robot import RobotModel
 METHODS: dict[str, tuple[Callable[[Any, np.random.SeedSequence, int], CMAESMethod | NEATMethod], Any, Sensing]] = {
     "cma-es": (cma_es, CMAESConfig(), Sensing.READING),
     "neat": (neat_method, NEATConfig(), Sensing.READING),
+    "cma-es-recurrent": (recurrent_cma_es, CMAESConfig(), Sensing.RECURRENT),
     "neat-recurrent": (recurrent_neat_method, RecurrentNEATConfig(), Sensing.RECURRENT),
 }
+
+
+def _networks(method: CMAESMethod | NEATMethod, batch: np.ndarray) -> np.ndarray | None:
+    """The packed networks beside a recurrent method's decoded batch (None for a policy)."""
+    if isinstance(method, CMAESMethod) and method.recurrent:
+        return networks(method.config, batch)
+    return batch if isinstance(method, NEATMethod) and not method.feed_forward else None
 
 
 def main() -> None:
@@ -64,8 +72,9 @@ def main() -> None:
                 t0 = time.perf_counter()
                 batch, keys = method.ask()
                 actions, lengths = method.decode(batch)
+                nets = _networks(method, batch)
                 t1 = time.perf_counter()
-                scores = reactive(actions, lengths, keys, batch if sensing is Sensing.RECURRENT else None)
+                scores = reactive(actions, lengths, keys, nets)
                 t2 = time.perf_counter()
                 method.tell(scores)
                 in_method += (t1 - t0) + (time.perf_counter() - t2)

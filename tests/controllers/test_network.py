@@ -1,12 +1,15 @@
-"""The reactive network as data: its tabulation equals the readable reference on every state."""
+"""The reactive network as data: its tabulation equals the readable reference on every state; its
+recurrent form is its equations."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from cga.controllers.network import (READINGS, THRESHOLD, act, action_index, motor_sign, tabulate,
-                                     weight_count)
+from cga.controllers.network import (READINGS, THRESHOLD, act, action_index, motor_sign, recurrent_network,
+                                     recurrent_weight_count, tabulate, weight_count)
+from cga.controllers.reactive_executor import NetworkStep
+from cga.controllers.recurrent import activate
 from cga.controllers.reactive import MOTOR_SIGNS, STATES, Sensing, state_of
 
 
@@ -52,3 +55,58 @@ def test_weights_of_the_wrong_size_are_refused() -> None:
         tabulate(np.zeros(26), 4)
     with pytest.raises(ValueError):
         weight_count(0)
+
+
+def _elman(weights: np.ndarray, hidden: int, readings: list[tuple[int, int, bool]]) -> list[tuple[float, float]]:
+    """The recurrent network's outputs written out as equations: every unit from the previous
+    decision's values, summed from 0 left to right (inputs, then hidden units), tanh."""
+    import math
+
+    w = weights.tolist()
+    a, b, c = hidden * 3, hidden * 4, hidden * 6
+    h, out, outputs = [0.0] * hidden, [0.0, 0.0], []
+    for s1, s3, bumped in readings:
+        x = [s1 / 100.0, s3 / 100.0, 1.0 if bumped else 0.0]
+        new_h = []
+        for j in range(hidden):
+            z = 0.0
+            for i in range(3):
+                z = z + x[i] * w[3 * j + i]
+            for k in range(hidden):
+                z = z + h[k] * w[c + 2 + hidden * j + k]
+            new_h.append(math.tanh(w[a + j] + z))
+        out = []
+        for o in range(2):
+            z = 0.0
+            for k in range(hidden):
+                z = z + h[k] * w[b + hidden * o + k]
+            out.append(math.tanh(w[c + o] + z))
+        h = new_h
+        outputs.append((out[0], out[1]))
+    return outputs
+
+
+@pytest.mark.parametrize("hidden", [1, 4])
+def test_the_recurrent_network_is_its_equations_with_the_last_decisions_values(hidden: int) -> None:
+    rng = np.random.default_rng(30 + hidden)
+    weights = rng.normal(0.0, 2.0, recurrent_weight_count(hidden))
+    readings = [(int(a), int(b), bool(p)) for a, b, p in zip(rng.integers(0, 101, 60), rng.integers(0, 101, 60),
+                                                               rng.random(60) < 0.3)]
+    net = recurrent_network(weights, hidden)
+    previous, current = np.zeros(int(net[0])), np.zeros(int(net[0]))
+    assert [activate(net, previous, current, *r) for r in readings] == _elman(weights, hidden, readings)
+    assert recurrent_weight_count(4) == 42 and int(net[0]) == 5 + hidden
+    with pytest.raises(ValueError, match=f"has {recurrent_weight_count(hidden)} weights"):
+        recurrent_network(weights[:-1], hidden)
+
+
+def test_a_self_loop_on_a_hidden_unit_holds_a_bump() -> None:
+    # one hidden unit: set by the bumper, held by its own loop; the left motor follows it
+    hidden = 1
+    w = np.zeros(recurrent_weight_count(hidden))
+    w[2], w[3], w[8] = 10.0, -2.0, 4.0          # bumper -> h, h's bias, h -> h
+    w[4], w[6] = -3.0, 1.0                      # h -> left, left's bias
+    w[7] = 2.0                                  # right's bias: always forward
+    step = NetworkStep(recurrent_network(w, hidden))
+    picked = [step(50, 50, bumped) for bumped in [False] * 3 + [True] + [False] * 10]
+    assert picked[0] == action_index(1, 1) and picked[-1] == action_index(-1, 1)

@@ -10,7 +10,7 @@ import pytest
 
 from cga.controllers.reactive import Sensing, policy_arrays, recurrent_arrays
 from cga.controllers.recurrent import pack
-from cga.kinds.reactive_kind import ReactiveKind, load_reactive
+from cga.kinds.reactive_kind import ReactiveKind, load_reactive, same_networks
 from cga.controllers.segments import SEGMENT_PER_STATE
 from cga.errors import InputError
 from cga.randomness import draw_keys
@@ -79,7 +79,7 @@ NETWORKS = np.stack([pack([(5, "tanh", "sum", -1.0, 1.0, [(5, 3.0), (2, 8.0)]), 
 
 
 def test_a_recurrent_kind_scores_its_networks_alike_and_keeps_them_in_best_json(tmp_path: Path) -> None:
-    kind = ReactiveKind("recurrent-network", Sensing.RECURRENT, _networks)
+    kind = ReactiveKind("recurrent-network", Sensing.RECURRENT, _networks, same_networks)
     trials = load_task("unseen").trials(RobotModel(timer_ticks=3000.0))
     keys = np.array([3, 4], dtype=np.uint64)
     fast, ref = kind.evaluator(trials)(NETWORKS, keys), kind.evaluator(trials, evaluator="reference")(NETWORKS, keys)

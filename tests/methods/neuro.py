@@ -9,7 +9,7 @@ import numpy as np
 from cga.controllers.reactive import Sensing
 from cga.scoring.fast.evaluator import ReactiveEvaluator
 from cga.methods.ga import Evaluate, Scores
-from cga.methods.cma_es import CMAESConfig, CMAESMethod
+from cga.methods.cma_es import CMAESConfig, CMAESMethod, RecurrentCMAESMethod, networks
 from cga.methods.neat_method import NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod
 from cga.methods.replayed import ReplayedSearch
 from cga.world.arena import load_layout
@@ -22,16 +22,20 @@ NEURO: dict[str, MakeNeuro] = {
     "cma-es": lambda seed: CMAESMethod(CMAESConfig(budget=100), seed),           # 7 x 13 + 9
     "neat": lambda seed: NEATMethod(NEATConfig(pop_size=16, budget=100), seed),   # ~6 x 16 + the rest
     "neat-recurrent": lambda seed: RecurrentNEATMethod(RecurrentNEATConfig(pop_size=16, budget=100), seed),
+    "cma-es-recurrent": lambda seed: RecurrentCMAESMethod(CMAESConfig(budget=100), seed),   # 6 x 15 + 10
 }
 
 
 def sensing_of(method: CMAESMethod | NEATMethod) -> Sensing:
     """What the method's controllers read: a recurrent network, or a policy over the reading."""
-    return Sensing.RECURRENT if isinstance(method, RecurrentNEATMethod) else Sensing.READING
+    return Sensing.RECURRENT if isinstance(method, (RecurrentNEATMethod, RecurrentCMAESMethod)) else Sensing.READING
 
 
 def networks_of(method: CMAESMethod | NEATMethod, batch: np.ndarray) -> np.ndarray | None:
-    """The packed networks that go beside a decoded batch (a recurrent method's batch itself)."""
+    """The packed networks that go beside a decoded batch (recurrent NEAT's batch itself,
+    recurrent CMA-ES's weights packed)."""
+    if isinstance(method, RecurrentCMAESMethod):
+        return networks(method.config, batch)
     return batch if sensing_of(method) is Sensing.RECURRENT else None
 
 

@@ -16,6 +16,12 @@ weights of a network that maps the sensors to the motors.  Here:
   the input weights ``(hidden, 3)`` row by row, the hidden biases ``(hidden,)``,
   the output weights ``(2, hidden)`` row by row, the output biases ``(2,)``.
 
+**Recurrent** (issue 24, :func:`recurrent_network`): the same network with each hidden
+unit also reading every hidden unit's value of the previous decision (``hidden x
+hidden`` more weights, after the others, row by row), run as a recurrent network of
+:mod:`cga.controllers.recurrent` (each unit reads the previous decision's values, so a
+reading reaches the motors one decision later): it can hold a value, "I was bumped".
+
 The network reads whole-percent readings, so it has only 101 x 101 x 2 = 20,402
 inputs; :func:`tabulate` evaluates it on all of them at once (NumPy, every
 network of a batch together) and gives the policy table of
@@ -33,9 +39,11 @@ from typing import Any
 import numpy as np
 
 from cga.controllers.reactive import LIGHT_LEVELS, STATES, Sensing, action_index, check_period
+from cga.controllers.recurrent import INPUT_VALUES, OUTPUT_VALUES, pack
 
 __all__ = ["INPUTS", "OUTPUTS", "THRESHOLD", "READINGS", "weight_count", "motor_sign", "actions_of", "act",
-           "tabulate", "action_index", "check_period"]  # the last two are cga.controllers.reactive's
+           "tabulate", "recurrent_weight_count", "recurrent_network",
+           "action_index", "check_period"]  # the last two are cga.controllers.reactive's
 
 #: Network inputs: S1 / 100, S3 / 100, bumper.
 INPUTS = 3
@@ -135,3 +143,29 @@ def tabulate(weights: np.ndarray, hidden: int) -> np.ndarray:
         left, right = _layer(_layer(x, w_in, b_in), w_out, b_out)
         tables[n] = actions_of(left, right)
     return tables
+
+
+def recurrent_weight_count(hidden: int) -> int:
+    """Weights of the recurrent network with ``hidden`` hidden units: ``6 * hidden + 2 + hidden ** 2``."""
+    return weight_count(hidden) + hidden * hidden
+
+
+def recurrent_network(weights: np.ndarray, hidden: int) -> np.ndarray:
+    """The recurrent network of ``weights`` ``(6 * hidden + 2 + hidden ** 2,)`` packed
+    (:func:`cga.controllers.recurrent.pack`): values 0-2 the inputs, 3-4 the outputs, 5 on
+    the hidden units; hidden unit ``j`` is ``tanh(bias + sum(w_in[j, i] x_i, then
+    w_rec[j, k] h_k))`` and output ``o`` is ``tanh(bias + sum(w_out[o, k] h_k))``, every value
+    on the right the previous decision's."""
+    weights = np.asarray(weights, dtype=np.float64)
+    if weights.shape != (recurrent_weight_count(hidden),):
+        raise ValueError(f"a recurrent network with {hidden} hidden units has {recurrent_weight_count(hidden)} "
+                         f"weights, got shape {weights.shape}")
+    w_in, b_in, w_out, b_out = _split(weights[:weight_count(hidden)], hidden)
+    w_rec = weights[weight_count(hidden):].reshape(hidden, hidden)
+    units = [len(INPUT_VALUES) + len(OUTPUT_VALUES) + j for j in range(hidden)]
+    evals = [(units[j], "plain-tanh", "sum", float(b_in[j]), 1.0,
+              [(i, float(w)) for i, w in zip(INPUT_VALUES, w_in[j])] + [(u, float(w)) for u, w in zip(units, w_rec[j])])
+             for j in range(hidden)]
+    evals += [(out, "plain-tanh", "sum", float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
+              for o, out in enumerate(OUTPUT_VALUES)]
+    return pack(evals, units[-1] + 1)

@@ -24,7 +24,7 @@ decision at a time:
   weight)``, node by node; the rest 0.0.  :func:`check_network` refuses anything else.
 
 Activations (:data:`ACTIVATIONS`) and aggregations (:data:`AGGREGATIONS`) are
-neat-python's, written out so that the reference (this function, interpreted) and the
+neat-python's (and the plain ``tanh`` of the CMA-ES network), written out so that the reference (this function, interpreted) and the
 compiled kernel (the same source, compiled by :mod:`cga.scoring.fast.world`) compute
 the same floats (Python floats in the reference, so an overflow to infinity is silent,
 as in the kernel): both call the C library's ``tanh`` and ``exp``, as the library does
@@ -51,8 +51,9 @@ EVAL_FIELDS = 6
 #: The values of the inputs (S1 / 100, S3 / 100, bumper) and of the outputs (left, right).
 INPUT_VALUES = (0, 1, 2)
 OUTPUT_VALUES = (3, 4)
-#: Activation ids, as neat-python names them (``tanh`` is its ``tanh(2.5 z)``).
-ACTIVATIONS = ("tanh", "sigmoid", "relu", "identity")
+#: Activation ids, as neat-python names them (``tanh`` is its ``tanh(2.5 z)``), and
+#: ``plain-tanh``, ``tanh(z)``: the CMA-ES network's units (:mod:`cga.controllers.network`).
+ACTIVATIONS = ("tanh", "sigmoid", "relu", "identity", "plain-tanh")
 #: Aggregation ids, as neat-python names them.
 AGGREGATIONS = ("sum", "max")
 #: Python 3.12's ``sum()`` of floats is compensated (Neumaier); neat-python's ``sum`` aggregation is ``sum()``.
@@ -73,6 +74,8 @@ def _activation(kind: int, z: float) -> float:
         return 1.0 / (1.0 + math.exp(-_clamp(5.0 * z)))
     if kind == 2:
         return z if z > 0.0 else 0.0
+    if kind == 4:
+        return math.tanh(z)
     return z
 
 

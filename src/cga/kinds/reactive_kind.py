@@ -46,7 +46,7 @@ from cga.view.frontpage import RUN_REPLAY
 from cga.view.replay import Replay, replay_page, task_words
 from cga.world.robot import RobotModel
 
-__all__ = ["ReactiveKind", "Decode", "load_reactive", "REACTIVE_FORMAT", "REACTIVE_VERSION", "SINGLE_LOOP_KIND",
+__all__ = ["ReactiveKind", "Decode", "Networks", "same_networks", "load_reactive", "REACTIVE_FORMAT", "REACTIVE_VERSION", "SINGLE_LOOP_KIND",
            "SEGMENT_KIND"]
 
 #: ``best.json``'s format and version.
@@ -56,21 +56,30 @@ REACTIVE_VERSION = 1
 #: A method's batch ``(n, *shape)`` -> the evaluators' ``actions`` ``(n, states, longest, 3)``
 #: and ``lengths`` ``(n, states)``.
 Decode = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+#: A recurrent method's batch ``(n, *shape)`` -> its packed networks ``(n, NETWORK_SIZE)``
+#: (:mod:`cga.controllers.recurrent`).
+Networks = Callable[[np.ndarray], np.ndarray]
+
+
+def same_networks(batch: np.ndarray) -> np.ndarray:
+    """A batch that is packed networks already (recurrent NEAT's)."""
+    return batch
 
 
 @dataclass(frozen=True, slots=True)
 class _Decoded:
     """An evaluator of a method's batches: decode, then score (picklable, for workers);
-    a batch of recurrent networks is also their packed vectors."""
+    recurrent networks go beside the decoded arrays."""
 
     inner: Any
     decode: Decode
-    networks: bool = False
+    networks: Networks | None = None
 
     def __call__(self, batch: np.ndarray, keys: np.ndarray) -> Scores:
         batch = np.asarray(batch)
         actions, lengths = self.decode(batch)
-        return self.inner(actions, lengths, keys, batch if self.networks else None)  # type: ignore[no-any-return]
+        nets = None if self.networks is None else self.networks(batch)
+        return self.inner(actions, lengths, keys, nets)  # type: ignore[no-any-return]
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,28 +91,37 @@ class ReactiveKind:
         sensing: what the decoded controllers read.
         decode: a batch of the method's arrays -> the evaluators' arrays (module-level
             or a frozen dataclass's method, so that it goes to worker processes).
+        networks: for ``Sensing.RECURRENT``, a batch -> its packed networks (likewise
+            picklable); None otherwise.
+
+    Raises:
+        ValueError: for recurrent sensing without ``networks``, or ``networks`` without it.
     """
 
     name: str
     sensing: Sensing
     decode: Decode
+    networks: Networks | None = None
+
+    def __post_init__(self) -> None:
+        if (self.networks is None) == (self.sensing is Sensing.RECURRENT):
+            raise ValueError("a recurrent kind, and only one, says how its batches become networks")
 
     def controller(self, array: np.ndarray) -> ReactiveController:
         """One of the method's arrays as a :class:`ReactiveController`."""
         actions, lengths = self.decode(np.asarray(array)[None])
-        network = np.asarray(array) if self.sensing is Sensing.RECURRENT else None
+        network = None if self.networks is None else self.networks(np.asarray(array)[None])[0]
         return ReactiveController(self.sensing, actions[0], lengths[0], network)
 
     def evaluator(self, trials: Trials, *, evaluator: str = "fast", threads: int = 1,
                   memo: bool = True) -> Evaluate:
         """The compiled evaluator (``"fast"``; there is no memo for these) or the reference."""
-        networks = self.sensing is Sensing.RECURRENT
         if evaluator == "fast":
             from cga.scoring.fast.evaluator import ReactiveEvaluator
 
-            return _Decoded(ReactiveEvaluator(trials, self.sensing, threads=threads), self.decode, networks)
+            return _Decoded(ReactiveEvaluator(trials, self.sensing, threads=threads), self.decode, self.networks)
         if evaluator == "reference":
-            return _Decoded(ReactiveReferenceEvaluator(trials, self.sensing), self.decode, networks)
+            return _Decoded(ReactiveReferenceEvaluator(trials, self.sensing), self.decode, self.networks)
         raise ValueError(f"unknown evaluator {evaluator!r} (choose from fast, reference)")
 
     def reference_fitness(self, controller: np.ndarray, trials: Trials, key: int) -> float:

@@ -28,6 +28,13 @@ implementation) searches the ``6 * hidden + 2`` weights of the network of
 
 Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay of ask and tell
 with the recorded scores).
+
+**Recurrent** (issue 24, :class:`RecurrentCMAESMethod`, ``cma-es-recurrent``): the same
+search on the weights of the recurrent network of
+:func:`cga.controllers.network.recurrent_network` (each hidden unit also reads every
+hidden unit's previous value: ``6 * hidden + 2 + hidden ** 2`` weights, 42 for 4 units,
+and the library's default population 4 + floor(3 ln 42) = 15); a batch of weights becomes
+packed networks (:func:`networks`), which the evaluators step at each decision.
 """
 
 from __future__ import annotations
@@ -37,13 +44,15 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.network import tabulate, weight_count
+from cga.controllers.network import recurrent_network, recurrent_weight_count, tabulate, weight_count
 from cga.controllers.reactive import CONTROL_PERIOD_TICKS, check_period
-from cga.controllers.reactive import policy_arrays
+from cga.controllers.reactive import policy_arrays, recurrent_arrays
+from cga.controllers.recurrent import NETWORK_SIZE
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch
 
-__all__ = ["CMAESConfig", "CMAESMethod", "cma_es", "decode"]
+__all__ = ["CMAESConfig", "CMAESMethod", "cma_es", "decode", "RecurrentCMAESMethod", "recurrent_cma_es",
+           "decode_recurrent", "networks"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,11 +112,13 @@ class CMAESMethod(ReplayedSearch[CMAESConfig]):
     """
 
     dtype = np.float64
+    #: Whether the network has hidden-to-hidden links (:class:`RecurrentCMAESMethod`).
+    recurrent = False
 
     def _start(self) -> None:
         import cma  # type: ignore[import-untyped]
 
-        self.shape = (weight_count(self.config.hidden),)
+        self.shape = ((recurrent_weight_count if self.recurrent else weight_count)(self.config.hidden),)
         self._rng: np.random.Generator | None = None
         self._asked: list[np.ndarray] = []
         #: The descents so far (1 + the restarts), and the population of each.
@@ -163,3 +174,36 @@ def cma_es(settings: CMAESConfig, seed: np.random.SeedSequence, budget: int) -> 
     from dataclasses import replace
 
     return CMAESMethod(replace(settings, budget=budget), seed)
+
+
+class RecurrentCMAESMethod(CMAESMethod):
+    """CMA-ES over the weights of a recurrent network (:func:`cga.controllers.network.recurrent_network`)."""
+
+    recurrent = True
+
+    def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A batch of weights as the reactive evaluator's ``(actions, lengths)`` (its networks,
+        :func:`networks`, go beside them)."""
+        return decode_recurrent(self.config, batch)
+
+
+def decode_recurrent(settings: CMAESConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Weights ``(n, W)`` of recurrent networks as the reactive evaluator's ``(actions, lengths)``:
+    the 9 actions, each held ``settings.period``."""
+    return recurrent_arrays(len(batch), settings.period)
+
+
+def networks(settings: CMAESConfig, batch: np.ndarray) -> np.ndarray:
+    """Weights ``(n, W)`` of recurrent networks with ``settings.hidden`` units, packed:
+    ``(n, NETWORK_SIZE)``."""
+    out = np.empty((len(batch), NETWORK_SIZE))
+    for i, weights in enumerate(np.asarray(batch, dtype=np.float64)):
+        out[i] = recurrent_network(weights, settings.hidden)
+    return out
+
+
+def recurrent_cma_es(settings: CMAESConfig, seed: np.random.SeedSequence, budget: int) -> RecurrentCMAESMethod:
+    """The registry's factory: CMA-ES on a recurrent network with ``settings`` and ``budget`` evaluations."""
+    from dataclasses import replace
+
+    return RecurrentCMAESMethod(replace(settings, budget=budget), seed)

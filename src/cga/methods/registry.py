@@ -15,8 +15,8 @@ so the budget must be a multiple of its population), ``random-search``,
 ``one-plus-lambda``, ``novelty-search`` and ``map-elites``; the paper's GA on the
 chromosomes of Parker's earlier CGAs, ``single-loop-cga`` and ``segment-cga``
 (:mod:`cga.controllers.segments`); and on reactive controllers, ``cma-es`` (a network's
-weights), ``neat`` (a policy table's topology and weights) and ``neat-recurrent`` (a
-recurrent network's, run a step at each decision).  The ``budget`` of
+weights), ``neat`` (a policy table's topology and weights), and ``cma-es-recurrent`` and
+``neat-recurrent`` (a recurrent network's, run a step at each decision).  The ``budget`` of
 every method but the GAs' is the study's.  A method whose library is an optional
 extra names it, and a study that names the method says how to install it.
 """
@@ -36,12 +36,13 @@ from cga.config import build
 from cga.kinds.kind import ControllerKind
 from cga.kinds.machine_code import MACHINE_CODE_KIND
 from cga.controllers.reactive import Sensing
-from cga.kinds.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND, ReactiveKind
+from cga.kinds.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND, ReactiveKind, same_networks
 from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
 from cga.errors import InputError
 from cga.methods.ga import GAConfig
-from cga.methods.cma_es import CMAESConfig, CMAESMethod
+from cga.methods.cma_es import CMAESConfig, CMAESMethod, RecurrentCMAESMethod, decode_recurrent
 from cga.methods.cma_es import decode as decode_weights
+from cga.methods.cma_es import networks as recurrent_weights
 from cga.methods.cyclic_ga import CyclicGAMethod
 from cga.methods.evolution_strategy import OnePlusLambda, OnePlusLambdaConfig
 from cga.methods.map_elites import MapElites, MapElitesConfig
@@ -165,14 +166,21 @@ def _table_kind(settings: NEATConfig) -> ReactiveKind:
     return ReactiveKind("policy-table", Sensing.READING, partial(decode_tables, settings))
 
 
+def _recurrent_network_kind(settings: CMAESConfig) -> ReactiveKind:
+    return ReactiveKind("recurrent-weights", Sensing.RECURRENT, partial(decode_recurrent, settings),
+                        partial(recurrent_weights, settings))
+
+
 def _recurrent_kind(settings: RecurrentNEATConfig) -> ReactiveKind:
-    return ReactiveKind("recurrent-network", Sensing.RECURRENT, partial(decode_networks, settings))
+    return ReactiveKind("recurrent-network", Sensing.RECURRENT, partial(decode_networks, settings), same_networks)
 
 
 # Neuroevolution (§I): a reactive network's weights by CMA-ES, its topology and weights by NEAT,
-# and a recurrent network's by NEAT (issue 24: a network with memory).
+# and a recurrent network's by either (issue 24: a network with memory).
 register_method(MethodEntry("cma-es", CMAESConfig, _own_budget, CMAESMethod, _network_kind, ("budget",), ("cma",)))
 register_method(MethodEntry("neat", NEATConfig, _own_budget, NEATMethod, _table_kind, ("budget",), ("neat",)))
+register_method(MethodEntry("cma-es-recurrent", CMAESConfig, _own_budget, RecurrentCMAESMethod, _recurrent_network_kind,
+                            ("budget",), ("cma",)))
 register_method(MethodEntry("neat-recurrent", RecurrentNEATConfig, _own_budget, RecurrentNEATMethod, _recurrent_kind,
                             ("budget",), ("neat",)))
 # Methods of the field for deceptive tasks (issue 24): the paper's GA selecting on novelty

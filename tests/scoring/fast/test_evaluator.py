@@ -291,7 +291,7 @@ def _random_networks(rng: np.random.Generator, n: int) -> np.ndarray:
         for target in targets[: int(rng.integers(1, len(targets) + 1))]:
             links = [(int(rng.integers(0, nodes)), float(rng.choice([0.0, 1.0, rng.normal(0.0, 3.0)])))
                      for _ in range(int(rng.integers(0, 5)))]
-            evals.append((target, str(rng.choice(ACTIVATIONS, p=[0.55, 0.15, 0.15, 0.15])), str(rng.choice(AGGREGATIONS)),
+            evals.append((target, str(rng.choice(ACTIVATIONS, p=[0.4, 0.15, 0.15, 0.15, 0.15])), str(rng.choice(AGGREGATIONS)),
                           float(rng.normal(0.0, 1.0)), float(rng.choice([1.0, rng.normal(1.0, 0.5)])), links))
         nets[i] = pack(evals, nodes)
     return nets
