@@ -90,8 +90,8 @@ def test_a_copied_cell_program_replays_in_its_stamped_task(quick_study, capsys, 
 def test_every_cell_works_with_verify_export_view_and_robustness(quick_study, capsys, tmp_path) -> None:
     """Item 7: machine code and the single-loop and segment controllers verify and export
     (issue 23); a network's cell exports to NXC, and its NQC export and verify say in
-    one line why not (exit 2); every cell's replay page is written and robustness runs
-    on each."""
+    one line why not (exit 2); a recurrent network's cell (issue 24) says so for every
+    target; every cell's replay page is written and robustness runs on each."""
     for cell in _cells(quick_study):
         record = json.loads((cell / "run.json").read_text())
         if record["kind"] in ("machine-code", "single-loop", "segment-per-state"):
@@ -99,6 +99,11 @@ def test_every_cell_works_with_verify_export_view_and_robustness(quick_study, ca
             assert status == 0 and "agree" in out, (cell, out, err)
             status, out, err = _run(["export", str(cell)], capsys)
             assert status == 0 and "task main()" in out, (cell, err)
+        elif record["kind"].startswith("recurrent-"):   # issue 24: no brick runs a recurrent network yet
+            for args in (["export"], ["verify"], ["export", "--target", "nxc"], ["export", "--target", "pybricks"]):
+                status, out, err = _run([args[0], str(cell), *args[1:]], capsys)
+                assert status == 2 and err.count("\n") == 1 and "recurrent network has no export" in err, (cell, err)
+                assert "Traceback" not in err and out == ""
         else:
             for command in ("export", "verify"):
                 status, out, err = _run([command, str(cell)], capsys)
