@@ -135,14 +135,17 @@ def activate(net: np.ndarray, previous: np.ndarray, current: np.ndarray, s1: int
 
 
 def _whole(value: float, low: int, high: int) -> bool:
-    return bool(math.isfinite(value) and value == int(value) and low <= value <= high)
+    """Whether a finite Python float is a whole number in ``low..high``."""
+    return value == int(value) and low <= value <= high
 
 
 def check_network(net: np.ndarray) -> np.ndarray:
     """``net`` as a read-only float64 vector of :data:`NETWORK_SIZE`, after checking that it
     is a packed network: whole counts that fit, every target a node past the inputs
     and evaluated once, every source a node, known activations and aggregations, finite
-    weights, biases and responses, and zeros past the last link.
+    weights, biases and responses, and zeros past the last link.  The evaluators check
+    every network of every batch (the kernel trusts its indices), so the fields are read
+    once as Python floats (about 30 us a network).
 
     Raises:
         ValueError: naming what is wrong.
@@ -152,26 +155,27 @@ def check_network(net: np.ndarray) -> np.ndarray:
         raise ValueError(f"a packed network has {NETWORK_SIZE} values, got shape {net.shape}")
     if not np.isfinite(net).all():
         raise ValueError("a packed network holds only finite values")
-    nodes, evaluated, links = net[:HEADER]
+    nodes, evaluated, links = net[:HEADER].tolist()
     if not _whole(nodes, 5, NETWORK_SIZE) or not _whole(evaluated, 0, NETWORK_SIZE) \
             or not _whole(links, 0, NETWORK_SIZE):
         raise ValueError("a packed network's header is its whole numbers of values (at least 5), "
                          "evaluated nodes and links")
-    end = HEADER + EVAL_FIELDS * int(evaluated) + 2 * int(links)
+    first_link = HEADER + EVAL_FIELDS * int(evaluated)
+    end = first_link + 2 * int(links)
     if end > NETWORK_SIZE:
         raise ValueError(f"the network needs {end} values, more than {NETWORK_SIZE}")
-    rows = net[HEADER:HEADER + EVAL_FIELDS * int(evaluated)].reshape(-1, EVAL_FIELDS)
-    pairs = net[HEADER + EVAL_FIELDS * int(evaluated):end].reshape(-1, 2)
+    fields = net[HEADER:first_link].tolist()
+    targets, activations, aggregations, counts = (fields[k::EVAL_FIELDS] for k in range(4))
     top = int(nodes) - 1
-    if not all(_whole(t, len(INPUT_VALUES), top) for t in rows[:, 0]) or len(set(rows[:, 0].tolist())) != len(rows):
+    if not all(_whole(t, len(INPUT_VALUES), top) for t in targets) or len(set(targets)) != len(targets):
         raise ValueError("every evaluated node is a node past the inputs, evaluated once")
-    if not all(_whole(a, 0, len(ACTIVATIONS) - 1) for a in rows[:, 1]) \
-            or not all(_whole(a, 0, len(AGGREGATIONS) - 1) for a in rows[:, 2]):
+    if not all(_whole(a, 0, len(ACTIVATIONS) - 1) for a in activations) \
+            or not all(_whole(a, 0, len(AGGREGATIONS) - 1) for a in aggregations):
         raise ValueError(f"activations are ids 0..{len(ACTIVATIONS) - 1} ({', '.join(ACTIVATIONS)}), "
                          f"aggregations 0..{len(AGGREGATIONS) - 1} ({', '.join(AGGREGATIONS)})")
-    if not all(_whole(n, 0, NETWORK_SIZE) for n in rows[:, 3]) or int(rows[:, 3].sum()) != int(links):
+    if not all(_whole(n, 0, NETWORK_SIZE) for n in counts) or int(sum(counts)) != int(links):
         raise ValueError("the evaluated nodes' link counts must add up to the header's links")
-    if not all(_whole(s, 0, top) for s in pairs[:, 0]):
+    if not all(_whole(source, 0, top) for source in net[first_link:end:2].tolist()):
         raise ValueError("every link's source is a node of the network")
     if net[end:].any():
         raise ValueError("a packed network is 0.0 past its last link")

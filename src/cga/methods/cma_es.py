@@ -46,13 +46,13 @@ import numpy as np
 
 from cga.controllers.network import recurrent_network, recurrent_weight_count, tabulate, weight_count
 from cga.controllers.reactive import CONTROL_PERIOD_TICKS, check_period
-from cga.controllers.reactive import policy_arrays, recurrent_arrays
+from cga.controllers.reactive import policy_arrays
 from cga.controllers.recurrent import NETWORK_SIZE
 from cga.methods.method import PAPER_BUDGET, check_budget
-from cga.methods.replayed import ReplayedSearch
+from cga.methods.replayed import ReplayedSearch, decode_recurrent
 
 __all__ = ["CMAESConfig", "CMAESMethod", "cma_es", "decode", "RecurrentCMAESMethod", "recurrent_cma_es",
-           "decode_recurrent", "networks"]
+           "networks"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -185,12 +185,6 @@ class RecurrentCMAESMethod(CMAESMethod):
         """A batch of weights as the reactive evaluator's ``(actions, lengths)`` (its networks,
         :func:`networks`, go beside them)."""
         return decode_recurrent(self.config, batch)
-
-
-def decode_recurrent(settings: CMAESConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Weights ``(n, W)`` of recurrent networks as the reactive evaluator's ``(actions, lengths)``:
-    the 9 actions, each held ``settings.period``."""
-    return recurrent_arrays(len(batch), settings.period)
 
 
 def networks(settings: CMAESConfig, batch: np.ndarray) -> np.ndarray:

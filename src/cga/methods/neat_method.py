@@ -57,16 +57,15 @@ from typing import Any
 import numpy as np
 
 from cga.controllers.network import INPUTS, OUTPUTS, READINGS, actions_of
-from cga.controllers.reactive import (CONTROL_PERIOD_TICKS, STATES, Sensing, check_period, policy_arrays,
-                                      recurrent_arrays)
+from cga.controllers.reactive import CONTROL_PERIOD_TICKS, STATES, Sensing, check_period, policy_arrays
 from cga.controllers.recurrent import AGGREGATIONS as RECURRENT_AGGREGATIONS
 from cga.controllers.recurrent import INPUT_VALUES, NETWORK_SIZE, OUTPUT_VALUES, pack
 from cga.methods.method import PAPER_BUDGET, check_budget
-from cga.methods.replayed import ReplayedSearch
+from cga.methods.replayed import ReplayedSearch, decode_recurrent
 
 __all__ = ["NEATConfig", "NEATMethod", "neat_method", "decode", "config_text", "tabulate_network", "private_random",
            "ACTIVATIONS", "AGGREGATIONS", "RecurrentNEATConfig", "RecurrentNEATMethod", "recurrent_neat_method",
-           "decode_networks", "pack_network"]
+           "pack_network"]
 
 _Array = np.ndarray
 
@@ -421,13 +420,7 @@ class RecurrentNEATMethod(NEATMethod):
     def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A batch of packed networks as the reactive evaluator's ``(actions, lengths)`` (the
         networks themselves go beside them)."""
-        return decode_networks(self.config, batch)
-
-
-def decode_networks(settings: NEATConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Packed networks ``(n, NETWORK_SIZE)`` as the reactive evaluator's ``(actions, lengths)``:
-    the 9 actions, each held ``settings.period``."""
-    return recurrent_arrays(len(batch), settings.period)
+        return decode_recurrent(self.config, batch)
 
 
 def recurrent_neat_method(settings: RecurrentNEATConfig, seed: np.random.SeedSequence, budget: int) -> RecurrentNEATMethod:

@@ -40,17 +40,18 @@ from cga.kinds.reactive_kind import SEGMENT_KIND, SINGLE_LOOP_KIND, ReactiveKind
 from cga.controllers.segments import SEGMENT_PER_STATE, SINGLE_LOOP
 from cga.errors import InputError
 from cga.methods.ga import GAConfig
-from cga.methods.cma_es import CMAESConfig, CMAESMethod, RecurrentCMAESMethod, decode_recurrent
+from cga.methods.cma_es import CMAESConfig, CMAESMethod, RecurrentCMAESMethod
 from cga.methods.cma_es import decode as decode_weights
 from cga.methods.cma_es import networks as recurrent_weights
 from cga.methods.cyclic_ga import CyclicGAMethod
 from cga.methods.evolution_strategy import OnePlusLambda, OnePlusLambdaConfig
 from cga.methods.map_elites import MapElites, MapElitesConfig
 from cga.methods.method import Method
-from cga.methods.neat_method import NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod, decode_networks
+from cga.methods.neat_method import NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod
 from cga.methods.neat_method import decode as decode_tables
 from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig
 from cga.methods.random_search import RandomSearch, RandomSearchConfig
+from cga.methods.replayed import decode_recurrent
 
 __all__ = ["MethodEntry", "METHODS", "register_method", "method_entry", "method_settings", "PAPER_METHOD"]
 
@@ -172,7 +173,7 @@ def _recurrent_network_kind(settings: CMAESConfig) -> ReactiveKind:
 
 
 def _recurrent_kind(settings: RecurrentNEATConfig) -> ReactiveKind:
-    return ReactiveKind("recurrent-network", Sensing.RECURRENT, partial(decode_networks, settings), same_networks)
+    return ReactiveKind("recurrent-network", Sensing.RECURRENT, partial(decode_recurrent, settings), same_networks)
 
 
 # Neuroevolution (§I): a reactive network's weights by CMA-ES, its topology and weights by NEAT,

@@ -20,14 +20,16 @@ so far), but not told to the optimizer, which the run leaves there.
 from __future__ import annotations
 
 from abc import abstractmethod
+from typing import Any
 
 import numpy as np
 
+from cga.controllers.reactive import recurrent_arrays
 from cga.methods.checkpoint import State, scores_arrays, scores_from_arrays
 from cga.methods.ga import GenerationRecord, Scores
 from cga.methods.method import C, IncumbentSearch, best_so_far
 
-__all__ = ["ReplayedSearch"]
+__all__ = ["ReplayedSearch", "decode_recurrent"]
 
 
 class ReplayedSearch(IncumbentSearch[C]):
@@ -105,3 +107,10 @@ class ReplayedSearch(IncumbentSearch[C]):
             start += size
         if (self.generation, self.evaluations) != (int(arrays["generation"]), int(arrays["evaluations"])):
             raise ValueError("the replayed run does not end where the checkpoint does")
+
+
+def decode_recurrent(settings: Any, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A batch of ``n`` recurrent networks (recurrent NEAT's packed vectors, or recurrent
+    CMA-ES's weights) as the reactive evaluator's ``(actions, lengths)``: the 9 actions,
+    each held ``settings.period``; the networks themselves go beside them."""
+    return recurrent_arrays(len(batch), settings.period)
