@@ -117,7 +117,6 @@ def _add_experiment_options(p: argparse.ArgumentParser) -> None:
                    help="run on a Dask cluster (pip install 'cga[dask]'); see docs/cluster.md")
     p.add_argument("--resume", metavar="DIR", type=Path,
                    help="continue the interrupted experiment in DIR, with the settings it was started with")
-    p.add_argument("--force", action="store_true", help="replace a finished results folder given with --out")
 
 
 def _command(sub: argparse._SubParsersAction, name: str, summary: str, one: str) -> argparse.ArgumentParser:  # type: ignore[type-arg]
@@ -156,7 +155,6 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="results folder (default results/sweep-seed<S>-<time>-<process id>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", action="store_true", help="continue the interrupted sweep in --out")
-    p.add_argument("--force", action="store_true", help="replace a finished sweep folder given with --out")
 
     p = _command(sub, "compare", "A study: methods x tasks x runs at one budget, and its report (issue 12).",
                  _RUN_FAILED)
@@ -397,7 +395,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     with open_executor(1, args.scheduler) as executor:
         runs, baselines = reproduce(config, out, workers=max(1, args.workers),
                                     progress=_progress(args.quiet, "reproduce"), executor=executor,
-                                    resume=args.resume is not None, force=args.force, memo=not args.no_memo,
+                                    resume=args.resume is not None, memo=not args.no_memo,
                                     tally=tally)
     wall = time.perf_counter() - t0
     print((out / "summary.md").read_text())
@@ -420,7 +418,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     with open_executor(1, args.scheduler) as executor:
         run_sweep(sweep, out, workers=max(1, args.workers),
                   progress=_progress(args.quiet, f"sweep of {count(len(sweep.points), 'point')}"), executor=executor,
-                  resume=args.resume, force=args.force)
+                  resume=args.resume)
     print((out / "sweep.md").read_text())
     print(f"results in {out}")
     return 0
@@ -445,7 +443,7 @@ def _cmd_evolve(args: argparse.Namespace) -> int:
                        tasks=(args.task,) if args.task else None, runs=1)
     name = (config.layouts or config.tasks)[0]
     out = _results_folder(args, config.seed, "evolve")
-    taken, arenas = open_folder(config, out, EVOLVE, resume=args.resume is not None, force=args.force)
+    taken, arenas = open_folder(config, out, EVOLVE, resume=args.resume is not None)
     taken.take()
     atomic_write_text(out / "settings.toml", to_toml(config))
     bar = Progress(config.ga.generations + 1, "evolve", enabled=not args.quiet)

@@ -84,22 +84,24 @@ def test_different_seeds_give_different_results(tmp_path) -> None:
 
 # ---------------------------------------------------------------- worker faults
 
-def test_force_replaces_a_finished_experiment(tmp_path) -> None:
+def test_a_finished_experiment_is_refused_on_the_command_line_and_a_foreign_folder_untouched(tmp_path) -> None:
     from cga.cli import main
 
     out = tmp_path / "out"
     args = ["reproduce", "--runs", "1", "--layouts", "1", "--generations", "1", "--population", "8",
             "--baseline", "0", "--out", str(out), "--quiet", "--workers", "1"]
     assert main(args) == 0
-    assert main(args) == 2                     # never overwritten without --force
-    (out / "marker").write_text("old")
-    assert main(args + ["--force"]) == 0
-    assert not (out / "marker").exists() and (out / "summary.csv").exists()
+    before = _hashes(out)
+    assert main(args) == 2                     # never overwritten
+    with pytest.raises(SystemExit) as exc:
+        main(args + ["--force"])               # there is no --force
+    assert exc.value.code == 2
+    assert _hashes(out) == before
     other = tmp_path / "notours"
     other.mkdir()
     (other / "summary.csv").write_text("x")
-    assert main(args[:-5] + ["--out", str(other), "--quiet", "--workers", "1", "--force"]) == 2
-    assert (other / "summary.csv").exists()    # a folder cga did not write is never removed
+    assert main(args[:-5] + ["--out", str(other), "--quiet", "--workers", "1"]) == 2
+    assert (other / "summary.csv").read_text() == "x"    # a folder cga did not write is never touched
 
 
 def test_output_paths_stay_inside_the_results_folder(tmp_path) -> None:

@@ -84,7 +84,7 @@ def test_commands_refuse_each_others_folders_and_write_nothing(tmp_path, capsys)
     before = {f: _hashes(f) for f in (rep, evo, swp)}
     # (a finished folder of another kind: no --resume to suggest, issue 20 item 13)
     _refused(["evolve", "--resume", str(rep), "--quiet"], capsys, "'reproduce'", "finished",
-             "only --force of its own command replaces it")
+             "no command changes it")
     _refused(["evolve", *SMALL, "--out", str(rep)], capsys, "'reproduce'", "never mixed")
     _refused(["reproduce", "--resume", str(evo), "--quiet"], capsys, "'evolve'")
     _refused([*REPRO, "--out", str(evo)], capsys, "'evolve'")
@@ -92,7 +92,10 @@ def test_commands_refuse_each_others_folders_and_write_nothing(tmp_path, capsys)
     _refused(["sweep", str(sweep), "--out", str(evo), "--quiet"], capsys, "'evolve'")
     _refused(["reproduce", "--resume", str(swp), "--quiet"], capsys, "'sweep'")
     _refused(["reproduce", "--resume", str(swp / "point-001"), "--quiet"], capsys, "'sweep-point'")
-    _refused(["evolve", "--force", *SMALL, "--out", str(rep)], capsys, "'reproduce'")
+    for command in (["evolve", *SMALL], REPRO, ["sweep", str(sweep), "--quiet"]):   # no --force to overwrite one
+        with pytest.raises(SystemExit) as exc:
+            main([*command, "--out", str(rep), "--force"])
+        assert exc.value.code == 2 and "unrecognized arguments: --force" in capsys.readouterr().err
     assert {f: _hashes(f) for f in (rep, evo, swp)} == before
     for name in ("rep", "evo", "swp"):
         assert (tmp_path / name / "cga-folder.json").is_file()
@@ -278,13 +281,15 @@ def test_a_kill_inside_the_marker_write_leaves_a_folder_that_starts_afresh(tmp_p
     assert sorted(p.name for p in out.iterdir()) == ["cga-folder.json"]
 
 
-def test_force_replaces_a_finished_folder_of_its_kind_in_one_step(tmp_path, capsys) -> None:
+def test_a_finished_folder_of_its_own_kind_is_refused_whatever_the_settings(tmp_path, capsys) -> None:
+    """No command overwrites a finished run (there is no --force): the same command with
+    other settings is refused in one line that says how to run it again, and no byte changes."""
     out = tmp_path / "evo"
     assert main(["evolve", *SMALL, "--out", str(out)]) == 0
-    (out / "extra.txt").write_text("old")
-    assert main(["evolve", *SMALL, "--seed", "3", "--out", str(out), "--force"]) == 0
-    assert not (out / "extra.txt").exists() and "seed = 3" in (out / "settings.toml").read_text()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["evo"]     # nothing left beside it
+    before = _hashes(out)
+    _refused(["evolve", *SMALL, "--seed", "3", "--out", str(out)], capsys, "finished results",
+             "never overwritten", "move or remove it yourself")
+    assert _hashes(out) == before and sorted(p.name for p in tmp_path.iterdir()) == ["evo"]
 
 
 def test_a_resumed_sweep_clears_what_a_kill_inside_its_own_writes_left(tmp_path) -> None:
@@ -342,7 +347,7 @@ def _argv(command: list[str], kind: str, mode: str, folder: Path) -> list[str]:
     if mode == "resume":
         return [kind, command[1], "--out", str(folder), "--resume", "--quiet", "--workers", "1"] \
             if kind in ("sweep", "compare") else [kind, "--resume", str(folder), "--quiet", "--workers", "1"]
-    return [*command, "--out", str(folder), *(["--force"] if mode == "force" else [])]
+    return [*command, "--out", str(folder)]
 
 
 _FINISHED = {"evolve": "index.html", "reproduce": "index.html", "sweep": "index.html", "compare": "index.html"}
@@ -363,9 +368,8 @@ def _identity(folder: Path) -> tuple[str, tuple[str, ...]]:
 def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_the_same_bytes(tmp_path) -> None:
     """Issue 9's property, with compare and a task file edited between steps (issue
     20): random sequences of evolve (a layout, a task), reproduce, sweep, compare,
-    --resume, --force and kill -9 against three folders.  A refused command exits 2
-    and changes no byte of any folder; no finished folder ever changes except by
-    --force; every finished folder equals the uninterrupted run of the command that
+    --resume and kill -9 against three folders.  A refused command exits 2
+    and changes no byte of any folder; no finished folder ever changes; every finished folder equals the uninterrupted run of the command that
     owns it with the task as it was when the folder was started; at the end every
     unfinished folder resumes to those bytes.  ``CGA_SEQUENCE_STEPS`` sets the
     number of commands (default 24), ``CGA_SEQUENCE_SEED`` the sequence (default 9009)."""
@@ -400,9 +404,7 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
         name = owner[folder][0] if folder in owner and rng.random() < 0.5 \
             else list(commands)[int(rng.integers(len(commands)))]
         kind, command = commands[name]
-        mode = ["fresh", "fresh", "resume", "force"][int(rng.integers(4))]
-        if kind == "compare" and mode == "force":
-            mode = "fresh"  # compare has no --force
+        mode = ["fresh", "fresh", "resume"][int(rng.integers(3))]
         mine = owner.get(folder)
         mine_kind = commands[mine[0]][0] if mine is not None else None
         finished = mine is not None and (folder / _FINISHED[mine_kind]).exists()
@@ -414,8 +416,6 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
             # compare reads the study file (and its task) again: only the version it began with goes on
             allowed = mine_kind == kind and not finished and (started or kind in ("sweep", "compare")) \
                 and (kind != "compare" or same_task)
-        elif mode == "force" and finished:
-            allowed = mine_kind == kind
         else:
             allowed = mine[0] == name and not finished and same_task
         before = {f: _hashes(f) if f.exists() else None for f in folders}
@@ -435,8 +435,8 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
             counts["killed inside a write"] += any(folder.rglob(".*.tmp"))
         else:
             assert proc.wait() == 0, (argv, proc.stderr.read().decode())
-        # Whose folder it is now: a fresh one, or one --force replaced, is the new
-        # command's once its marker is written; one killed before that is free.
+        # Whose folder it is now: a fresh one is the new command's once its marker
+        # is written; one killed before that is free.
         if (folder / "cga-folder.json").exists():
             owner[folder] = by_identity[_identity(folder)]
             assert owner[folder] in (mine, (name, version if name in _TASK_COMMANDS else 0))
@@ -504,7 +504,7 @@ def test_refusals_suggest_only_what_the_command_has(tmp_path, capsys) -> None:
     assert main(["compare", str(study), "--out", str(out), "--quiet", "--workers", "1"]) == 0
     before = _hashes(out)
     err = _refused(["compare", str(study), "--out", str(out), "--quiet"], capsys, "finished results")
-    assert "--force" not in err                               # compare has no --force
+    assert "--force" not in err                               # no command has a --force
     err = _refused(["evolve", *SMALL, "--out", str(out)], capsys, "kind 'study'", "it is finished")
     assert "--resume" not in err and "--force" not in err      # a finished study is neither resumed nor forced
     err = _refused(["evolve", "--resume", str(out)], capsys, "kind 'study'", "it is finished")

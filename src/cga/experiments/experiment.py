@@ -74,7 +74,7 @@ __all__ = [
 
 
 def open_folder(config: ExperimentConfig, out: Path, kind: FolderKind = REPRODUCE, resume: bool = False,
-                force: bool = False, look: bool = True, finished_ok: bool = False) -> tuple[Claim, dict[str, Arena]]:
+                look: bool = True, finished_ok: bool = False) -> tuple[Claim, dict[str, Arena]]:
     """Check that ``out`` may hold ``config``'s runs (:func:`cga.experiments.folder.claim`) and load
     every layout, writing nothing; the claim and the arenas, by layout name.
 
@@ -91,7 +91,7 @@ def open_folder(config: ExperimentConfig, out: Path, kind: FolderKind = REPRODUC
         else:
             files[layout] = None if resume or not Path(layout).is_file() else read_text_file(layout)
     tasks = {name: None if resume else to_toml(load_task(name)) for name in config.tasks}
-    taken = claim(Path(out), kind, to_toml(config), files, resume=resume, force=force, look=look,
+    taken = claim(Path(out), kind, to_toml(config), files, resume=resume, look=look,
                   finished_ok=finished_ok, tasks=tasks)
     arenas = {layout: load_layout(layout) if layout not in files else layout_from_text(taken.marker.layouts[layout], layout)
               for layout in config.layouts}
@@ -118,9 +118,9 @@ class Plan:
 
 
 def plan(config: ExperimentConfig, out: Path, kind: FolderKind = REPRODUCE, resume: bool = False,
-         force: bool = False, memo: bool = True) -> Plan:
+         memo: bool = True) -> Plan:
     """Check the folder (before writing anything), then :func:`plan_claimed`."""
-    return plan_claimed(config, *open_folder(config, out, kind, resume, force), memo=memo)
+    return plan_claimed(config, *open_folder(config, out, kind, resume), memo=memo)
 
 
 def plan_claimed(config: ExperimentConfig, taken: Claim, arenas: dict[str, Arena], memo: bool = True) -> Plan:
@@ -188,8 +188,7 @@ def execute(plans: Sequence[Plan], workers: int = 1,
 @holding
 def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
-              executor: Executor | None = None, resume: bool = False,
-              force: bool = False, memo: bool = True,
+              executor: Executor | None = None, resume: bool = False, memo: bool = True,
               tally: MemoTally | None = None) -> tuple[list[RunResult], list[BaselineResult]]:
     """The paper's protocol: every layout x every run, plus the random baselines.
 
@@ -204,7 +203,6 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
         executor: any ``concurrent.futures.Executor`` (a Dask cluster's) instead of
             local processes.
         resume: ``out`` must be an unfinished experiment; its recorded layouts are used.
-        force: a finished experiment in ``out`` is replaced.
         memo: let the fast evaluator reuse exact results (:mod:`cga.scoring.fast.memo`);
             the results are the same either way.
         tally: counts what the memo found (:class:`MemoTally`).
@@ -214,7 +212,7 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
             unfinished experiment with these settings and layouts
             (:func:`cga.experiments.folder.claim`).
     """
-    return execute([plan(config, out, REPRODUCE, resume, force, memo)], workers, progress, executor, tally)[0]
+    return execute([plan(config, out, REPRODUCE, resume, memo)], workers, progress, executor, tally)[0]
 
 
 def run_folder_default(root: Path, seed: int, what: str) -> Path:

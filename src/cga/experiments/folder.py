@@ -26,8 +26,9 @@ before anything else::
 
 :func:`claim` decides, before anything is written, whether a command may use a
 folder: only a folder that does not exist yet (or is empty), or an unfinished
-folder of the command's own kind started with the same settings and layouts;
-``--force`` also replaces a finished folder of its own kind.  Everything else is
+folder of the command's own kind started with the same settings and layouts.  A
+finished folder is never changed by any command (there is no ``--force``: to run it
+again, a user moves or removes it).  Everything else is
 refused with an :class:`~cga.errors.InputError` (one line, exit status 2).
 
 :meth:`Claim.take` then holds the folder: an exclusive ``flock`` of the folder itself
@@ -48,7 +49,6 @@ import functools
 import hashlib
 import json
 import os
-import shutil
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -82,7 +82,6 @@ class FolderKind:
         finished: the file whose presence marks a finished folder; it is written last.
         resume: how to continue an unfinished one, for messages (``{dir}`` is the folder).
             The same command given again, with the same ``--out``, continues it too.
-        force: the command has ``--force`` (which replaces a finished folder).
         locked: :meth:`Claim.take` locks the folder; False for a folder inside another
             kind's, whose lock holds it (a sweep's points).
     """
@@ -90,7 +89,6 @@ class FolderKind:
     name: str
     finished: str
     resume: str
-    force: bool = True
     locked: bool = True
 
     def resume_command(self, folder: Path) -> str:
@@ -121,8 +119,7 @@ SWEEP_POINT = register_kind(FolderKind("sweep-point", FRONT_PAGE,
                                        "cga sweep SWEEP.toml --out <the sweep's folder> --resume", locked=False))
 #: A study of ``cga compare`` (:mod:`cga.experiments.study`): finished once its front page is written, after its report.
 STUDY = register_kind(FolderKind("study", FRONT_PAGE, "cga compare STUDY.toml --out {dir} --resume "
-                                                      "(STUDY.toml: the study file, or {dir}/study.toml, its record)",
-                                 force=False))
+                                                      "(STUDY.toml: the study file, or {dir}/study.toml, its record)"))
 
 
 def sha256_text(text: str) -> str:
@@ -199,10 +196,9 @@ def _empty(folder: Path) -> bool:
 def next_step(folder: Path, kind: FolderKind) -> str:
     """What to do with ``folder``, a ``kind`` folder, for a message: how to continue it
     while it is unfinished, or that it is finished (never a ``--resume`` of a finished
-    folder, nor a ``--force`` for a command without one)."""
+    folder)."""
     if (Path(folder) / kind.finished).exists():
-        return f"it is finished ({kind.finished} is written)" + \
-            (", and only --force of its own command replaces it" if kind.force else "")
+        return f"it is finished ({kind.finished} is written), and no command changes it"
     return f"continue it with: {kind.resume_command(folder)}"
 
 
@@ -299,8 +295,6 @@ class Claim:
         folder: the results folder.
         marker: the marker it has or will have.
         fresh: nothing of it exists yet; :meth:`take` writes the marker.
-        replace: a finished folder of the same kind that ``--force`` replaces:
-            :meth:`take` removes it first.
         finished: the folder was finished when it was claimed (a sweep's point
             whose summary is written again).
     """
@@ -308,34 +302,21 @@ class Claim:
     folder: Path
     marker: Marker
     fresh: bool
-    replace: bool = False
     finished: bool = False
 
     def take(self) -> None:
         """Hold the folder (until the end of a :func:`holding` call, :func:`release`,
-        or the process), check that it is still as claimed, remove a replaced folder,
-        then write the marker first (atomically); in a folder that goes on, remove what
-        a kill inside a write left.
-
-        A replaced folder is first renamed away in one step (``.NAME.cga-replaced``
-        beside it), then deleted: a kill never leaves half of it in place.
+        or the process), check that it is still as claimed, then write the marker
+        first (atomically); in a folder that goes on, remove what a kill inside a write left.
 
         Raises:
             InputError: another command holds the folder, or changed it since
                 :func:`claim` looked (it began, went on or finished meanwhile).
         """
-        if self.replace:
-            self._hold(fresh=False, finished=True)
-            old = self.folder.with_name(f".{self.folder.name}.cga-replaced")
-            if old.exists():
-                shutil.rmtree(old)
-            self.folder.rename(old)
-            release(self.folder)  # the lock went with the renamed folder; the new one is held below
-            shutil.rmtree(old)
         self.folder.mkdir(parents=True, exist_ok=True)
-        self._hold(fresh=self.fresh or self.replace, finished=self.finished)
+        self._hold(fresh=self.fresh, finished=self.finished)
         remove_stray_temporaries(self.folder)
-        if self.fresh or self.replace:
+        if self.fresh:
             atomic_write_text(self.folder / MARKER, self.marker.to_json())
 
     def _hold(self, fresh: bool, finished: bool) -> None:
@@ -358,7 +339,7 @@ class Claim:
 
 
 def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, str | None] | None = None, *,
-          resume: bool = False, force: bool = False, look: bool = True, finished_ok: bool = False,
+          resume: bool = False, look: bool = True, finished_ok: bool = False,
           tasks: Mapping[str, str | None] | None = None) -> Claim:
     """May ``kind``'s command, with these settings and layouts, use ``folder``?
 
@@ -374,8 +355,7 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
             the recorded copy is used.  The paper's layouts 1, 2, 3 are left out.
         resume: ``--resume`` was given: the folder must be an unfinished ``kind``,
             and layouts come from the recorded copies, whatever the files hold now.
-        force: ``--force``: a finished folder of ``kind`` is replaced.
-        look: False when the folder is known to be fresh (inside a replaced sweep).
+        look: False when the folder is known to be fresh (inside a new sweep).
         finished_ok: a finished folder of ``kind`` with the same settings is continued
             (the points of a resumed sweep: their summaries are written again, with
             the same bytes).
@@ -417,11 +397,8 @@ def claim(folder: Path, kind: FolderKind, settings: str, layouts: Mapping[str, s
                                         f"{kind.name!r} ones; choose another --out "
                                         f"({next_step(folder, KINDS[marker.kind])})")
         if (folder / kind.finished).exists() and not finished_ok:
-            if force:
-                return Claim(folder, started_now(), fresh=False, replace=True)
-            raise InputError(where, "", f"holds finished results (kind {kind.name!r}); choose another --out"
-                                        + (" or add --force" if kind.force else "")
-                                        + " (results are never overwritten)")
+            raise InputError(where, "", f"holds finished results (kind {kind.name!r}); choose another --out "
+                                        "(results are never overwritten: to run it again, move or remove it yourself)")
     if marker.settings_sha256 != sha256_text(settings):
         raise InputError(where, "", f"holds unfinished results (kind {kind.name!r}) started with other settings; "
                                     "choose another --out (or continue it with its own settings: "

@@ -129,16 +129,16 @@ def load_sweep(path: str | Path) -> Sweep:
 @holding
 def run_sweep(sweep: Sweep, out: Path, workers: int = 1,
               progress: Callable[[int, int], Callable[[int], None]] | None = None,
-              executor: Executor | None = None, resume: bool = False, force: bool = False) -> Path:
+              executor: Executor | None = None, resume: bool = False) -> Path:
     """Run every point (reusing finished runs) and write the combined table.
 
     The sweep's folder and every point's folder and layouts are checked before
     anything is written (:func:`cga.experiments.folder.claim`): an unfinished sweep continues
-    only with ``resume`` and the same sweep file; ``force`` replaces a finished one.
+    only with ``resume`` and the same sweep file; a finished one is refused.
     """
     out = Path(out)
-    top = claim(out, SWEEP, sweep.text, resume=resume, force=force)
-    fresh = top.fresh or top.replace
+    top = claim(out, SWEEP, sweep.text, resume=resume)
+    fresh = top.fresh
     checked = [open_folder(cfg, out / f"point-{i + 1:03d}", SWEEP_POINT, look=not fresh, finished_ok=True)
                for i, cfg in enumerate(sweep.points)]
     top.take()
