@@ -286,6 +286,9 @@ def _check_writable(path: str, flag: str) -> None:
     command is checked so before any is written."""
     import tempfile
 
+    from cga.experiments.folder import outside_results
+
+    outside_results(path)
     target = Path(path)
     if target.is_dir():
         raise InputError(path, "", f"is a folder; {flag} names the file to write")
@@ -506,7 +509,11 @@ def _emit(text: str, output: str | None) -> None:
 
 @contextmanager
 def _writing(path: str) -> Iterator[None]:
-    """A file the user named that cannot be written is bad input naming it (exit 2)."""
+    """A file the user named that cannot be written, or that lies in a results folder, is bad
+    input naming it (exit 2)."""
+    from cga.experiments.folder import outside_results
+
+    outside_results(path)
     try:
         yield
     except OSError as exc:
@@ -796,7 +803,8 @@ def _cmd_view(args: argparse.Namespace) -> int:
     replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key, noise=rec.noise, walls=rec.walls)
     if rec.task is not None:
         replay = replace(replay, task=task_words(rec.task.name, rec.evaluated_in, rec.replay().fitness))
-    atomic_write_text(out, replay_page(title, rec.arena, rec.robot, [replay]))
+    with _writing(str(out)):
+        atomic_write_text(out, replay_page(title, rec.arena, rec.robot, [replay]))
     print(f"wrote {out}")
     return 0
 
@@ -834,6 +842,9 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         return _calibrate_measured(args)
     try:
         if args.programs:
+            from cga.experiments.folder import outside_results
+
+            outside_results(args.programs)
             programs = calibration_programs(args.spin_wait, args.straight_wait)
             args.programs.mkdir(parents=True, exist_ok=True)
             for name, text in programs.items():
@@ -902,8 +913,12 @@ def _results_folder(args: argparse.Namespace, seed: int, what: str) -> Path:
     kept in ``args.results`` for the messages of :func:`_what_is_kept`."""
     from cga.experiments.experiment import run_folder_default
 
+    from cga.experiments.folder import outside_results
+
     resume = args.resume if isinstance(args.resume, Path) else None
     args.results = resume or args.out or run_folder_default(Path("results"), seed, what)
+    if not args.resume:
+        outside_results(args.results, itself=False)   # the folder itself is claimed (cga.experiments.folder.claim)
     return args.results
 
 

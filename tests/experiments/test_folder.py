@@ -281,6 +281,30 @@ def test_a_kill_inside_the_marker_write_leaves_a_folder_that_starts_afresh(tmp_p
     assert sorted(p.name for p in out.iterdir()) == ["cga-folder.json"]
 
 
+def test_no_file_a_user_names_is_written_inside_a_results_folder(tmp_path, capsys) -> None:
+    """Every output a user names (-o, --plot, --trajectory, --programs, a new --out) that lies in a
+    results folder, finished or not, is refused in one line naming it, before a byte is written."""
+    run = tmp_path / "evo"
+    assert main(["evolve", *SMALL, "--out", str(run)]) == 0
+    unfinished = tmp_path / "unf"
+    unfinished.mkdir()
+    (unfinished / "cga-folder.json").write_text((run / "cga-folder.json").read_text())
+    before = {f: _hashes(f) for f in (run, unfinished)}
+    for inside in (run, run / "deeper", unfinished):
+        for argv in (["simulate", str(run), "--trajectory", str(inside / "t.csv")],
+                     ["simulate", str(run), "--plot", str(inside / "t.png")],
+                     ["view", str(run), "--seed", "3", "-o", str(inside / "other.html")],
+                     ["export", str(run), "--check-trials", "0", "-o", str(inside / "p.nqc")],
+                     ["robustness", str(run), "--task", "noisy", "--trials", "2", "--plot", str(inside / "r.png")],
+                     ["calibrate", "--programs", str(inside / "programs")],
+                     ["evolve", *SMALL, "--out", str(inside / "nested")]):
+            _refused(argv, capsys, "is inside the cga results folder", str(argv[-1]))
+    assert {f: _hashes(f) for f in (run, unfinished)} == before
+    assert not (run / "deeper").exists()
+    assert main(["simulate", str(run), "--trajectory", str(tmp_path / "t.csv")]) == 0   # outside it: written
+    assert (tmp_path / "t.csv").is_file()
+
+
 def test_a_finished_folder_of_its_own_kind_is_refused_whatever_the_settings(tmp_path, capsys) -> None:
     """No command overwrites a finished run (there is no --force): the same command with
     other settings is refused in one line that says how to run it again, and no byte changes."""

@@ -67,7 +67,7 @@ R = TypeVar("R")
 
 __all__ = ["MARKER", "FolderKind", "KINDS", "register_kind", "REPRODUCE", "EVOLVE", "SWEEP", "SWEEP_POINT",
            "STUDY", "Marker", "read_marker", "sha256_text", "Claim", "claim", "release", "holding",
-           "next_step", "expect_kind"]
+           "next_step", "expect_kind", "outside_results"]
 
 MARKER = "cga-folder.json"
 _VERSION = 1
@@ -153,6 +153,23 @@ class Marker:
         if self.tasks:
             data["tasks"] = copies(self.tasks)
         return json.dumps(data, indent=1) + "\n"
+
+
+def outside_results(path: Path | str, itself: bool = True) -> None:
+    """Refuse a path the user named for a file or folder a command writes (``-o``, ``--plot``,
+    ``--trajectory``, ``--programs``, a new ``--out``'s parent) where it lies in a cga results
+    folder: ``path`` itself (unless ``itself`` is False: a results folder's own ``--out``, which
+    :func:`claim` decides on) or a folder above it holds a marker.  Only a folder's own command
+    writes in it, so no command, however misused, changes a finished run.
+
+    Raises:
+        InputError: naming the path and the results folder it is in.
+    """
+    here = Path(path).resolve()
+    for folder in (here, *here.parents) if itself else here.parents:
+        if (folder / MARKER).is_file():
+            raise InputError(str(path), "", f"is inside the cga results folder {folder}, which only the command "
+                                            "that made it writes; choose a path outside it")
 
 
 def read_marker(folder: Path) -> Marker | None:
