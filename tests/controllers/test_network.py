@@ -3,13 +3,16 @@ recurrent form is its equations."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
-from cga.controllers.network import (READINGS, THRESHOLD, act, action_index, motor_sign, recurrent_network,
-                                     recurrent_weight_count, tabulate, weight_count)
+from cga.controllers.network import (GUARD, READINGS, THRESHOLD, WEIGHT_BOUND, act, action_index, motor_sign,
+                                     policy_networks, recurrent_network, recurrent_weight_count, tabulate, undecided,
+                                     weight_count)
 from cga.controllers.reactive_executor import NetworkStep
-from cga.controllers.recurrent import activate
+from cga.controllers.recurrent import activate, check_network, forward
 from cga.controllers.reactive import MOTOR_SIGNS, STATES, Sensing, state_of
 
 
@@ -110,3 +113,40 @@ def test_a_self_loop_on_a_hidden_unit_holds_a_bump() -> None:
     step = NetworkStep(recurrent_network(w, hidden))
     picked = [step(50, 50, bumped) for bumped in [False] * 3 + [True] + [False] * 10]
     assert picked[0] == action_index(1, 1) and picked[-1] == action_index(-1, 1)
+
+
+@pytest.mark.parametrize("hidden", [1, 4])
+def test_a_policy_network_read_forward_picks_the_tables_action_on_every_state(hidden: int) -> None:
+    """What the kernel reads at each decision (issue 24): the packed feed-forward network
+    of each weight vector picks its table's action on all 20,402 states, outside the guard
+    (the tanh is the C library's, the table's NumPy's); and the two tanh do differ."""
+    rng = np.random.default_rng(30 + hidden)
+    weights = rng.normal(0.0, 3.0, (2, weight_count(hidden)))
+    nets, usable = policy_networks(weights, hidden)
+    assert usable.all() and nets.shape == (2, 4096)
+    tables = tabulate(weights, hidden)
+    guarded = 0
+    for n in range(2):
+        check_network(nets[n])
+        values = np.zeros(5 + hidden)
+        for state in range(20402):
+            left, right = forward(nets[n], values, state // 202, (state // 2) % 101, bool(state % 2))
+            if undecided(left) or undecided(right):
+                guarded += 1
+                continue
+            assert action_index(motor_sign(left), motor_sign(right)) == tables[n, state], (n, state)
+    assert guarded < 5
+    z = np.linspace(-3.0, 3.0, 10_001)
+    assert (np.tanh(z) != np.array([math.tanh(v) for v in z])).any()   # why the guard is there
+
+
+def test_an_output_on_a_threshold_is_undecided_and_large_or_non_finite_weights_are_not_read() -> None:
+    assert undecided(THRESHOLD) and undecided(-THRESHOLD + GUARD / 2) and not undecided(THRESHOLD + 2 * GUARD)
+    weights = np.zeros((4, weight_count(4)))
+    weights[1, 16] = WEIGHT_BOUND            # one output weight at the bound: still read
+    weights[2, 16:20] = WEIGHT_BOUND / 2     # its weights add up past it: the table runs
+    weights[3, 0] = np.nan
+    _, usable = policy_networks(weights, 4)
+    assert usable.tolist() == [True, True, False, False]
+    with pytest.raises(ValueError):
+        policy_networks(np.zeros((2, 25)), 4)

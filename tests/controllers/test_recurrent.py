@@ -7,7 +7,8 @@ import pytest
 
 from cga.controllers.reactive import MOTOR_SIGNS, STATES, ReactiveController, Sensing, listing_table, state_of
 from cga.controllers.reactive_executor import NetworkStep, run_reactive
-from cga.controllers.recurrent import HEADER, NETWORK_SIZE, activate, check_network, pack
+from cga.controllers.recurrent import (HEADER, NETWORK_SIZE, activate, check_network, check_networks, check_same_shape,
+                                       forward, pack)
 from cga.world.arena import load_layout
 from cga.world.robot import RobotModel
 
@@ -58,7 +59,7 @@ def _packed(**change: float) -> np.ndarray:
     (_packed(i3=1), "past the inputs"),                # a target that is an input
     (_packed(i9=5), "evaluated once"),                 # h evaluated twice
     (_packed(i4=9), "activations are ids"),
-    (_packed(i5=2), "aggregations"),                   # mean is not offered
+    (_packed(i5=3), "aggregations"),                   # mean is not offered (2 is plain-sum)
     (_packed(i6=3), "add up"),
     (_packed(i21=6), "source"),                        # a link from a value the network does not have
     (_packed(i4000=1.0), "past its last link"),
@@ -116,3 +117,42 @@ def test_the_runner_decides_once_a_period_and_a_bump_turns_it_for_good() -> None
     assert e.heading_deg != longer.heading_deg
     # one decision a period: 20 ticks of Wait and the opcodes of sensing and acting
     assert 6000 / 30 < e.instructions < 6000 / 20 and abs(longer.instructions - 2 * e.instructions) <= 1
+
+
+def test_forward_reads_the_values_of_this_step_and_plain_sum_adds_left_to_right() -> None:
+    """A feed-forward read (issue 24): a node reads the nodes evaluated before it in the same
+    step; ``plain-sum`` adds left to right from 0.0 and is never compensated, as the CMA-ES
+    table adds (1e16 + 1 - 1e16 is 0.0 that way, 1.0 compensated)."""
+    evals = [(5, "identity", "plain-sum", 2.0, 1.0, [(2, 1e16), (0, 100.0), (2, -1e16)]),   # bumper, S1, bumper
+             (3, "identity", "sum", 0.0, 1.0, [(5, 1.0)]),
+             (4, "identity", "plain-sum", 0.5, 1.0, [(1, 100.0)])]
+    net = pack(evals, 6)
+    values = np.zeros(6)
+    assert forward(net, values, 1, 50, True) == (2.0, 50.5)   # 2 + ((1e16 + 1.0) - 1e16); 0.5 + 50.0
+    assert activate(net, np.zeros(6), np.zeros(6), 1, 50, True) == (0.0, 50.5)   # node 3 read node 5's old 0.0
+
+
+def test_a_batch_of_one_shape_is_checked_at_once() -> None:
+    net = pack([(3, "tanh", "sum", 0.1, 1.0, [(0, 0.5)]), (4, "relu", "max", 0.0, 1.0, [(1, 1.0), (2, -1.0)])], 5)
+    batch = np.tile(net, (3, 1))
+    weight = HEADER + 6 * 2 + 1
+    batch[1, weight] = -2.0                                      # other weights: the same shape
+    assert np.array_equal(check_same_shape(batch), batch)
+    other = batch.copy()
+    other[2, HEADER + 6 * 2] = 2.0                               # another source: not the same shape
+    with pytest.raises(ValueError, match="one shape"):
+        check_same_shape(other)
+    other = batch.copy()
+    other[2, weight] = np.inf
+    with pytest.raises(ValueError, match="finite"):
+        check_same_shape(other)
+    with pytest.raises(ValueError):
+        check_same_shape(np.zeros((0, NETWORK_SIZE)))
+    # a batch of several shapes is checked network by network, and a bad one is still refused
+    mixed = np.stack([batch[0], pack([(3, "identity", "sum", 0.0, 1.0, [])], 5)])
+    assert np.array_equal(check_networks(mixed), mixed) and np.array_equal(check_networks(batch), batch)
+    mixed[1, 1] = 7.0                                            # evaluated nodes it does not hold
+    with pytest.raises(ValueError):
+        check_networks(mixed)
+    with pytest.raises(ValueError, match="finite"):
+        check_networks(other)

@@ -30,6 +30,19 @@ network of a batch together) and gives the policy table of
 of :data:`cga.controllers.reactive.MOTOR_SIGNS`), which the compiled evaluator
 runs as a table.  :func:`act` is the readable reference for one reading; the
 tests prove the two equal on every state.
+
+**Read at each decision** (issue 24, "the study in half the time"): a run visits a few
+hundred of the 20,402 states, so the search's evaluations skip the table.
+:func:`policy_networks` packs each network as a feed-forward network of
+:mod:`cga.controllers.recurrent` (``plain-tanh`` units, ``plain-sum``: the table's own
+additions in its order), which the kernel reads at a state's first visit and keeps.
+Only the tanh differs: the table's is NumPy's, the kernel's the C library's, at most a
+few ulp apart (about a third of values differ).  So an output within :data:`GUARD` of a
+threshold (:func:`undecided`) is not decided there: the evaluation is redone from the
+table, and every action, so every result, is the table's.  The guard holds where each
+output's weights and bias add up to at most :data:`WEIGHT_BOUND` in absolute value (the
+two outputs then differ by less than about 1.1e-15 x that bound); a network with larger
+weights is run from its table.
 """
 
 from __future__ import annotations
@@ -42,7 +55,8 @@ from cga.controllers.reactive import LIGHT_LEVELS, STATES, Sensing, action_index
 from cga.controllers.recurrent import INPUT_VALUES, OUTPUT_VALUES, pack
 
 __all__ = ["INPUTS", "OUTPUTS", "THRESHOLD", "READINGS", "weight_count", "motor_sign", "actions_of", "act",
-           "tabulate", "recurrent_weight_count", "recurrent_network",
+           "tabulate", "recurrent_weight_count", "recurrent_network", "GUARD", "WEIGHT_BOUND", "undecided",
+           "policy_networks",
            "action_index", "check_period"]  # the last two are cga.controllers.reactive's
 
 #: Network inputs: S1 / 100, S3 / 100, bumper.
@@ -81,6 +95,18 @@ def motor_sign(output: float) -> int:
     if output > THRESHOLD:
         return 1
     return 0
+
+
+#: An output closer than this to -1/3 or 1/3 is not decided by the kernel's tanh (see the module's text).
+GUARD = 1e-9
+#: The largest sum of an output's absolute weights and bias for which :data:`GUARD` holds.
+WEIGHT_BOUND = 1e4
+
+
+def undecided(output: float) -> bool:
+    """Whether ``output``, computed with the C library's tanh, is too near a threshold
+    for its motor setting to be the table's (NumPy's tanh)."""
+    return abs(output - THRESHOLD) < GUARD or abs(output + THRESHOLD) < GUARD
 
 
 def actions_of(left: np.ndarray, right: np.ndarray) -> np.ndarray:
@@ -169,3 +195,39 @@ def recurrent_network(weights: np.ndarray, hidden: int) -> np.ndarray:
     evals += [(out, "plain-tanh", "sum", float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
               for o, out in enumerate(OUTPUT_VALUES)]
     return pack(evals, units[-1] + 1)
+
+
+def _policy_template(hidden: int) -> tuple[np.ndarray, np.ndarray]:
+    """The packed feed-forward network of ``hidden`` units with every weight 0, and where
+    each of the ``6 * hidden + 2`` weights goes in it (their order of :func:`_split`)."""
+    count = weight_count(hidden)
+    marks = 1000.0 + np.arange(count)       # no structural field of the network is this large
+    w_in, b_in, w_out, b_out = _split(marks, hidden)
+    units = [len(INPUT_VALUES) + len(OUTPUT_VALUES) + j for j in range(hidden)]
+    evals = [(units[j], "plain-tanh", "plain-sum", float(b_in[j]), 1.0,
+              [(i, float(w)) for i, w in zip(INPUT_VALUES, w_in[j])]) for j in range(hidden)]
+    evals += [(out, "plain-tanh", "plain-sum", float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
+              for o, out in enumerate(OUTPUT_VALUES)]
+    net = pack(evals, units[-1] + 1)
+    where = np.array([int(np.flatnonzero(net == m)[0]) for m in marks])
+    template = net.copy()
+    template[where] = 0.0
+    return template, where
+
+
+def policy_networks(weights: np.ndarray, hidden: int) -> tuple[np.ndarray, np.ndarray]:
+    """Networks ``weights`` ``(n, 6 * hidden + 2)`` packed as feed-forward networks of
+    :mod:`cga.controllers.recurrent` that compute :func:`tabulate`'s outputs but for the
+    tanh: ``(n, NETWORK_SIZE)`` float64 (one template, checked once, with each network's
+    weights put in), and whether each may be read at each decision: finite weights,
+    each output's within :data:`WEIGHT_BOUND` (else its table runs)."""
+    weights = _check(weights, hidden)
+    if weights.ndim != 2:
+        raise ValueError(f"expected weights (n, {weight_count(hidden)}), got shape {weights.shape}")
+    template, where = _policy_template(hidden)
+    nets = np.tile(template, (len(weights), 1))
+    finite = np.isfinite(weights).all(axis=1)
+    nets[:, where] = np.where(finite[:, None], weights, 0.0)
+    _, _, w_out, b_out = _split(np.abs(np.where(finite[:, None], weights, 0.0)), hidden)
+    usable = finite & ((w_out.sum(axis=-1) + b_out) <= WEIGHT_BOUND).all(axis=-1)
+    return nets, usable

@@ -40,7 +40,7 @@ import sys
 import numpy as np
 
 __all__ = ["NETWORK_SIZE", "HEADER", "EVAL_FIELDS", "INPUT_VALUES", "OUTPUT_VALUES", "ACTIVATIONS",
-           "AGGREGATIONS", "COMPENSATED_SUM", "activate", "check_network", "pack", "network_lines"]
+           "AGGREGATIONS", "COMPENSATED_SUM", "activate", "forward", "check_network", "check_same_shape", "check_networks", "pack", "network_lines"]
 
 #: Floats in a packed network (32 kB): room for 200 evaluated nodes and 1,400 links.
 NETWORK_SIZE = 4096
@@ -54,8 +54,9 @@ OUTPUT_VALUES = (3, 4)
 #: Activation ids, as neat-python names them (``tanh`` is its ``tanh(2.5 z)``), and
 #: ``plain-tanh``, ``tanh(z)``: the CMA-ES network's units (:mod:`cga.controllers.network`).
 ACTIVATIONS = ("tanh", "sigmoid", "relu", "identity", "plain-tanh")
-#: Aggregation ids, as neat-python names them.
-AGGREGATIONS = ("sum", "max")
+#: Aggregation ids, as neat-python names them, and ``plain-sum``: left to right from 0.0,
+#: never compensated, as the CMA-ES network's NumPy table adds (:mod:`cga.controllers.network`).
+AGGREGATIONS = ("sum", "max", "plain-sum")
 #: Python 3.12's ``sum()`` of floats is compensated (Neumaier); neat-python's ``sum`` aggregation is ``sum()``.
 COMPENSATED_SUM = sys.version_info >= (3, 12)
 
@@ -82,7 +83,7 @@ def _activation(kind: int, z: float) -> float:
 def _aggregate(kind: int, net: np.ndarray, first: int, links: int, values: np.ndarray) -> float:
     """Aggregation ``kind`` (:data:`AGGREGATIONS`) of ``values[source] * weight`` over the
     ``links`` links at ``net[first:]``: ``sum()`` from 0 left to right (compensated where
-    Python's is), or ``max()`` (the first of equals; 0.0 for none)."""
+    Python's is; ``plain-sum`` never), or ``max()`` (the first of equals; 0.0 for none)."""
     if kind == 1:
         best = 0.0
         for j in range(links):
@@ -95,15 +96,32 @@ def _aggregate(kind: int, net: np.ndarray, first: int, links: int, values: np.nd
     for j in range(links):
         x = float(values[int(net[first + 2 * j])]) * float(net[first + 2 * j + 1])
         t = total + x
-        if COMPENSATED_SUM:
+        if COMPENSATED_SUM and kind == 0:
             if abs(total) >= abs(x):
                 compensation += (total - t) + x
             else:
                 compensation += (x - t) + total
         total = t
-    if COMPENSATED_SUM and compensation != 0.0 and math.isfinite(compensation):
+    if COMPENSATED_SUM and kind == 0 and compensation != 0.0 and math.isfinite(compensation):
         total += compensation
     return total
+
+
+def _evaluate(net: np.ndarray, source: np.ndarray, target: np.ndarray, s1: int, s3: int, bumped: bool) -> None:
+    """Set the inputs in ``source``, then each evaluated node in order into ``target``
+    from the values in ``source`` (the same array for a feed-forward read)."""
+    source[0] = s1 / 100.0
+    source[1] = s3 / 100.0
+    source[2] = 1.0 if bumped else 0.0
+    evaluated = int(net[1])
+    row = HEADER
+    link = HEADER + EVAL_FIELDS * evaluated
+    for _ in range(evaluated):
+        links = int(net[row + 3])
+        s = _aggregate(int(net[row + 2]), net, link, links, source)
+        target[int(net[row])] = _activation(int(net[row + 1]), float(net[row + 4]) + float(net[row + 5]) * s)
+        row += EVAL_FIELDS
+        link += 2 * links
 
 
 def activate(net: np.ndarray, previous: np.ndarray, current: np.ndarray, s1: int, s3: int,
@@ -114,24 +132,24 @@ def activate(net: np.ndarray, previous: np.ndarray, current: np.ndarray, s1: int
     ``previous`` holds the values of the last step (zeros before the first) and
     ``current`` receives this step's; both ``(nodes,)`` float64, and afterwards
     ``previous`` holds this step's too, ready for the next."""
-    previous[0] = s1 / 100.0
-    previous[1] = s3 / 100.0
-    previous[2] = 1.0 if bumped else 0.0
+    _evaluate(net, previous, current, s1, s3, bumped)
     evaluated = int(net[1])
-    row = HEADER
-    link = HEADER + EVAL_FIELDS * evaluated
-    for _ in range(evaluated):
-        links = int(net[row + 3])
-        s = _aggregate(int(net[row + 2]), net, link, links, previous)
-        current[int(net[row])] = _activation(int(net[row + 1]), float(net[row + 4]) + float(net[row + 5]) * s)
-        row += EVAL_FIELDS
-        link += 2 * links
     row = HEADER
     for _ in range(evaluated):
         target = int(net[row])
         previous[target] = current[target]
         row += EVAL_FIELDS
     return float(current[OUTPUT_VALUES[0]]), float(current[OUTPUT_VALUES[1]])
+
+
+def forward(net: np.ndarray, values: np.ndarray, s1: int, s3: int, bumped: bool) -> tuple[float, float]:
+    """The packed network ``net`` read as a feed-forward one (neat-python's
+    :class:`neat.nn.FeedForwardNetwork`): the inputs set, then each evaluated node in
+    order from the values as they are *now* (a node reads the nodes evaluated before it);
+    its two outputs.  ``values`` ``(nodes,)`` float64 is the work space (a node not
+    evaluated keeps what it holds: 0.0 from a zeroed buffer)."""
+    _evaluate(net, values, values, s1, s3, bumped)
+    return float(values[OUTPUT_VALUES[0]]), float(values[OUTPUT_VALUES[1]])
 
 
 def _whole(value: float, low: int, high: int) -> bool:
@@ -181,6 +199,51 @@ def check_network(net: np.ndarray) -> np.ndarray:
         raise ValueError("a packed network is 0.0 past its last link")
     net.setflags(write=False)
     return net
+
+
+def _float_fields(net: np.ndarray) -> np.ndarray:
+    """Where a checked packed network holds biases, responses and link weights (the rest is its shape)."""
+    evaluated, links = int(net[1]), int(net[2])
+    floats = np.zeros(NETWORK_SIZE, dtype=bool)
+    rows = HEADER + EVAL_FIELDS * np.arange(evaluated)
+    floats[rows + 4] = floats[rows + 5] = True
+    floats[HEADER + EVAL_FIELDS * evaluated + 1 + 2 * np.arange(links)] = True
+    return floats
+
+
+def check_networks(nets: np.ndarray) -> np.ndarray:
+    """A batch ``(n, NETWORK_SIZE)`` of packed networks, each checked as :func:`check_network`
+    checks it: at once where they all have the first one's shape (:func:`check_same_shape`;
+    CMA-ES's), else one by one (NEAT's)."""
+    nets = np.ascontiguousarray(nets, dtype=np.float64)
+    if nets.ndim == 2 and nets.shape[1] == NETWORK_SIZE:
+        if not len(nets):
+            return nets
+        first = check_network(nets[0])
+        shape = ~_float_fields(first)
+        if (nets[:, shape] == first[shape]).all():
+            return check_same_shape(nets)
+    return np.ascontiguousarray([check_network(n) for n in nets], dtype=np.float64)
+
+
+def check_same_shape(nets: np.ndarray) -> np.ndarray:
+    """A batch ``(n, NETWORK_SIZE)`` of packed networks of one shape (they differ only in
+    biases, responses and link weights, all finite), checked as :func:`check_network`
+    checks the first: vectorized, so a batch of one method's networks costs one check.
+
+    Raises:
+        ValueError: naming what is wrong.
+    """
+    nets = np.ascontiguousarray(nets, dtype=np.float64)
+    if nets.ndim != 2 or nets.shape[1] != NETWORK_SIZE or not len(nets):
+        raise ValueError(f"expected packed networks (n, {NETWORK_SIZE}), n >= 1, got shape {nets.shape}")
+    first = check_network(nets[0])
+    floats = _float_fields(first)
+    if not (nets[:, ~floats] == first[~floats]).all():
+        raise ValueError("the networks of a batch have one shape: they differ only in biases, responses and weights")
+    if not np.isfinite(nets[:, floats]).all():
+        raise ValueError("a packed network holds only finite values")
+    return nets
 
 
 def pack(evals: list[tuple[int, str, str, float, float, list[tuple[int, float]]]], nodes: int) -> np.ndarray:

@@ -59,6 +59,10 @@ Decode = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 #: A recurrent method's batch ``(n, *shape)`` -> its packed networks ``(n, NETWORK_SIZE)``
 #: (:mod:`cga.controllers.recurrent`).
 Networks = Callable[[np.ndarray], np.ndarray]
+#: A policy method's batch ``(n, *shape)`` -> its policies as networks read at each decision
+#: (:func:`cga.controllers.network.policy_networks`: the packed networks ``(n, NETWORK_SIZE)`` and
+#: which may be read so) and the period (ticks) each action is held.
+Policies = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, int]]
 
 
 def same_networks(batch: np.ndarray) -> np.ndarray:
@@ -74,9 +78,14 @@ class _Decoded:
     inner: Any
     decode: Decode
     networks: Networks | None = None
+    policies: Policies | None = None
 
     def __call__(self, batch: np.ndarray, keys: np.ndarray) -> Scores:
         batch = np.asarray(batch)
+        if self.policies is not None:  # the compiled evaluator reads the policies at each decision
+            policy, usable, period = self.policies(batch)
+            return self.inner.policy_scores(policy, usable, period, keys,  # type: ignore[no-any-return]
+                                            lambda rows: self.decode(batch[rows]))
         actions, lengths = self.decode(batch)
         nets = None if self.networks is None else self.networks(batch)
         return self.inner(actions, lengths, keys, nets)  # type: ignore[no-any-return]
@@ -93,6 +102,9 @@ class ReactiveKind:
             or a frozen dataclass's method, so that it goes to worker processes).
         networks: for ``Sensing.RECURRENT``, a batch -> its packed networks (likewise
             picklable); None otherwise.
+        policies: for a ``Sensing.READING`` kind whose tables come from networks, a batch
+            -> the networks the compiled evaluator reads at each decision instead of the
+            tables (the same results, without tabulating; issue 24); None: the tables.
 
     Raises:
         ValueError: for recurrent sensing without ``networks``, or ``networks`` without it.
@@ -102,10 +114,13 @@ class ReactiveKind:
     sensing: Sensing
     decode: Decode
     networks: Networks | None = None
+    policies: Policies | None = None
 
     def __post_init__(self) -> None:
         if (self.networks is None) == (self.sensing is Sensing.RECURRENT):
             raise ValueError("a recurrent kind, and only one, says how its batches become networks")
+        if self.policies is not None and self.sensing is not Sensing.READING:
+            raise ValueError("only a policy table's kind reads its policies as networks")
 
     def controller(self, array: np.ndarray) -> ReactiveController:
         """One of the method's arrays as a :class:`ReactiveController`."""
@@ -119,7 +134,8 @@ class ReactiveKind:
         if evaluator == "fast":
             from cga.scoring.fast.evaluator import ReactiveEvaluator
 
-            return _Decoded(ReactiveEvaluator(trials, self.sensing, threads=threads), self.decode, self.networks)
+            return _Decoded(ReactiveEvaluator(trials, self.sensing, threads=threads), self.decode, self.networks,
+                            self.policies)
         if evaluator == "reference":
             return _Decoded(ReactiveReferenceEvaluator(trials, self.sensing), self.decode, self.networks)
         raise ValueError(f"unknown evaluator {evaluator!r} (choose from fast, reference)")

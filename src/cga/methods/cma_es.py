@@ -44,14 +44,14 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.network import recurrent_network, recurrent_weight_count, tabulate, weight_count
+from cga.controllers.network import policy_networks, recurrent_network, recurrent_weight_count, tabulate, weight_count
 from cga.controllers.reactive import CONTROL_PERIOD_TICKS, check_period
 from cga.controllers.reactive import policy_arrays
 from cga.controllers.recurrent import NETWORK_SIZE
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch, decode_recurrent
 
-__all__ = ["CMAESConfig", "CMAESMethod", "cma_es", "decode", "RecurrentCMAESMethod", "recurrent_cma_es",
+__all__ = ["CMAESConfig", "CMAESMethod", "cma_es", "decode", "policies", "RecurrentCMAESMethod", "recurrent_cma_es",
            "networks"]
 
 
@@ -167,6 +167,13 @@ def decode(settings: CMAESConfig, batch: np.ndarray) -> tuple[np.ndarray, np.nda
     """Weights ``(n, W)`` of networks with ``settings.hidden`` units as the reactive
     evaluator's ``(actions, lengths)``: their policy tables, each action held ``settings.period``."""
     return policy_arrays(tabulate(batch, settings.hidden), settings.period)
+
+
+def policies(settings: CMAESConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """Weights ``(n, W)`` as the networks the compiled evaluator reads at each decision
+    instead of their tables (:func:`cga.controllers.network.policy_networks`), with the period."""
+    nets, usable = policy_networks(batch, settings.hidden)
+    return nets, usable, settings.period
 
 
 def cma_es(settings: CMAESConfig, seed: np.random.SeedSequence, budget: int) -> CMAESMethod:

@@ -42,6 +42,7 @@ from cga.errors import InputError
 from cga.methods.ga import GAConfig
 from cga.methods.cma_es import CMAESConfig, CMAESMethod, RecurrentCMAESMethod
 from cga.methods.cma_es import decode as decode_weights
+from cga.methods.cma_es import policies as weight_policies
 from cga.methods.cma_es import networks as recurrent_weights
 from cga.methods.cyclic_ga import CyclicGAMethod
 from cga.methods.evolution_strategy import OnePlusLambda, OnePlusLambdaConfig
@@ -160,7 +161,8 @@ register_method(MethodEntry("segment-cga", GAConfig, _ga_budget, partial(CyclicG
 
 
 def _network_kind(settings: CMAESConfig) -> ReactiveKind:
-    return ReactiveKind("network", Sensing.READING, partial(decode_weights, settings))
+    return ReactiveKind("network", Sensing.READING, partial(decode_weights, settings),
+                        policies=partial(weight_policies, settings))
 
 
 def _table_kind(settings: NEATConfig) -> ReactiveKind:

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cga.controllers.network import THRESHOLD, weight_count
 from cga.controllers.reactive import STATES, ReactiveController, Sensing, recurrent_arrays
 from cga.controllers.recurrent import ACTIVATIONS, AGGREGATIONS, NETWORK_SIZE, pack
 from cga.controllers.reactive_executor import run_reactive
@@ -29,6 +30,9 @@ from cga.scoring.evaluator import ReactiveReferenceEvaluator, ReferenceEvaluator
 from cga.machine.executor import run_program
 from cga.scoring.fast import FastEvaluator
 from cga.scoring.fast.evaluator import OUT_FIELDS, ReactiveEvaluator
+from cga.methods.cma_es import CMAESConfig
+from cga.methods.cma_es import decode as cma_decode
+from cga.methods.cma_es import policies as cma_policies
 from cga.methods.ga import Scores, random_population
 from cga.machine.program import Program
 from cga.machine.programfile import parse_scheme_many
@@ -565,3 +569,57 @@ def test_the_cue_tmaze_in_the_kernel_as_in_the_reference_also_on_a_noisy_robot()
         actions, lengths, nets = _random_reactive(rng, sensing, 30, longest)
         n += _check_reactive(sensing, actions, lengths, nets, noisy, draw_keys(rng, 30))
     assert n >= 700
+
+
+# ---------------------------------------------------------------- a policy read at each decision (issue 24)
+def _policy_weights(rng: np.random.Generator, n: int) -> np.ndarray:
+    """CMA-ES's weights ``(n, 26)``: most N(0, 1) to N(0, 5), a tenth beyond the guard's bound
+    (so run from their tables), and a tenth with an output's bias on a threshold (so the
+    kernel cannot decide them at the state where the other weights give that output nothing)."""
+    w = rng.normal(size=(n, weight_count(4))) * rng.choice([1.0, 2.0, 5.0], size=(n, 1))
+    w[: n // 10, 4 * 4:4 * 4 + 8] *= 1e5                      # output weights far beyond WEIGHT_BOUND
+    on = slice(n // 10, n // 5)
+    w[on, 4 * 4:4 * 4 + 4] = 0.0                              # the left output reads no hidden unit
+    w[on, 6 * 4] = math.atanh(THRESHOLD)                      # and its bias is at the threshold
+    return w
+
+
+def _check_policies(trials: Trials, weights: np.ndarray, keys: np.ndarray) -> tuple[int, int]:
+    """The networks read at each decision give their tables' result vectors, bit for bit;
+    how many controllers the kernel could not decide (an output on the guard), and the
+    controller-trials run."""
+    fast = ReactiveEvaluator(trials, Sensing.READING)
+    cfg = CMAESConfig()
+    actions, lengths = cma_decode(cfg, weights)
+    nets, usable, period = cma_policies(cfg, weights)
+    handed: list[int] = []
+
+    def tables(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        handed.extend(rows.tolist())
+        return actions[rows], lengths[rows]
+
+    got = fast.raw_policies(nets, usable, period, keys, tables)
+    want = fast.raw(actions, lengths, keys)
+    assert np.array_equal(got, want), np.argwhere((got != want).any(axis=-1))[:5]
+    assert set(handed) >= set(np.flatnonzero(~usable).tolist())
+    _same_scores(fast.policy_scores(nets, usable, period, keys, tables), fast(actions, lengths, keys))
+    return len(set(handed) & set(np.flatnonzero(usable).tolist())), len(weights) * trials.count
+
+
+def test_a_policy_read_at_each_decision_gives_its_tables_results() -> None:
+    """The compiled evaluator reads a CMA-ES network at each state's first visit instead of
+    tabulating it; its results equal the table's on 3,000 controller-trials (the paper's
+    layouts and timer, a noisy robot in several trials, the hard maze's walls, the cue
+    T-maze's hold and dark), with the networks beyond the guard's bound and those with an
+    output on a threshold run from their tables."""
+    rng = np.random.default_rng(240)
+    handed = total = 0
+    cases = [Trials((load_layout(layout),), PAPER) for layout in ("1", "2", "3")]
+    cases += [Task("t", generator=LayoutGenerator(seed=4, count=2, test_count=1),
+                   starts=((285.0, 285.0, 225.0), (285.0, 150.0, 180.0)), timer_ticks=1500, noise=NOISY).trials(),
+              load_task("hard-maze").trials(), load_task("cue-tmaze").trials()]
+    for trials in cases:
+        weights = _policy_weights(rng, 300)
+        h, t = _check_policies(trials, weights, draw_keys(rng, len(weights)))
+        handed, total = handed + h, total + t
+    assert total == 3000 and 0 < handed < 300, handed   # some undecided in the kernel, redone from the table

@@ -22,10 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.reactive import STATES, ReactiveController, Sensing
-from cga.controllers.recurrent import check_network
+from cga.controllers.reactive import STATES, ReactiveController, Sensing, recurrent_arrays
+from cga.controllers.recurrent import check_networks, check_same_shape
 from cga.world.evaluation import Evaluation, Event, fitness
-from cga.scoring.fast.kernel import OUT_FIELDS, _N_OUT, _run, _run_reactive, _run_reactive_trials, _run_trials, world_params
+from cga.scoring.fast.kernel import OUT_FIELDS, POLICY_NETWORK, _N_OUT, _run, _run_reactive, _run_reactive_trials, _run_trials, world_params
 from cga.scoring.fast.memo import EvaluationMemo
 from cga.machine.isa import decode_table
 from cga.machine.program import Program
@@ -290,8 +290,7 @@ class ReactiveEvaluator(_KernelTrials):
         (each checked: the kernel trusts its indices)."""
         if (networks is None) != (self.sensing is not Sensing.RECURRENT):
             raise ValueError("recurrent controllers, and only they, come with their networks")
-        nets = (np.zeros((len(actions), 1)) if networks is None
-                else np.ascontiguousarray([check_network(n) for n in networks], dtype=np.float64))
+        nets = np.zeros((len(actions), 1)) if networks is None else check_networks(networks)
         actions = np.ascontiguousarray(actions, dtype=np.int16)
         lengths = np.ascontiguousarray(lengths, dtype=np.int16)
         keys = np.ascontiguousarray(keys, dtype=np.uint64)
@@ -318,6 +317,44 @@ class ReactiveEvaluator(_KernelTrials):
     def __call__(self, actions: np.ndarray, lengths: np.ndarray, keys: np.ndarray,
                  networks: np.ndarray | None = None) -> Scores:
         return _scores(self.trials, self.raw(actions, lengths, keys, networks))
+
+    def raw_policies(self, networks: np.ndarray, usable: np.ndarray, period: int, keys: np.ndarray,
+                     tables: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+        """:meth:`raw` for policies given as feed-forward networks (``Sensing.READING``; issue 24):
+        ``networks`` ``(n, NETWORK_SIZE)`` of one shape (:func:`cga.controllers.network.policy_networks`),
+        each read at a state's first visit, its action held ``period`` ticks.  A network not
+        ``usable``, or one whose output fell within the guard of a threshold, runs from its
+        table: ``tables(rows)`` gives those rows' ``(actions, lengths)``.  So every result is
+        the table's, bit for bit (``tests/scoring/fast/test_evaluator.py``)."""
+        if self.sensing is not Sensing.READING:
+            raise ValueError("policy networks are policy tables: a READING evaluator runs them")
+        nets = check_same_shape(networks)
+        usable = np.asarray(usable, dtype=bool)
+        keys = np.ascontiguousarray(keys, dtype=np.uint64)
+        if usable.shape != (len(nets),) or keys.shape != (len(nets),):
+            raise ValueError(f"expected usable and keys ({len(nets)},), got {usable.shape} and {keys.shape}")
+        out = np.zeros((len(nets), self.trials.count, _N_OUT))
+        rows = np.flatnonzero(usable)
+        actions, lengths = recurrent_arrays(len(rows), period)
+        picked, picked_keys, result = nets[rows], keys[rows], np.zeros((len(rows), self.trials.count, _N_OUT))
+        world = self._world()
+
+        def call(a: int, b: int) -> None:
+            _run_reactive_trials(actions[a:b], lengths[a:b], picked[a:b], POLICY_NETWORK, *world, picked_keys[a:b],
+                                 result[a:b])
+
+        self._split(len(rows), call)
+        out[rows] = result
+        redo = np.flatnonzero(~usable | np.isnan(out[:, :, 0]).any(axis=1))
+        if len(redo):
+            table_actions, table_lengths = tables(redo)
+            out[redo] = self.raw(table_actions, table_lengths, keys[redo])
+        return out
+
+    def policy_scores(self, networks: np.ndarray, usable: np.ndarray, period: int, keys: np.ndarray,
+                      tables: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]) -> Scores:
+        """The scores of :meth:`raw_policies`."""
+        return _scores(self.trials, self.raw_policies(networks, usable, period, keys, tables))
 
     def run(self, controller: ReactiveController, key: int = 0, record: bool = False,
             max_events: int = 200_000, trial: int = 0) -> Evaluation:

@@ -23,6 +23,7 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from cga.controllers.reactive import STATES, Sensing
 from cga.machine.executor import STARTUP_OPCODES
 from cga.scoring.fast.cache import kernel_jit
 from cga.scoring.fast.world import C, L, M, N, W
@@ -32,7 +33,7 @@ from cga.world.scene import PAPER_SCENE, Scene
 from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import BAND, SAMPLE_QUANTA
 
-__all__ = ["OUT_FIELDS", "world_params", "P_WIDTH", "P_HEIGHT", "P_SPEED", "P_TRACK", "P_BEAM", "P_REACH",
+__all__ = ["OUT_FIELDS", "POLICY_NETWORK", "world_params", "P_WIDTH", "P_HEIGHT", "P_SPEED", "P_TRACK", "P_BEAM", "P_REACH",
            "P_RADIUS", "P_GOAL_X", "P_GOAL_Y", "P_CORNER", "P_OUT", "P_HOLD", "P_SETTLE", "I_TURN", "I_COST", "I_TIMER", "I_STARTUP", "I_WALLS", "I_PLAIN", "Z_MISMATCH", "Z_SPEED",
            "Z_LIGHT", "Z_JITTER", "Z_POSITION", "Z_HEADING"]
 
@@ -76,9 +77,16 @@ _jittered_quanta = N.jittered_quanta
 _noisy_reading = N.noisy_reading
 _wheel_gains = N.wheel_gains
 _activate = C.activate
+_forward = C.forward
+_undecided = C.undecided
 _motor_sign = C.motor_sign
 _action_index = C.action_index
 _NO_READING = NO_READING
+#: Sensor states of a policy table (``Sensing.READING``).
+STATES_READING = STATES[Sensing.READING]
+#: The kernel's code for a policy given as a network read at each state's first visit
+#: (:func:`cga.controllers.network.policy_networks`); the codes below it are :class:`Sensing`'s.
+POLICY_NETWORK = 4
 _SAMPLE_Q = SAMPLE_QUANTA
 _BAND_LO, _BAND_HI = BAND
 _TRIAL_STRIDE = np.uint64(TRIAL_STRIDE)
@@ -606,10 +614,18 @@ def _run_reactive(actions, lengths, network, sensing, rects, slabs, start, param
                   out, buf):
     """Mirror of :func:`cga.controllers.reactive_executor.run_reactive`: one reactive
     controller (``actions`` ``(states, longest, 3)``, ``lengths`` ``(states,)``, ``sensing``
-    a :class:`cga.controllers.reactive.Sensing`; ``network`` the packed recurrent
-    network of ``Sensing.RECURRENT``, any float64 vector otherwise) in one trial;
+    a :class:`cga.controllers.reactive.Sensing`, or :data:`POLICY_NETWORK`; ``network`` the packed
+    recurrent network of ``Sensing.RECURRENT``, the packed feed-forward network of
+    :data:`POLICY_NETWORK`, any float64 vector otherwise) in one trial;
     results into ``out`` (the fields of :data:`OUT_FIELDS`; ``instructions`` counts
-    actions), events into ``ev``.  The state and the helpers are :func:`_run`'s."""
+    actions), events into ``ev``.  The state and the helpers are :func:`_run`'s.
+
+    :data:`POLICY_NETWORK` runs as ``Sensing.READING`` (the state is the reading, so the
+    events and branches are a table's) with ``actions`` the 9 actions of
+    :func:`cga.controllers.reactive.recurrent_arrays`: at a state's first visit the network
+    (:func:`cga.controllers.recurrent.forward`) picks the row, kept for the trial.  An output
+    :func:`cga.controllers.network.undecided` ends the trial with ``x`` NaN: the caller
+    runs that controller from its table."""
     actions = _borrowed(actions)
     lengths = _borrowed(lengths)
     network = _borrowed(network)
@@ -627,9 +643,13 @@ def _run_reactive(actions, lengths, network, sensing, rects, slabs, start, param
     steps = 0
     state = -1
     index = 0
-    nodes = int(network[0]) if sensing == 3 else 0
+    nodes = int(network[0]) if sensing >= 3 else 0
     previous = np.zeros(nodes)  # a recurrent network's values (cga.controllers.reactive_executor.NetworkStep)
     current = np.zeros(nodes)
+    # POLICY_NETWORK: the policy table's action of each state, -1 until its first visit
+    policy = np.full(STATES_READING if sensing == POLICY_NETWORK else 0, -1, dtype=np.int8)
+    row = -1  # the row of ``actions`` that runs: the state's, or a network's action
+    undecided = False
     while clock < timer:
         now = 0
         if sensing != 0:
@@ -658,10 +678,21 @@ def _run_reactive(actions, lengths, network, sensing, rects, slabs, start, param
                 n_ev += 1
             state = now
             index = 0
+            row = now
+            if sensing == POLICY_NETWORK:
+                picked = policy[now]
+                if picked < 0:
+                    left, right = _forward(network, current, r1, r3, bumped != 0)
+                    if _undecided(left) or _undecided(right):
+                        undecided = True
+                        break
+                    picked = _action_index(_motor_sign(left), _motor_sign(right))
+                    policy[now] = picked
+                row = picked
         if clock >= timer:
             break
         for wheel in range(2):
-            sign = actions[state, index, wheel]
+            sign = actions[row, index, wheel]
             if sign != 0:
                 clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # dir X
                 if wheel == 0:
@@ -680,10 +711,10 @@ def _run_reactive(actions, lengths, network, sensing, rects, slabs, start, param
                 pa, fa, pc, fc, ml, mr, gl, gr, x, y, th, c, s, clock, moved_to, min_d, ttl, contacts,
                 wall, n_ev, ev, rects, slabs, buf, params, walls, mismatch, speed_noise, ns, nd)
         clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # Wait
-        clock = min(clock + actions[state, index, 2] * _QPT, timer)
+        clock = min(clock + actions[row, index, 2] * _QPT, timer)
         steps += 1
         index += 1
-        if index == lengths[state]:
+        if index == lengths[row]:
             index = 0
             if sensing == 0:
                 clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp back to the first action
@@ -692,6 +723,8 @@ def _run_reactive(actions, lengths, network, sensing, rects, slabs, start, param
         rects, slabs, buf, params, walls)
     _finish(out, x, y, th, clock, min_d, ttl, clock < timer, contacts, branches, steps, 0, n_ev, ev.shape[0],
             0, wall, nd)
+    if undecided:
+        out[0] = np.nan  # the caller runs this controller from its table (cga.controllers.network.undecided)
 
 
 @kernel_jit(nogil=True)

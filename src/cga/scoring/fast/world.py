@@ -49,9 +49,11 @@ L = compile_module(light, ("near_wall", "far_wall", "beam_directions", "beam_hit
 N = compile_module(noise, ("spread", "jittered_quanta", "noisy_reading", "wheel_gains"),
                    inline=("spread", "jittered_quanta", "noisy_reading", "wheel_gains"))
 W = compile_module(walls, ("wall_distance", "band_stretch", "band_samples"), uses=(M,))
-#: The controllers' functions the reactive loop calls: a recurrent network's step, and
-#: the thresholds and the action index that turn its two outputs into an action.
+#: The controllers' functions the reactive loop calls: a recurrent network's step, a
+#: feed-forward network's, and the thresholds, their guard and the action index that turn
+#: two outputs into an action.
 C = types.SimpleNamespace(
-    **vars(compile_module(recurrent, ("_clamp", "_activation", "_aggregate", "activate"), inline=("_clamp",))),
-    **vars(compile_module(network, ("motor_sign",), inline=("motor_sign",))),
+    **vars(compile_module(recurrent, ("_clamp", "_activation", "_aggregate", "_evaluate", "activate", "forward"),
+                          inline=("_clamp",))),
+    **vars(compile_module(network, ("motor_sign", "undecided"), inline=("motor_sign",))),
     **vars(compile_module(reactive, ("action_index",), inline=("action_index",))))
