@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from cga.controllers.network import (GUARD, READINGS, THRESHOLD, WEIGHT_BOUND, act, action_index, motor_sign,
-                                     policy_networks, recurrent_network, recurrent_weight_count, tabulate, undecided,
+                                     policy_networks, recurrent_network, recurrent_networks, recurrent_weight_count, tabulate,
+                                     undecided,
                                      weight_count)
 from cga.controllers.reactive_executor import NetworkStep
 from cga.controllers.recurrent import activate, check_network, forward
@@ -150,3 +151,20 @@ def test_an_output_on_a_threshold_is_undecided_and_large_or_non_finite_weights_a
     assert usable.tolist() == [True, True, False, False]
     with pytest.raises(ValueError):
         policy_networks(np.zeros((2, 25)), 4)
+
+
+@pytest.mark.parametrize("hidden", [1, 4, 9])
+def test_a_batch_of_recurrent_networks_packs_as_each_one_alone(hidden: int) -> None:
+    """CMA-ES-recurrent's batches are packed from one template: the same vectors, bit for bit
+    (a -0.0 weight included), as :func:`recurrent_network` of each row; non-finite refused."""
+    rng = np.random.default_rng(50 + hidden)
+    weights = rng.normal(0.0, 3.0, (20, recurrent_weight_count(hidden)))
+    weights[3, 0], weights[4, -1] = -0.0, 1e300
+    nets = recurrent_networks(weights, hidden)
+    alone = np.stack([recurrent_network(w, hidden) for w in weights])
+    assert nets.tobytes() == alone.tobytes()
+    weights[5, 2] = np.inf
+    with pytest.raises(ValueError, match="finite"):
+        recurrent_networks(weights, hidden)
+    with pytest.raises(ValueError):
+        recurrent_networks(weights[:, 1:], hidden)

@@ -47,6 +47,8 @@ weights is run from its table.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -55,7 +57,7 @@ from cga.controllers.reactive import LIGHT_LEVELS, STATES, Sensing, action_index
 from cga.controllers.recurrent import INPUT_VALUES, OUTPUT_VALUES, pack
 
 __all__ = ["INPUTS", "OUTPUTS", "THRESHOLD", "READINGS", "weight_count", "motor_sign", "actions_of", "act",
-           "tabulate", "recurrent_weight_count", "recurrent_network", "GUARD", "WEIGHT_BOUND", "undecided",
+           "tabulate", "recurrent_weight_count", "recurrent_network", "recurrent_networks", "GUARD", "WEIGHT_BOUND", "undecided",
            "policy_networks",
            "action_index", "check_period"]  # the last two are cga.controllers.reactive's
 
@@ -176,6 +178,19 @@ def recurrent_weight_count(hidden: int) -> int:
     return weight_count(hidden) + hidden * hidden
 
 
+def _recurrent_evals(weights: np.ndarray, hidden: int) -> list[Any]:
+    """The evaluated nodes of :func:`recurrent_network` (:func:`cga.controllers.recurrent.pack`'s form)."""
+    w_in, b_in, w_out, b_out = _split(weights[:weight_count(hidden)], hidden)
+    w_rec = weights[weight_count(hidden):].reshape(hidden, hidden)
+    units = [len(INPUT_VALUES) + len(OUTPUT_VALUES) + j for j in range(hidden)]
+    evals = [(units[j], "plain-tanh", "sum", float(b_in[j]), 1.0,
+              [(i, float(w)) for i, w in zip(INPUT_VALUES, w_in[j])] + [(u, float(w)) for u, w in zip(units, w_rec[j])])
+             for j in range(hidden)]
+    evals += [(out, "plain-tanh", "sum", float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
+              for o, out in enumerate(OUTPUT_VALUES)]
+    return evals
+
+
 def recurrent_network(weights: np.ndarray, hidden: int) -> np.ndarray:
     """The recurrent network of ``weights`` ``(6 * hidden + 2 + hidden ** 2,)`` packed
     (:func:`cga.controllers.recurrent.pack`): values 0-2 the inputs, 3-4 the outputs, 5 on
@@ -186,32 +201,51 @@ def recurrent_network(weights: np.ndarray, hidden: int) -> np.ndarray:
     if weights.shape != (recurrent_weight_count(hidden),):
         raise ValueError(f"a recurrent network with {hidden} hidden units has {recurrent_weight_count(hidden)} "
                          f"weights, got shape {weights.shape}")
-    w_in, b_in, w_out, b_out = _split(weights[:weight_count(hidden)], hidden)
-    w_rec = weights[weight_count(hidden):].reshape(hidden, hidden)
-    units = [len(INPUT_VALUES) + len(OUTPUT_VALUES) + j for j in range(hidden)]
-    evals = [(units[j], "plain-tanh", "sum", float(b_in[j]), 1.0,
-              [(i, float(w)) for i, w in zip(INPUT_VALUES, w_in[j])] + [(u, float(w)) for u, w in zip(units, w_rec[j])])
-             for j in range(hidden)]
-    evals += [(out, "plain-tanh", "sum", float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
-              for o, out in enumerate(OUTPUT_VALUES)]
-    return pack(evals, units[-1] + 1)
+    return pack(_recurrent_evals(weights, hidden), len(INPUT_VALUES) + len(OUTPUT_VALUES) + hidden)
 
 
-def _policy_template(hidden: int) -> tuple[np.ndarray, np.ndarray]:
-    """The packed feed-forward network of ``hidden`` units with every weight 0, and where
-    each of the ``6 * hidden + 2`` weights goes in it (their order of :func:`_split`)."""
-    count = weight_count(hidden)
-    marks = 1000.0 + np.arange(count)       # no structural field of the network is this large
-    w_in, b_in, w_out, b_out = _split(marks, hidden)
+def recurrent_networks(weights: np.ndarray, hidden: int) -> np.ndarray:
+    """:func:`recurrent_network` of each row of ``weights`` ``(n, 6 * hidden + 2 + hidden ** 2)``,
+    ``(n, NETWORK_SIZE)``: one template, checked once, with each row's weights put in.
+
+    Raises:
+        ValueError: for the wrong shape, or a weight that is not finite.
+    """
+    weights = np.asarray(weights, dtype=np.float64)
+    if weights.ndim != 2 or weights.shape[1] != recurrent_weight_count(hidden):
+        raise ValueError(f"expected weights (n, {recurrent_weight_count(hidden)}), got shape {weights.shape}")
+    if not np.isfinite(weights).all():
+        raise ValueError("a packed network holds only finite values")
+    template, where = _template(_recurrent_evals, recurrent_weight_count(hidden), hidden)
+    nets = np.tile(template, (len(weights), 1))
+    nets[:, where] = weights
+    return nets
+
+
+def _policy_evals(weights: np.ndarray, hidden: int) -> list[Any]:
+    """The evaluated nodes of a policy read at each decision: :func:`tabulate`'s network as a
+    feed-forward network (``plain-tanh`` units, ``plain-sum``: the table's additions in its order)."""
+    w_in, b_in, w_out, b_out = _split(weights, hidden)
     units = [len(INPUT_VALUES) + len(OUTPUT_VALUES) + j for j in range(hidden)]
     evals = [(units[j], "plain-tanh", "plain-sum", float(b_in[j]), 1.0,
               [(i, float(w)) for i, w in zip(INPUT_VALUES, w_in[j])]) for j in range(hidden)]
     evals += [(out, "plain-tanh", "plain-sum", float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
               for o, out in enumerate(OUTPUT_VALUES)]
-    net = pack(evals, units[-1] + 1)
+    return evals
+
+
+@functools.lru_cache(maxsize=32)
+def _template(evals: Callable[[np.ndarray, int], list[Any]], count: int, hidden: int) -> tuple[np.ndarray, np.ndarray]:
+    """The packed network that ``evals`` makes of ``count`` weights for ``hidden`` units, with
+    every weight 0, and where each weight goes in it (found by packing marks no structural
+    field can equal: the fields are counts and indices below NETWORK_SIZE)."""
+    marks = 1e6 + np.arange(count)
+    net = pack(evals(marks, hidden), len(INPUT_VALUES) + len(OUTPUT_VALUES) + hidden)
     where = np.array([int(np.flatnonzero(net == m)[0]) for m in marks])
     template = net.copy()
     template[where] = 0.0
+    template.setflags(write=False)
+    where.setflags(write=False)
     return template, where
 
 
@@ -224,7 +258,7 @@ def policy_networks(weights: np.ndarray, hidden: int) -> tuple[np.ndarray, np.nd
     weights = _check(weights, hidden)
     if weights.ndim != 2:
         raise ValueError(f"expected weights (n, {weight_count(hidden)}), got shape {weights.shape}")
-    template, where = _policy_template(hidden)
+    template, where = _template(_policy_evals, weight_count(hidden), hidden)
     nets = np.tile(template, (len(weights), 1))
     finite = np.isfinite(weights).all(axis=1)
     nets[:, where] = np.where(finite[:, None], weights, 0.0)

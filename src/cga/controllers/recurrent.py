@@ -201,28 +201,34 @@ def check_network(net: np.ndarray) -> np.ndarray:
     return net
 
 
-def _float_fields(net: np.ndarray) -> np.ndarray:
-    """Where a checked packed network holds biases, responses and link weights (the rest is its shape)."""
-    evaluated, links = int(net[1]), int(net[2])
-    floats = np.zeros(NETWORK_SIZE, dtype=bool)
+def _one_shape(nets: np.ndarray, first: np.ndarray) -> tuple[bool, np.ndarray]:
+    """Whether every row of ``nets`` has the checked network ``first``'s shape (its fields but
+    the biases, responses and link weights, and 0.0 past its last link); and the biases,
+    responses and weights of every row, to be checked finite."""
+    evaluated, links = int(first[1]), int(first[2])
+    end = HEADER + EVAL_FIELDS * evaluated + 2 * links
+    floats = np.zeros(end, dtype=bool)
     rows = HEADER + EVAL_FIELDS * np.arange(evaluated)
     floats[rows + 4] = floats[rows + 5] = True
     floats[HEADER + EVAL_FIELDS * evaluated + 1 + 2 * np.arange(links)] = True
-    return floats
+    head = nets[:, :end]
+    same = bool((head[:, ~floats] == first[:end][~floats]).all()) and not nets[:, end:].any()
+    return same, head[:, floats]
 
 
 def check_networks(nets: np.ndarray) -> np.ndarray:
     """A batch ``(n, NETWORK_SIZE)`` of packed networks, each checked as :func:`check_network`
-    checks it: at once where they all have the first one's shape (:func:`check_same_shape`;
-    CMA-ES's), else one by one (NEAT's)."""
+    checks it: at once where they all have the first one's shape (CMA-ES's), else one by one
+    (NEAT's)."""
     nets = np.ascontiguousarray(nets, dtype=np.float64)
     if nets.ndim == 2 and nets.shape[1] == NETWORK_SIZE:
         if not len(nets):
             return nets
-        first = check_network(nets[0])
-        shape = ~_float_fields(first)
-        if (nets[:, shape] == first[shape]).all():
-            return check_same_shape(nets)
+        same, values = _one_shape(nets, check_network(nets[0]))
+        if same:
+            if not np.isfinite(values).all():
+                raise ValueError("a packed network holds only finite values")
+            return nets
     return np.ascontiguousarray([check_network(n) for n in nets], dtype=np.float64)
 
 
@@ -237,11 +243,10 @@ def check_same_shape(nets: np.ndarray) -> np.ndarray:
     nets = np.ascontiguousarray(nets, dtype=np.float64)
     if nets.ndim != 2 or nets.shape[1] != NETWORK_SIZE or not len(nets):
         raise ValueError(f"expected packed networks (n, {NETWORK_SIZE}), n >= 1, got shape {nets.shape}")
-    first = check_network(nets[0])
-    floats = _float_fields(first)
-    if not (nets[:, ~floats] == first[~floats]).all():
+    same, values = _one_shape(nets, check_network(nets[0]))
+    if not same:
         raise ValueError("the networks of a batch have one shape: they differ only in biases, responses and weights")
-    if not np.isfinite(nets[:, floats]).all():
+    if not np.isfinite(values).all():
         raise ValueError("a packed network holds only finite values")
     return nets
 

@@ -44,10 +44,9 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.network import policy_networks, recurrent_network, recurrent_weight_count, tabulate, weight_count
+from cga.controllers.network import policy_networks, recurrent_networks, recurrent_weight_count, tabulate, weight_count
 from cga.controllers.reactive import CONTROL_PERIOD_TICKS, check_period
 from cga.controllers.reactive import policy_arrays
-from cga.controllers.recurrent import NETWORK_SIZE
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch, decode_recurrent
 
@@ -197,10 +196,7 @@ class RecurrentCMAESMethod(CMAESMethod):
 def networks(settings: CMAESConfig, batch: np.ndarray) -> np.ndarray:
     """Weights ``(n, W)`` of recurrent networks with ``settings.hidden`` units, packed:
     ``(n, NETWORK_SIZE)``."""
-    out = np.empty((len(batch), NETWORK_SIZE))
-    for i, weights in enumerate(np.asarray(batch, dtype=np.float64)):
-        out[i] = recurrent_network(weights, settings.hidden)
-    return out
+    return recurrent_networks(np.asarray(batch, dtype=np.float64), settings.hidden)
 
 
 def recurrent_cma_es(settings: CMAESConfig, seed: np.random.SeedSequence, budget: int) -> RecurrentCMAESMethod:

@@ -54,6 +54,6 @@ W = compile_module(walls, ("wall_distance", "band_stretch", "band_samples"), use
 #: two outputs into an action.
 C = types.SimpleNamespace(
     **vars(compile_module(recurrent, ("_clamp", "_activation", "_aggregate", "_evaluate", "activate", "forward"),
-                          inline=("_clamp",))),
+                          inline=("_clamp", "_evaluate"))),
     **vars(compile_module(network, ("motor_sign", "undecided"), inline=("motor_sign",))),
     **vars(compile_module(reactive, ("action_index",), inline=("action_index",))))
