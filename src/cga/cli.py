@@ -509,11 +509,7 @@ def _emit(text: str, output: str | None) -> None:
 
 @contextmanager
 def _writing(path: str) -> Iterator[None]:
-    """A file the user named that cannot be written, or that lies in a results folder, is bad
-    input naming it (exit 2)."""
-    from cga.experiments.folder import outside_results
-
-    outside_results(path)
+    """A file the user named that cannot be written is bad input naming it (exit 2)."""
     try:
         yield
     except OSError as exc:
@@ -803,8 +799,9 @@ def _cmd_view(args: argparse.Namespace) -> int:
     replay = record_replay(name, rec.program, rec.arena, rec.robot, rec.key, noise=rec.noise, walls=rec.walls)
     if rec.task is not None:
         replay = replace(replay, task=task_words(rec.task.name, rec.evaluated_in, rec.replay().fitness))
-    with _writing(str(out)):
-        atomic_write_text(out, replay_page(title, rec.arena, rec.robot, [replay]))
+    if not args.output:
+        _check_writable(str(out), "-o")   # the page's default place, checked as -o is (outside results folders)
+    atomic_write_text(out, replay_page(title, rec.arena, rec.robot, [replay]))
     print(f"wrote {out}")
     return 0
 
@@ -912,7 +909,6 @@ def _results_folder(args: argparse.Namespace, seed: int, what: str) -> Path:
     """A command's results folder: ``--resume DIR``, ``--out``, or a fresh default name;
     kept in ``args.results`` for the messages of :func:`_what_is_kept`."""
     from cga.experiments.experiment import run_folder_default
-
     from cga.experiments.folder import outside_results
 
     resume = args.resume if isinstance(args.resume, Path) else None

@@ -281,7 +281,7 @@ def test_a_kill_inside_the_marker_write_leaves_a_folder_that_starts_afresh(tmp_p
     assert sorted(p.name for p in out.iterdir()) == ["cga-folder.json"]
 
 
-def test_no_file_a_user_names_is_written_inside_a_results_folder(tmp_path, capsys) -> None:
+def test_no_file_a_user_names_is_written_inside_a_results_folder(tmp_path, capsys, monkeypatch) -> None:
     """Every output a user names (-o, --plot, --trajectory, --programs, a new --out) that lies in a
     results folder, finished or not, is refused in one line naming it, before a byte is written."""
     run = tmp_path / "evo"
@@ -299,6 +299,9 @@ def test_no_file_a_user_names_is_written_inside_a_results_folder(tmp_path, capsy
                      ["calibrate", "--programs", str(inside / "programs")],
                      ["evolve", *SMALL, "--out", str(inside / "nested")]):
             _refused(argv, capsys, "is inside the cga results folder", str(argv[-1]))
+    monkeypatch.chdir(run)   # cga view's default page for other settings goes to the working folder: here, refused
+    _refused(["view", "best.json", "--seed", "3"], capsys, "is inside the cga results folder", "best.html")
+    monkeypatch.chdir(tmp_path)
     assert {f: _hashes(f) for f in (run, unfinished)} == before
     assert not (run / "deeper").exists()
     assert main(["simulate", str(run), "--trajectory", str(tmp_path / "t.csv")]) == 0   # outside it: written

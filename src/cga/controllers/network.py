@@ -48,7 +48,6 @@ weights is run from its table.
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -178,15 +177,20 @@ def recurrent_weight_count(hidden: int) -> int:
     return weight_count(hidden) + hidden * hidden
 
 
-def _recurrent_evals(weights: np.ndarray, hidden: int) -> list[Any]:
-    """The evaluated nodes of :func:`recurrent_network` (:func:`cga.controllers.recurrent.pack`'s form)."""
+def _evals(weights: np.ndarray, hidden: int) -> list[Any]:
+    """The evaluated nodes (:func:`cga.controllers.recurrent.pack`'s form) of the network of
+    ``weights``: with ``hidden ** 2`` recurrent weights after the others, :func:`recurrent_network`'s
+    (``sum``); without, :func:`tabulate`'s as a feed-forward network (``plain-sum``: the table's
+    own additions in its order)."""
+    recurrent = weights.shape[-1] == recurrent_weight_count(hidden)
     w_in, b_in, w_out, b_out = _split(weights[:weight_count(hidden)], hidden)
-    w_rec = weights[weight_count(hidden):].reshape(hidden, hidden)
+    w_rec = weights[weight_count(hidden):].reshape(hidden, hidden) if recurrent else np.zeros((hidden, 0))
     units = [len(INPUT_VALUES) + len(OUTPUT_VALUES) + j for j in range(hidden)]
-    evals = [(units[j], "plain-tanh", "sum", float(b_in[j]), 1.0,
+    aggregation = "sum" if recurrent else "plain-sum"
+    evals = [(units[j], "plain-tanh", aggregation, float(b_in[j]), 1.0,
               [(i, float(w)) for i, w in zip(INPUT_VALUES, w_in[j])] + [(u, float(w)) for u, w in zip(units, w_rec[j])])
              for j in range(hidden)]
-    evals += [(out, "plain-tanh", "sum", float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
+    evals += [(out, "plain-tanh", aggregation, float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
               for o, out in enumerate(OUTPUT_VALUES)]
     return evals
 
@@ -201,7 +205,7 @@ def recurrent_network(weights: np.ndarray, hidden: int) -> np.ndarray:
     if weights.shape != (recurrent_weight_count(hidden),):
         raise ValueError(f"a recurrent network with {hidden} hidden units has {recurrent_weight_count(hidden)} "
                          f"weights, got shape {weights.shape}")
-    return pack(_recurrent_evals(weights, hidden), len(INPUT_VALUES) + len(OUTPUT_VALUES) + hidden)
+    return pack(_evals(weights, hidden), len(INPUT_VALUES) + len(OUTPUT_VALUES) + hidden)
 
 
 def recurrent_networks(weights: np.ndarray, hidden: int) -> np.ndarray:
@@ -216,31 +220,19 @@ def recurrent_networks(weights: np.ndarray, hidden: int) -> np.ndarray:
         raise ValueError(f"expected weights (n, {recurrent_weight_count(hidden)}), got shape {weights.shape}")
     if not np.isfinite(weights).all():
         raise ValueError("a packed network holds only finite values")
-    template, where = _template(_recurrent_evals, recurrent_weight_count(hidden), hidden)
+    template, where = _template(recurrent_weight_count(hidden), hidden)
     nets = np.tile(template, (len(weights), 1))
     nets[:, where] = weights
     return nets
 
 
-def _policy_evals(weights: np.ndarray, hidden: int) -> list[Any]:
-    """The evaluated nodes of a policy read at each decision: :func:`tabulate`'s network as a
-    feed-forward network (``plain-tanh`` units, ``plain-sum``: the table's additions in its order)."""
-    w_in, b_in, w_out, b_out = _split(weights, hidden)
-    units = [len(INPUT_VALUES) + len(OUTPUT_VALUES) + j for j in range(hidden)]
-    evals = [(units[j], "plain-tanh", "plain-sum", float(b_in[j]), 1.0,
-              [(i, float(w)) for i, w in zip(INPUT_VALUES, w_in[j])]) for j in range(hidden)]
-    evals += [(out, "plain-tanh", "plain-sum", float(b_out[o]), 1.0, [(u, float(w)) for u, w in zip(units, w_out[o])])
-              for o, out in enumerate(OUTPUT_VALUES)]
-    return evals
-
-
 @functools.lru_cache(maxsize=32)
-def _template(evals: Callable[[np.ndarray, int], list[Any]], count: int, hidden: int) -> tuple[np.ndarray, np.ndarray]:
-    """The packed network that ``evals`` makes of ``count`` weights for ``hidden`` units, with
+def _template(count: int, hidden: int) -> tuple[np.ndarray, np.ndarray]:
+    """The packed network of ``count`` weights for ``hidden`` units (:func:`_evals`), with
     every weight 0, and where each weight goes in it (found by packing marks no structural
     field can equal: the fields are counts and indices below NETWORK_SIZE)."""
     marks = 1e6 + np.arange(count)
-    net = pack(evals(marks, hidden), len(INPUT_VALUES) + len(OUTPUT_VALUES) + hidden)
+    net = pack(_evals(marks, hidden), len(INPUT_VALUES) + len(OUTPUT_VALUES) + hidden)
     where = np.array([int(np.flatnonzero(net == m)[0]) for m in marks])
     template = net.copy()
     template[where] = 0.0
@@ -258,10 +250,11 @@ def policy_networks(weights: np.ndarray, hidden: int) -> tuple[np.ndarray, np.nd
     weights = _check(weights, hidden)
     if weights.ndim != 2:
         raise ValueError(f"expected weights (n, {weight_count(hidden)}), got shape {weights.shape}")
-    template, where = _template(_policy_evals, weight_count(hidden), hidden)
+    template, where = _template(weight_count(hidden), hidden)
     nets = np.tile(template, (len(weights), 1))
     finite = np.isfinite(weights).all(axis=1)
-    nets[:, where] = np.where(finite[:, None], weights, 0.0)
-    _, _, w_out, b_out = _split(np.abs(np.where(finite[:, None], weights, 0.0)), hidden)
+    safe = np.where(finite[:, None], weights, 0.0)   # a non-finite network is packed as zeros, and not read
+    nets[:, where] = safe
+    _, _, w_out, b_out = _split(np.abs(safe), hidden)
     usable = finite & ((w_out.sum(axis=-1) + b_out) <= WEIGHT_BOUND).all(axis=-1)
     return nets, usable
