@@ -764,28 +764,31 @@ def _rcx_only(rec: Recorded) -> None:
 
 def _cmd_view(args: argparse.Namespace) -> int:
     from cga.files import atomic_write_text
-    from cga.experiments.replays import view_folder, write_run_replay
-    from cga.view.frontpage import write_front_page
+    from cga.experiments.replays import view_folder
     from cga.view.replay import record_replay, replay_page
 
     folder = Path(args.program)
     overrides = [f"--{f}" for f in ("config", "seed", "robot") if getattr(args, f) is not None]
+
+    def shown(page: Path, written: list[Path], t0: float) -> int:
+        # A results folder's pages: those missing are written (never in an unfinished folder), none rewritten.
+        if written:
+            print(f"wrote {len(written)} missing page{'s' if len(written) != 1 else ''} in "
+                  f"{time.perf_counter() - t0:.2f} s: {', '.join(map(str, written))}")
+        print(f"{page}{'' if written else ' (written before; nothing changed)'}")
+        return 0
+
+    t0 = time.perf_counter()
     if any((folder / name).is_file() for name in ("summary.csv", "sweep.csv", "comparison.csv")):
         if overrides or args.output:
             raise InputError("command line", "", f"a results folder is shown as recorded; drop "
                                                  f"{', '.join(overrides + (['-o'] if args.output else []))}")
-        t0 = time.perf_counter()
-        page = view_folder(folder)
-        print(f"wrote {page} in {time.perf_counter() - t0:.2f} s")
-        return 0
+        return shown(*view_folder(folder), t0)
     rec = _recorded(args)
     if rec.folder is not None and not overrides and not args.output:
-        # A run folder (or its best program) as recorded: the same page the run wrote, and a cga evolve
-        # folder's front page; never a new file in a results folder.
-        print(f"wrote {write_run_replay(rec.folder)}")
-        if (rec.folder / "settings.toml").is_file():
-            print(f"wrote {write_front_page(rec.folder)}")
-        return 0
+        # A run folder (or its best program) as recorded: the page the run wrote, and a cga evolve
+        # folder's front page; a missing one is written, except in an unfinished folder.
+        return shown(*view_folder(rec.folder, front=(rec.folder / "settings.toml").is_file()), t0)
     from dataclasses import replace
 
     from cga.view.replay import task_words

@@ -250,7 +250,10 @@ def test_view_makes_the_pages_of_a_folder_from_before(browser, results, tmp_path
 
     old = tmp_path / "old"
     shutil.copytree(results, old)
-    for page in [old / "index.html", *old.glob("config*/replay.html"), *old.glob("config*/run-*/replay.html")]:
+    # a folder from before runs wrote pages, or markers (cga view writes no page in a marked
+    # folder that is unfinished, which a folder without its front page is)
+    for page in [old / "index.html", old / "cga-folder.json", *old.glob("config*/replay.html"),
+                 *old.glob("config*/run-*/replay.html")]:
         page.unlink()
     assert main(["view", str(old)]) == 0
     assert (old / "index.html").is_file() and len(list(old.glob("config*/run-*/replay.html"))) == 6

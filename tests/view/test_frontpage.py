@@ -27,10 +27,36 @@ def test_an_evolve_folder_gets_a_front_page_and_a_replay(tmp_path, capsys) -> No
     links = _links(out / "index.html")
     assert {p.name for p in links} >= {"replay.html", "trajectory.png", "best.txt"}
     assert all(p.is_file() for p in links)
-    (out / "index.html").unlink()
-    before = (out / "replay.html").read_bytes()
-    assert main(["view", str(out)]) == 0
-    assert (out / "index.html").is_file() and (out / "replay.html").read_bytes() == before
+    page = (out / "index.html").read_bytes()
+    (out / "index.html").unlink()   # the front page is what marks the folder finished: now it is not
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert main(["view", str(out)]) == 2   # cga view never writes in an unfinished folder ...
+    assert "cga evolve --resume" in capsys.readouterr().err
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert main(["evolve", "--resume", str(out), "--quiet"]) == 0   # ... its own command finishes it
+    assert (out / "index.html").read_bytes() == page
+    capsys.readouterr()
+    stamp = (out / "index.html").stat().st_mtime_ns, (out / "index.html").stat().st_ino
+    assert main(["view", str(out)]) == 0   # a finished folder: its pages are shown, none rewritten
+    assert "nothing changed" in capsys.readouterr().out
+    assert ((out / "index.html").stat().st_mtime_ns, (out / "index.html").stat().st_ino) == stamp
+
+
+def test_view_of_an_unfinished_experiment_writes_nothing_and_names_the_resume(tmp_path, capsys) -> None:
+    """A front page written in an unfinished folder would mark it finished before it is, so a
+    resume could not finish it: cga view refuses there, naming the resume, and changes no byte."""
+    out = tmp_path / "exp"
+    assert main(["reproduce", "--generations", "1", "--runs", "1", "--layouts", "2", "--population", "8",
+                 "--baseline", "0", "--workers", "1", "--quiet", "--out", str(out)]) == 0
+    for page in (out / "index.html", out / "config2" / "run-1" / "replay.html"):
+        page.unlink()   # as a kill between the summary and the pages leaves it
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    capsys.readouterr()
+    for target in (out, out / "config2" / "run-1", out / "config2" / "run-1" / "best.json"):
+        assert main(["view", str(target)]) == 2, target
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "unfinished" in err and "cga reproduce --resume" in err, err
+        assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
 
 
 def test_a_sweep_links_each_points_front_page(tmp_path) -> None:

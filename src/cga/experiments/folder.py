@@ -172,6 +172,26 @@ def outside_results(path: Path | str, itself: bool = True) -> None:
                                             "that made it writes; choose a path outside it")
 
 
+def refuse_unfinished(path: Path | str, what: str) -> None:
+    """Refuse to write ``what`` (derived pages: :func:`cga.experiments.replays.view_folder`) at
+    ``path`` where it lies in an unfinished results folder (``path`` itself or a folder above it
+    holds a marker and not its kind's finished file): only the folder's own command writes in
+    it, and a front page written there would mark it finished before it is.
+
+    Raises:
+        InputError: naming the path, the folder and how to continue it.
+    """
+    here = Path(path).resolve()
+    for folder in (here, *here.parents):
+        if (folder / MARKER).is_file():
+            kind = KINDS[read_marker(folder).kind]  # type: ignore[union-attr]
+            if not (folder / kind.finished).exists():
+                raise InputError(str(path), "", f"lies in the unfinished cga results folder {folder}, which only "
+                                                f"its own command writes: its {what} are written when it finishes; "
+                                                f"{next_step(folder, kind)}")
+            return
+
+
 def read_marker(folder: Path) -> Marker | None:
     """The marker of ``folder``; None when it has none.
 

@@ -10,14 +10,16 @@ per layout of an experiment with every run's track, and then the front page
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 from cga.files import atomic_write_text
+from cga.experiments.folder import refuse_unfinished
 from cga.experiments.recorded import load_recorded
 from cga.view.report import trajectory_csv
-from cga.view.frontpage import RUN_REPLAY, run_folders, study_cells, write_front_page
+from cga.view.frontpage import FRONT_PAGE, RUN_REPLAY, run_folders, study_cells, write_front_page
 from cga.view.replay import record_replay, replay_page, run_title, task_words, tracks_text
 
 __all__ = ["write_run_replay", "write_layout_replay", "view_folder"]
@@ -58,20 +60,44 @@ def write_layout_replay(layout_folder: Path, runs: Sequence[Path]) -> Path:
     return path
 
 
-def view_folder(folder: Path) -> Path:
-    """Front pages for a results folder (and a sweep's points), with every replay
-    they link to that is missing; return the front page's path."""
-    folder = Path(folder)
+def _missing(folder: Path, front: bool = True) -> list[tuple[Path, Callable[[], object]]]:
+    """The pages of ``folder`` that are missing, each with what writes it, in the order they
+    must be written (a layout's page is made from its runs' pages, a front page last)."""
+    todo: list[tuple[Path, Callable[[], object]]] = []
     if (folder / "sweep.csv").is_file():
         for point in sorted(folder.glob("point-*/summary.csv")):
-            view_folder(point.parent)
+            todo += _missing(point.parent)
     elif (folder / "summary.csv").is_file():
         for layout, runs in run_folders(folder).items():
-            write_layout_replay(folder / layout, runs)
+            todo += [(run / RUN_REPLAY, partial(write_run_replay, run)) for run in runs
+                     if not (run / RUN_REPLAY).is_file()]
+            if not (folder / layout / RUN_REPLAY).is_file():
+                todo.append((folder / layout / RUN_REPLAY, partial(write_layout_replay, folder / layout, runs)))
     elif (folder / "comparison.csv").is_file():
-        for cell in study_cells(folder):
-            if not (cell / RUN_REPLAY).is_file():
-                write_run_replay(cell)
+        todo += [(cell / RUN_REPLAY, partial(write_run_replay, cell)) for cell in study_cells(folder)
+                 if not (cell / RUN_REPLAY).is_file()]
     elif (folder / "run.json").is_file() and not (folder / RUN_REPLAY).is_file():
-        write_run_replay(folder)
-    return write_front_page(folder)
+        todo.append((folder / RUN_REPLAY, partial(write_run_replay, folder)))
+    if front and not (folder / FRONT_PAGE).is_file():
+        todo.append((folder / FRONT_PAGE, partial(write_front_page, folder)))
+    return todo
+
+
+def view_folder(folder: Path, front: bool = True) -> tuple[Path, list[Path]]:
+    """The pages of a results folder (and of a sweep's points) that are missing, written: every
+    replay its front page links to, then the front page (``front``: and the front page; a run
+    folder of an experiment has none).  A page that exists is never rewritten, and none is
+    written in an unfinished results folder (:func:`cga.experiments.folder.refuse_unfinished`:
+    its own command writes them when it finishes).  Returns the folder's page (its front page,
+    or a run's replay) and the pages written.
+
+    Raises:
+        InputError: a page is missing and the folder is unfinished.
+    """
+    folder = Path(folder)
+    todo = _missing(folder, front)
+    if todo:
+        refuse_unfinished(folder, "pages")
+    for _, write in todo:
+        write()
+    return folder / (FRONT_PAGE if front else RUN_REPLAY), [path for path, _ in todo]
