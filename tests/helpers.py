@@ -7,6 +7,7 @@ import signal
 import subprocess
 import time
 from pathlib import Path
+from types import ModuleType
 from typing import IO
 
 from cga.machine.assembly import parse_text
@@ -16,6 +17,17 @@ from cga.machine.program import Program
 def asm(text: str) -> Program:
     """Assemble ``text`` (genes not given are once-through Null genes)."""
     return parse_text(text, "<test>")
+
+
+def load_tool(name: str) -> ModuleType:
+    """The script ``tools/<name>.py`` as a module (the tools are scripts, not a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).parents[1] / "tools" / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def require_tool(name: str) -> str:

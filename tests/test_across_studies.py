@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
 from pathlib import Path
+from types import ModuleType
 
 import pytest
+
+from tests.helpers import load_tool
 
 from cga.stats import fisher_exact, holm, mann_whitney
 
@@ -16,12 +18,8 @@ ROOT = Path(__file__).parents[1]
 TOOL = ROOT / "tools" / "across_studies.py"
 
 
-def _tool():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("across_studies", TOOL)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def _tool() -> ModuleType:
+    return load_tool("across_studies")
 
 
 def _study(root: Path, name: str, methods: dict[str, list[tuple[bool, float]]], seed: int = 1) -> Path:

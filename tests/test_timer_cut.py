@@ -2,24 +2,22 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 from pathlib import Path
+from types import ModuleType
 
 import pytest
+
+from tests.helpers import load_tool
 
 ROOT = Path(__file__).parents[1]
 STUDY = ROOT / "docs" / "results" / "sensing-starts"
 TASK = "paper-2-starts-plain"
 
 
-def _tool():  # type: ignore[no-untyped-def]
-    spec = importlib.util.spec_from_file_location("timer_cut", ROOT / "tools" / "timer_cut.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def _tool() -> ModuleType:
+    return load_tool("timer_cut")
 
 
 def _copy(tmp_path: Path, runs: list[str]) -> Path:

@@ -84,14 +84,12 @@ def test_a_layout_of_walls_and_its_own_start(tmp_path) -> None:
 def test_the_mazes_are_what_the_script_writes(tmp_path) -> None:
     """The maze layouts are generated from the published walls (tools/mazes.py); the
     files and the script must agree, and the published goal lies near the light."""
-    import importlib.util
     import math
     from importlib import resources
 
-    spec = importlib.util.spec_from_file_location("mazes", Path(__file__).parents[2] / "tools" / "mazes.py")
-    assert spec is not None and spec.loader is not None
-    mazes = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mazes)
+    from tests.helpers import load_tool
+
+    mazes = load_tool("mazes")
     mazes.main(tmp_path)
     for name, maze in (("hard-maze", mazes.HARD), ("medium-maze", mazes.MEDIUM)):
         shipped = (resources.files("cga.world") / "layouts" / f"{name}.toml").read_text(encoding="utf-8")
