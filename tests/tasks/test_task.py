@@ -133,6 +133,7 @@ def test_a_task_that_names_no_file_or_built_in() -> None:
     ('name = "x"\nlayout = "1"\nhold_ticks = 2500\ntimer_ticks = 2500\n', "hold_ticks", "not shorter than the timer"),
     ('name = "x"\nlayout = "1"\nhold_ticks = -5\n', "hold_ticks", "must not be negative"),
     ('name = "x"\nlayout = "1"\nhold_tick = 5\n', "hold_tick", "unknown key"),
+    ('name = "x"\nlayout = "1"\nshadows = 1\n', "shadows", "expected bool, got int"),
     ('name = "x"\nlayout = "hard-maze"\nstarts = [[47.5, 275.0, 0.0]]\ngoals = [[157.7, 198.5]]\n', "goals",
      "lies inside wall 2"),
     ('name = "x"\nlayout = "medium-maze"\n', "starts", "wall 0 covers the start at (285, 285)"),
@@ -225,7 +226,16 @@ def test_the_cue_tmaze_runs_both_variants_the_goal_and_light_on_the_same_side() 
     assert rects == {(300.0 - x1, y0, 300.0 - x0, y1) for x0, y0, x1, y1 in rects}
     # its scenes go into task.toml and back; a paper task's file has none of the new keys
     assert task_from_text(to_toml(task), "t") == task
-    assert not {"goals", "lights", "light_out_ticks", "hold_ticks"} & set(tomllib.loads(to_toml(load_task("paper-2"))))
+    assert not {"goals", "lights", "light_out_ticks", "hold_ticks", "shadows"} & set(
+        tomllib.loads(to_toml(load_task("paper-2"))))
+
+
+def test_the_trap_with_shadows_is_the_trap_with_its_scenes_shadowed() -> None:
+    task = load_task("trap-shadows")
+    assert task_from_text(to_toml(task), "t") == task and tomllib.loads(to_toml(task))["shadows"] is True
+    shadowed, plain = task.arenas()[0], load_task("trap").arenas()[0]
+    assert shadowed.scene.shadows and not plain.scene.shadows
+    assert dataclasses.replace(shadowed, scene=plain.scene, name=plain.name) == plain
 
 
 def test_a_goal_counts_in_fitness_and_success_where_the_light_does_not() -> None:

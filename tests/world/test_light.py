@@ -14,11 +14,13 @@ from cga.world.light import (
     beam_hit,
     beam_reading,
     far_wall,
+    in_shadow,
     near_wall,
     readings_at,
     scene_readings,
     sensor_readings,
 )
+from cga.world.motion import slab
 from cga.world.robot import LightField, RobotModel
 
 FIELD = LightField().as_tuple()
@@ -92,18 +94,51 @@ def test_readings_at_reads_anew_where_the_pose_changed_and_reuses_them_where_not
 def test_the_light_in_another_corner_is_the_papers_field_mirrored(x: float, y: float, deg: float) -> None:
     th = math.radians(deg)
     paper = readings_at(x, y, th, NO_READING, BEAM, 300.0, 300.0, FIELD)
-    assert scene_readings(x, y, th, NO_READING, BEAM, 300.0, 300.0, FIELD, 0, False) == paper
+    assert scene_readings(x, y, th, NO_READING, BEAM, 300.0, 300.0, FIELD, 0, False, False, (), ()) == paper
     # the light at (300, 0) seen from (x, y) is the paper's seen from (300 - x, y), left and right swapped
-    r1, r3, _ = scene_readings(300.0 - x, y, math.pi - th, NO_READING, BEAM, 300.0, 300.0, FIELD, 1, False)
+    r1, r3, _ = scene_readings(300.0 - x, y, math.pi - th, NO_READING, BEAM, 300.0, 300.0, FIELD, 1, False, False, (), ())
     assert (r3, r1) == paper[:2]
-    r1, r3, _ = scene_readings(x, 300.0 - y, -th, NO_READING, BEAM, 300.0, 300.0, FIELD, 2, False)
+    r1, r3, _ = scene_readings(x, 300.0 - y, -th, NO_READING, BEAM, 300.0, 300.0, FIELD, 2, False, False, (), ())
     assert (r3, r1) == paper[:2]
-    r1, r3, _ = scene_readings(300.0 - x, 300.0 - y, th + math.pi, NO_READING, BEAM, 300.0, 300.0, FIELD, 3, False)
+    r1, r3, _ = scene_readings(300.0 - x, 300.0 - y, th + math.pi, NO_READING, BEAM, 300.0, 300.0, FIELD, 3, False, False, (), ())
     assert (r1, r3) == paper[:2]
 
 
 def test_the_light_out_is_an_even_field_and_keeps_the_memo() -> None:
     memo = readings_at(100.0, 100.0, 1.0, NO_READING, BEAM, 300.0, 300.0, FIELD)[2]
     for corner in range(4):
-        assert scene_readings(5.0, 7.0, 2.0, memo, BEAM, 300.0, 300.0, FIELD, corner, True) == (
+        assert scene_readings(5.0, 7.0, 2.0, memo, BEAM, 300.0, 300.0, FIELD, corner, True, False, (), ()) == (
             LIGHT_OUT_READING, LIGHT_OUT_READING, memo)
+
+
+def test_a_box_or_a_wall_between_the_robot_and_the_light_casts_a_shadow() -> None:
+    box = ((100.0, 100.0, 150.0, 150.0),)
+    assert in_shadow(200.0, 200.0, 0.0, 0.0, box, ())            # the diagonal runs through the box
+    assert not in_shadow(200.0, 50.0, 0.0, 0.0, box, ())         # passes below it
+    assert not in_shadow(120.0, 90.0, 0.0, 0.0, box, ())         # the box is behind the robot
+    assert not in_shadow(150.0, 150.0, 300.0, 300.0, box, ())    # from its corner, away from it
+    assert not in_shadow(200.0, 150.0, 0.0, 150.0, box, ())      # along its top edge: touching is no shadow
+    assert in_shadow(200.0, 149.0, 0.0, 149.0, box, ())          # just inside it
+    assert not in_shadow(150.0, 150.0, 300.0, 0.0, box, ())      # through its corner point only
+    assert in_shadow(150.0, 120.0, 0.0, 0.0, box, ())            # on its face, the light behind it
+    # a diagonal wall, 10 units thick, across the line from (200, 50) to the light (0, 0)
+    wall = (slab(50.0, 100.0, 150.0, 0.0, 10.0),)
+    assert in_shadow(200.0, 50.0, 0.0, 0.0, (), wall)
+    assert not in_shadow(20.0, 20.0, 0.0, 0.0, (), wall)         # between the wall and the light
+    assert not in_shadow(200.0, 50.0, 300.0, 0.0, (), wall)      # the light in another corner
+    assert in_shadow(200.0, 50.0, 0.0, 0.0, box, wall) and in_shadow(200.0, 200.0, 0.0, 0.0, box, wall)
+
+
+def test_shadows_read_the_room_light_in_each_corner_and_keep_the_memo() -> None:
+    box = ((100.0, 100.0, 150.0, 150.0),)
+    memo = readings_at(100.0, 100.0, 1.0, NO_READING, BEAM, 300.0, 300.0, FIELD)[2]
+    # the box hides the corner (0, 0) from (200, 200); mirrored, it hides corner 3 from (50, 50)
+    for corner, (x, y) in enumerate([(200.0, 200.0), (20.0, 200.0), (200.0, 20.0), (50.0, 50.0)]):
+        lit = scene_readings(x, y, 2.0, memo, BEAM, 300.0, 300.0, FIELD, corner, False, False, box, ())
+        dark = scene_readings(x, y, 2.0, memo, BEAM, 300.0, 300.0, FIELD, corner, False, True, box, ())
+        assert dark == (LIGHT_OUT_READING, LIGHT_OUT_READING, memo)
+        assert lit[:2] != dark[:2]
+    # where nothing hides the light, shadows change nothing, bit for bit
+    for x, y, th in [(10.0, 10.0, 3.9), (250.0, 40.0, 2.5), (40.0, 250.0, 4.0)]:
+        assert scene_readings(x, y, th, NO_READING, BEAM, 300.0, 300.0, FIELD, 0, False, True, box, ()) == \
+            readings_at(x, y, th, NO_READING, BEAM, 300.0, 300.0, FIELD)

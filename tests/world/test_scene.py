@@ -8,8 +8,10 @@ import math
 
 import pytest
 
+from cga.tasks import load_task
 from cga.world.arena import load_layout
 from cga.world.evaluation import fitness
+from cga.world.light import LIGHT_OUT_READING
 from cga.world.robot import RobotModel
 from cga.world.scene import PAPER_SCENE, Scene
 from cga.world.simulation import Simulation
@@ -17,7 +19,8 @@ from cga.world.simulation import Simulation
 
 def test_the_default_scene_is_the_papers() -> None:
     assert PAPER_SCENE == Scene() and load_layout(2).scene == PAPER_SCENE
-    assert PAPER_SCENE.as_tuple() == (0.0, 0.0, 0.0, math.inf, 0.0, 0.0)
+    assert PAPER_SCENE.as_tuple() == (0.0, 0.0, 0.0, math.inf, 0.0, 0.0, 0.0)
+    assert Scene(shadows=True).as_tuple()[-1] == 1.0
 
 
 def test_corners_times_and_the_still_scene() -> None:
@@ -48,3 +51,11 @@ def test_a_held_robot_stays_put_and_the_goal_is_what_distance_and_fitness_measur
     moved = math.hypot(result.x - 285.0, result.y - 285.0)
     assert moved == pytest.approx(100 * RobotModel().wheel_speed)  # only the 100 ticks after the hold
     assert result.fitness == fitness(result.x - 285.0, result.y - 150.0)
+
+
+def test_in_the_trap_with_shadows_the_cup_hides_the_light_from_the_start() -> None:
+    """Shadows reach the reference simulation: at the trap's start the cup hides the light
+    (both sensors read the room's light), where without shadows they read the field."""
+    dark = Simulation(load_task("trap-shadows").arenas()[0], RobotModel()).light()
+    lit = Simulation(load_layout("trap"), RobotModel()).light()
+    assert dark == (LIGHT_OUT_READING, LIGHT_OUT_READING) and lit[0] > LIGHT_OUT_READING + 10

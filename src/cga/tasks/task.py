@@ -29,6 +29,7 @@ file and the key), with built-in names (``docs/model.md`` item 36)::
     lights = [[0.0, 0.0]]         # the light's corner, one per variant (the paper's field mirrored)
     light_out_ticks = 800         # the light goes out at this tick (default: never)
     hold_ticks = 800              # the motors take effect from this tick (default: 0)
+    shadows = false               # boxes and walls hide the light (docs/model.md item 94)
     [noise]                       # cga.world.noise.Noise, every magnitude 0 by default
     start_position = 0.0          # start-pose jitter lives here, with the other noise
     # or, instead of the table: noise = "my-robot.toml", the [noise] section of a robot
@@ -91,7 +92,9 @@ BUILTIN_TASKS = ("paper-1", "paper-2", "paper-3", "trap", "unseen", "noisy", "wa
                  # issue 19: a task that needs memory (docs/model.md item 85)
                  "cue-tmaze",
                  # issue 19: Lehman and Stanley's mazes, walls as segments (docs/model.md item 87)
-                 "hard-maze", "medium-maze")
+                 "hard-maze", "medium-maze",
+                 # issue 19: boxes and walls that hide the light (docs/model.md item 94)
+                 "trap-shadows")
 
 Pose = tuple[float, float, float]
 
@@ -123,6 +126,8 @@ class Task:
             that stands for every variant.
         light_out_ticks: the tick from which the light is out (None: never).
         hold_ticks: until this tick the robot is held (its motors take effect only then).
+        shadows: boxes and walls hide the light (:attr:`cga.world.scene.Scene.shadows`);
+            the paper's model has no shadows.
         light_test: what the machine code's light instruction does
             (:data:`cga.world.robot.LIGHT_TESTS`): the paper's turn-and-drive (§IV.A) or
             the plain comparison (issue 19); the task's robot carries it.
@@ -147,6 +152,7 @@ class Task:
     lights: tuple[tuple[float, float], ...] = field(default=((0.0, 0.0),), metadata={"omit_default": True})
     light_out_ticks: int | None = field(default=None, metadata={"omit_default": True})
     hold_ticks: int = field(default=0, metadata={"omit_default": True})
+    shadows: bool = field(default=False, metadata={"omit_default": True})
 
     def __post_init__(self) -> None:
         if (self.layout is None) == (self.generator is None):
@@ -233,7 +239,7 @@ class Task:
         variants = max(len(self.goals), len(self.lights))
         return tuple(Scene(goal=self.goals[v if len(self.goals) > 1 else 0],
                            light=self.lights[v if len(self.lights) > 1 else 0],
-                           light_out_ticks=self.light_out_ticks, hold_ticks=self.hold_ticks)
+                           light_out_ticks=self.light_out_ticks, hold_ticks=self.hold_ticks, shadows=self.shadows)
                      for v in range(variants))
 
     def _arenas(self, arenas: tuple[Arena, ...]) -> tuple[Arena, ...]:

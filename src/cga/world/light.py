@@ -9,8 +9,10 @@ the point of the beam projection on the wall could be computed.  Then, the
 luminosity decreased linearly with the distance from the wall."
 
 Pure functions of floats (shared with the compiled evaluator).  ``field`` is the
-tuple of :meth:`cga.world.robot.LightField.as_tuple`.  Obstacles cast no shadow:
-the paper's model has none.
+tuple of :meth:`cga.world.robot.LightField.as_tuple`.  Obstacles cast no shadow in
+the paper's model; a task may ask for shadows (issue 19, ``docs/model.md`` item 94):
+then a robot from which the line to the light passes through a box or a wall reads the
+room's light on both sensors (:func:`in_shadow`, :func:`scene_readings`).
 
 =======  ========  =================================================
 sensor   input     beam
@@ -26,7 +28,7 @@ from __future__ import annotations
 import math
 
 __all__ = ["near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading", "sensor_readings", "NO_READING",
-           "readings_at", "scene_readings", "LIGHT_OUT_READING", "LIGHT_CORNER", "KNEE", "KNEE_VALUE", "NEAR_CORNER", "FAR_CORNER", "ATTENUATION"]
+           "readings_at", "scene_readings", "in_shadow", "LIGHT_OUT_READING", "LIGHT_CORNER", "KNEE", "KNEE_VALUE", "NEAR_CORNER", "FAR_CORNER", "ATTENUATION"]
 
 #: Positions in ``field`` (:meth:`cga.world.robot.LightField.as_tuple`): the light's
 #: corner, the knee's distance and value, the near and far corners (percent, units) and
@@ -143,8 +145,53 @@ def readings_at(x: float, y: float, th: float, last, beam_angle: float, width: f
 LIGHT_OUT_READING = 10
 
 
+def _clip(t0: float, t1: float, p: float, d: float, lo: float, hi: float) -> tuple[float, float]:
+    """The part ``[t0, t1]`` of the parameters ``t`` at which ``p + t d`` lies in ``[lo, hi]``
+    along one axis (Liang and Barsky's clipping); none left when ``t0 >= t1``."""
+    if d == 0.0:
+        if p <= lo or p >= hi:
+            return 1.0, 0.0
+        return t0, t1
+    a = (lo - p) / d
+    b = (hi - p) / d
+    if a > b:
+        a, b = b, a
+    return (a if a > t0 else t0), (b if b < t1 else t1)
+
+
+def _crosses_box(x: float, y: float, dx: float, dy: float, x0: float, y0: float, x1: float, y1: float) -> bool:
+    """True if a stretch of positive length of the segment from ``(x, y)`` to
+    ``(x + dx, y + dy)`` lies inside the box ``[x0, x1] x [y0, y1]``: a segment that only
+    touches an edge or a corner does not cross it."""
+    t0, t1 = _clip(0.0, 1.0, x, dx, x0, x1)
+    t0, t1 = _clip(t0, t1, y, dy, y0, y1)
+    return t0 < t1
+
+
+def in_shadow(x: float, y: float, lx: float, ly: float, rects, slabs) -> bool:  # type: ignore[no-untyped-def]
+    """True if the line from the robot at ``(x, y)`` to the light at ``(lx, ly)`` passes
+    through a box (``rects``, as :mod:`cga.world.motion` takes them) or a wall (``slabs``,
+    the rows of :func:`cga.world.motion.slab`), units (issue 19, ``docs/model.md`` item 94).
+    A wall is tested in its own frame, where it is the box ``[0, length] x [-half, half]``."""
+    dx = lx - x
+    dy = ly - y
+    for i in range(len(rects)):
+        if _crosses_box(x, y, dx, dy, rects[i][0], rects[i][1], rects[i][2], rects[i][3]):
+            return True
+    for i in range(len(slabs)):
+        ux = slabs[i][2]
+        uy = slabs[i][3]
+        px = x - slabs[i][0]
+        py = y - slabs[i][1]
+        if _crosses_box(px * ux + py * uy, py * ux - px * uy, dx * ux + dy * uy, dy * ux - dx * uy,
+                        0.0, -slabs[i][5], slabs[i][4], slabs[i][5]):
+            return True
+    return False
+
+
 def scene_readings(x: float, y: float, th: float, last, beam_angle: float, width: float,  # type: ignore[no-untyped-def]
-                   height: float, field, corner: int, out: bool) -> tuple[int, int, tuple[float, float, float, float, float, float, float, int, int]]:
+                   height: float, field, corner: int, out: bool, shadows: bool, rects,
+                   slabs) -> tuple[int, int, tuple[float, float, float, float, float, float, float, int, int]]:
     """``(S1, S3, memo)`` as :func:`readings_at`, with the light in ``corner`` of the arena
     and perhaps out (issue 19; ``docs/model.md`` item 82).
 
@@ -153,10 +200,16 @@ def scene_readings(x: float, y: float, th: float, last, beam_angle: float, width
     into the paper's field (x to ``width - x`` for corner 1 or 3, y to ``height - y`` for
     2 or 3, the heading with it), read there, and a mirror in one axis swaps the left and
     right beams.  ``out``: the light is out, an even field: both sensors read
-    :data:`LIGHT_OUT_READING`, and the memo stays as it was.  Corner 0 with the light on
-    is :func:`readings_at` itself, bit for bit.
+    :data:`LIGHT_OUT_READING`, and the memo stays as it was.  ``shadows``: where the line
+    from the robot to the light passes through a box or a wall of ``rects`` and ``slabs``
+    (:func:`in_shadow`), both sensors read :data:`LIGHT_OUT_READING` too, the room's light
+    without the lamp's, and the memo stays as it was.  Corner 0 with the light on and
+    no shadows is :func:`readings_at` itself, bit for bit.
     """
     if out:
+        return LIGHT_OUT_READING, LIGHT_OUT_READING, last
+    if shadows and in_shadow(x, y, width if corner == 1 or corner == 3 else 0.0,
+                             height if corner == 2 or corner == 3 else 0.0, rects, slabs):
         return LIGHT_OUT_READING, LIGHT_OUT_READING, last
     if corner == 0:
         return readings_at(x, y, th, last, beam_angle, width, height, field)

@@ -1,5 +1,5 @@
 """What a trial's world does beyond its walls: the goal, the light's corner, the light
-going out, and the hold (issue 19; ``docs/model.md`` items 82-84).
+going out, the hold and shadows (issue 19; ``docs/model.md`` items 82-84, 94).
 
 The paper has one of each (§III.B, §IV.B): the goal is the light in the corner (0, 0),
 the light shines for the whole run, and the robot moves from its first motor command.
@@ -12,6 +12,9 @@ light              the light's corner: the paper's field mirrored (§III.B)
 light_out_ticks    from this tick on the light is out: an even field
 hold_ticks         until this tick the robot is held: the motors' commands take
                    effect only then; the program runs and reads meanwhile
+shadows            boxes and walls hide the light: a robot from which the line to
+                   the light crosses one reads the room's light (the paper's
+                   model has no shadows)
 =================  ===========================================================
 
 :meth:`Scene.as_tuple` is what the compiled kernel takes (:mod:`cga.scoring.fast.kernel`).
@@ -39,12 +42,14 @@ class Scene:
         light_out_ticks: the tick (10 ms) from which the light is out (both sensors
             read :data:`cga.world.light.LIGHT_OUT_READING`); None: never.
         hold_ticks: until this tick the robot does not move, whatever its motors are set to.
+        shadows: whether boxes and walls hide the light (:func:`cga.world.light.in_shadow`).
     """
 
     goal: tuple[float, float] = (0.0, 0.0)
     light: tuple[float, float] = (0.0, 0.0)
     light_out_ticks: int | None = None
     hold_ticks: int = 0
+    shadows: bool = False
 
     def __post_init__(self) -> None:
         if not all(math.isfinite(v) for v in self.goal):
@@ -79,10 +84,11 @@ class Scene:
         out = 0 if self.light_out_ticks is None else self.light_out_ticks * QUANTA_PER_TICK
         return max(self.hold_quanta, out)
 
-    def as_tuple(self) -> tuple[float, float, float, float, float, float]:
-        """``(goal x, goal y, corner, light-out quanta, hold quanta, settle quanta)`` as floats."""
+    def as_tuple(self) -> tuple[float, float, float, float, float, float, float]:
+        """``(goal x, goal y, corner, light-out quanta, hold quanta, settle quanta, shadows)``
+        as floats (shadows 1.0 or 0.0)."""
         return (self.goal[0], self.goal[1], float(self.corner), self.light_out_quanta, float(self.hold_quanta),
-                float(self.settle_quanta))
+                float(self.settle_quanta), float(self.shadows))
 
 
 #: The paper's scene: the goal is the light at (0, 0), always on, no hold.

@@ -82,6 +82,7 @@ class Simulation:
         self._corner = scene.corner
         self._light_out = scene.light_out_quanta
         self._hold = scene.hold_quanta
+        self._shadows = scene.shadows
         self.x, self.y = arena.start[0], arena.start[1]
         self.th = math.radians(arena.start[2])
         self.noise = noise if noise is not None and not noise.silent else None
@@ -183,7 +184,8 @@ class Simulation:
         self.flush()
         r1, r3, self._last_reading = scene_readings(self.x, self.y, self.th, self._last_reading, self._beam,
                                                     self.arena.width, self.arena.height, self._field, self._corner,
-                                                    self.clock >= self._light_out)
+                                                    self.clock >= self._light_out, self._shadows, self._rects,
+                                                    self._slabs)
         if self.noise is not None and self.noise.light_noise:
             draw, sigma = self.noise_stream.uniform, self.noise.light_noise
             r1 = noisy_reading(r1, draw(), sigma)

@@ -537,14 +537,14 @@ def test_goals_changing_lights_and_holds_in_the_kernel_as_in_the_reference() -> 
 
 
 def test_each_scene_setting_changes_what_programs_do() -> None:
-    """Every setting reaches the kernel: the goal the distances, a corner or a light-out
-    the readings, a hold the motion (against the paper's scene, same programs, same keys)."""
+    """Every setting reaches the kernel: the goal the distances, a corner, a light-out or
+    shadows the readings, a hold the motion (against the paper's scene, same programs, same keys)."""
     rng = np.random.default_rng(1920)
     pop = random_population(rng, 300)
     keys = draw_keys(rng, len(pop))
     paper = FastEvaluator(Trials((load_layout(1),), SHORT)).raw(pop, keys)[:, 0]
     for scene in (Scene(goal=(100.0, 200.0)), Scene(light=(300.0, 0.0)), Scene(light_out_ticks=300),
-                  Scene(hold_ticks=300)):
+                  Scene(hold_ticks=300), Scene(shadows=True)):
         other = FastEvaluator(Trials((dataclasses.replace(load_layout(1), scene=scene),), SHORT)).raw(pop, keys)[:, 0]
         assert not np.array_equal(paper[:, :6], other[:, :6]), scene
 
@@ -569,6 +569,32 @@ def test_the_cue_tmaze_in_the_kernel_as_in_the_reference_also_on_a_noisy_robot()
         actions, lengths, nets = _random_reactive(rng, sensing, 30, longest)
         n += _check_reactive(sensing, actions, lengths, nets, noisy, draw_keys(rng, 30))
     assert n >= 700
+
+
+# ---------------------------------------------------------------- issue 19: shadows
+def _shadowed(arenas: list[Arena], robot: RobotModel, noise: Noise | None = None) -> Trials:
+    """The arenas with shadows on, the light in each corner in turn."""
+    corners = ((0.0, 0.0), (300.0, 0.0), (0.0, 300.0), (300.0, 300.0))
+    return Trials(tuple(dataclasses.replace(a, scene=Scene(light=corners[i % 4], shadows=True))
+                        for i, a in enumerate(arenas)), robot, noise or Noise())
+
+
+def test_shadows_in_the_kernel_as_in_the_reference() -> None:
+    """Boxes and walls hide the light (cga.world.light.in_shadow): machine code and every kind
+    of reactive controller among the paper's boxes, the trap's, random turned walls and the
+    hard maze, the light in each corner, event for event, noise-free and noisy, cycle
+    skipping on; with the paper's timer too, where robots pinned in a shadow are skipped."""
+    rng = np.random.default_rng(1950)
+    arenas = [load_layout(k) for k in ("1", "2", "3", "trap")] + [_walled_layout(rng, i) for i in range(4)]
+    arenas.append(load_layout("hard-maze"))
+    programs = [Program.from_array(p) for p in random_population(rng, 60)] + EVOLVED[:: 12] + _adversarial()[:: 32]
+    n = _check_trials(programs, _shadowed(arenas, SHORT), draw_keys(rng, len(programs)))
+    n += _check_trials(EVOLVED[:: 15], _shadowed(arenas[:4], PAPER), draw_keys(rng, len(EVOLVED[:: 15])))
+    n += _check_trials(programs[:: 4], _shadowed(arenas[:4], NOISY_TIMER, NOISY), draw_keys(rng, len(programs[:: 4])))
+    for sensing, longest in REACTIVE_KINDS:
+        actions, lengths, nets = _random_reactive(rng, sensing, 12, longest)
+        n += _check_reactive(sensing, actions, lengths, nets, _shadowed(arenas, SHORT), draw_keys(rng, 12))
+    assert n >= 150
 
 
 # ---------------------------------------------------------------- a policy read at each decision (issue 24)

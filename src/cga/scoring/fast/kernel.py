@@ -34,7 +34,7 @@ from cga.world.robot import QUANTA_PER_TICK, RobotModel
 from cga.world.walls import BAND, SAMPLE_QUANTA
 
 __all__ = ["OUT_FIELDS", "POLICY_NETWORK", "world_params", "P_WIDTH", "P_HEIGHT", "P_SPEED", "P_TRACK", "P_BEAM", "P_REACH",
-           "P_RADIUS", "P_GOAL_X", "P_GOAL_Y", "P_CORNER", "P_OUT", "P_HOLD", "P_SETTLE", "I_TURN", "I_COST", "I_TIMER", "I_STARTUP", "I_WALLS", "I_PLAIN", "Z_MISMATCH", "Z_SPEED",
+           "P_RADIUS", "P_GOAL_X", "P_GOAL_Y", "P_CORNER", "P_OUT", "P_HOLD", "P_SETTLE", "P_SHADOW", "I_TURN", "I_COST", "I_TIMER", "I_STARTUP", "I_WALLS", "I_PLAIN", "Z_MISMATCH", "Z_SPEED",
            "Z_LIGHT", "Z_JITTER", "Z_POSITION", "Z_HEADING"]
 
 #: Layout of the per-program result vector.
@@ -48,9 +48,10 @@ _N_OUT = len(OUT_FIELDS)
 #: (rad), the bumper's reach (units) and the success radius (units); then the trial's
 #: scene (:meth:`cga.world.scene.Scene.as_tuple`, issue 19): the goal (units), the
 #: light's corner, the light-out time, the hold and the time from which the scene is
-#: still (quanta); ``params`` holds a row of them per trial.
+#: still (quanta), and whether boxes and walls cast shadows (1.0 or 0.0); ``params`` holds
+#: a row of them per trial.
 P_WIDTH, P_HEIGHT, P_SPEED, P_TRACK, P_BEAM, P_REACH, P_RADIUS = range(7)
-P_GOAL_X, P_GOAL_Y, P_CORNER, P_OUT, P_HOLD, P_SETTLE = range(7, 13)
+P_GOAL_X, P_GOAL_Y, P_CORNER, P_OUT, P_HOLD, P_SETTLE, P_SHADOW = range(7, 14)
 #: Positions in ``iparams`` (int64; :func:`world_params`): the quanta of the light
 #: instruction's turn, of an opcode and of the timer, the startup opcodes, whether wall
 #: samples are counted (0/1), whether the light instruction is the plain test (0/1).
@@ -206,12 +207,13 @@ def _note_read(seen, reads, n_reads, slot):  # type: ignore[no-untyped-def]
 
 
 @kernel_jit(inline="always")
-def _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params):  # type: ignore[no-untyped-def]
+def _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params, rects, slabs):  # type: ignore[no-untyped-def]
     """``(S1, S3)`` at ``clock`` (off by ``sigma`` points on a noisy robot), and the memo ``lit``
     of :func:`cga.world.light.readings_at` for the next reading; the light in the trial's
-    corner, out from its time (:func:`cga.world.light.scene_readings`)."""
+    corner, out from its time, hidden where a box or wall casts a shadow
+    (:func:`cga.world.light.scene_readings`)."""
     r1, r3, lit = _scene_readings(x, y, th, lit, beam, width, height, field, int(params[P_CORNER]),
-                                  clock >= params[P_OUT])
+                                  clock >= params[P_OUT], params[P_SHADOW] != 0.0, rects, slabs)
     if sigma != 0.0:
         ns, nd, u = _draw(ns, nd)
         r1 = _noisy_reading(r1, u, sigma)
@@ -503,7 +505,7 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev,
                                 ev, rects, slabs, buf, params, walls)
-                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
+                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params, rects, slabs)
                             if attempt == 0 and r1 < r3:
                                 taken = True
                                 spin = 1
@@ -549,7 +551,7 @@ def _run(prog, table, rects, slabs, start, params, iparams, field, nz, key, ev, 
                             x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
                                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev,
                                 ev, rects, slabs, buf, params, walls)
-                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
+                            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params, rects, slabs)
                             taken = r1 < r3 if op == _OP_IF_BR else r1 > r3
                     clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # goto
                     next_gene = table[code, 3] if taken else table[code, 4]
@@ -662,7 +664,7 @@ def _run_reactive(actions, lengths, network, sensing, rects, slabs, start, param
             x, y, th, c, s, moved_to, min_d, ttl, contacts, wall, n_ev = _flush(
                 x, y, th, c, s, ml, mr, gl, gr, clock, moved_to, min_d, ttl, contacts, wall, n_ev, ev,
                 rects, slabs, buf, params, walls)
-            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params)
+            r1, r3, lit, ns, nd = _light(x, y, th, lit, beam, width, height, field, sigma, ns, nd, clock, params, rects, slabs)
             if sensing == 1:
                 clock, ns, nd = _opcode(clock, cost, timer, jitter, ns, nd)  # jmp to the picked action
                 now = 2 * bumped + (1 if r1 < r3 else 0)
@@ -751,10 +753,10 @@ def world_params(width: float, height: float, robot: RobotModel, walls: bool,
     ``height`` (units) and ``robot`` (:data:`P_WIDTH` ..., :data:`I_TURN` ...); ``walls``:
     count wall samples."""
     speed, track, beam, reach = robot.as_tuple()
-    params = np.empty((len(scenes), 13))
+    params = np.empty((len(scenes), 14))
     params[:, [P_WIDTH, P_HEIGHT, P_SPEED, P_TRACK, P_BEAM, P_REACH, P_RADIUS]] = (
         width, height, speed, track, beam, reach, robot.success_radius)
-    params[:, [P_GOAL_X, P_GOAL_Y, P_CORNER, P_OUT, P_HOLD, P_SETTLE]] = [scene.as_tuple() for scene in scenes]
+    params[:, [P_GOAL_X, P_GOAL_Y, P_CORNER, P_OUT, P_HOLD, P_SETTLE, P_SHADOW]] = [scene.as_tuple() for scene in scenes]
     iparams = np.empty(6, dtype=np.int64)
     iparams[[I_TURN, I_COST, I_TIMER, I_STARTUP, I_WALLS, I_PLAIN]] = (
         robot.turn_ticks * QUANTA_PER_TICK, robot.opcode_quanta, robot.timer_quanta, STARTUP_OPCODES,

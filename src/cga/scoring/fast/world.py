@@ -45,7 +45,8 @@ M = compile_module(
     inline=("heading_trig", "wheel_motion", "pose_at", "_in_slab", "candidate_capacity", "_insert"),
 )
 L = compile_module(light, ("near_wall", "far_wall", "beam_directions", "beam_hit", "beam_reading",
-                           "sensor_readings", "readings_at", "scene_readings"))
+                           "sensor_readings", "readings_at", "_clip", "_crosses_box", "in_shadow",
+                           "scene_readings"), inline=("_clip", "_crosses_box"))
 N = compile_module(noise, ("spread", "jittered_quanta", "noisy_reading", "wheel_gains"),
                    inline=("spread", "jittered_quanta", "noisy_reading", "wheel_gains"))
 W = compile_module(walls, ("wall_distance", "band_stretch", "band_samples"), uses=(M,))
