@@ -49,6 +49,17 @@ def test_simulate_fast_and_reference_agree(capsys) -> None:
     assert outs[0] == outs[1]
 
 
+def test_a_robot_pressed_on_the_wall_at_zero_is_printed_at_zero_not_minus_zero(capsys) -> None:
+    """A noise-evolved cell ends its trials against the wall y = 0, a rounding error beyond it
+    (y = -8.8e-14 in trial 1): the text says 0.00, as the JSON keeps the float."""
+    cell = Path(__file__).parents[1] / "docs" / "results" / "noisy-cga" / "noisy" / "cyclic-ga" / "run-01"
+    assert main(["simulate", str(cell)]) == 0
+    out = capsys.readouterr().out
+    assert "final position (0.18, 0.00)" in out and "-0.00" not in out
+    assert main(["simulate", str(cell), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["trials"][0]["y"] < 0.0
+
+
 def _run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "cga.cli", *args], capture_output=True, text=True, cwd=cwd)
 

@@ -545,10 +545,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     else:
         ttl = "never" if result.time_to_light_s is None else f"{result.time_to_light_s:.2f} s"
         end = "halted" if result.halted else "timer expired"
-        print(f"final position ({result.x:.2f}, {result.y:.2f}), heading {result.heading_deg:.1f} deg, "
+        print(f"final position ({_units(result.x)}, {_units(result.y)}), heading {result.heading_deg:.1f} deg, "
               f"fitness {result.fitness:.1f}\nmin distance to the light {result.min_distance:.2f}, "
               f"reached the light: {ttl}; {end} at {result.elapsed_s:.2f} s")
     return 0
+
+
+def _units(v: float) -> str:
+    """A coordinate to 0.01 unit.  A robot pressed against the wall at 0 may stand a rounding
+    error beyond it (-8.8e-14, inside the motion's tolerance ``EPS``), which would print as
+    "-0.00": a value that rounds to zero prints as 0.00."""
+    return f"{round(v, 2) + 0.0:.2f}"
 
 
 def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | None) -> int:  # type: ignore[no-untyped-def]
@@ -593,7 +600,7 @@ def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | 
     what = trials.fitness_words
     print(f"{label}: fitness {done.fitness:.1f} ({many}{what}); {int(ok.sum())}/{trials.count} trials succeeded")
     for t, (r, f, s) in enumerate(zip(runs, done.trial_fitness, done.success)):
-        print(f"trial {t + 1} ({trials.arenas[t].name}): final position ({r.x:.2f}, {r.y:.2f}), "
+        print(f"trial {t + 1} ({trials.arenas[t].name}): final position ({_units(r.x)}, {_units(r.y)}), "
               f"trial fitness {f:.1f}, {'succeeded' if s else 'failed'}")
     if args.trajectory or args.plot:
         print(f"trajectory of trial {shown + 1} of {trials.count} written")
