@@ -60,6 +60,18 @@ def test_a_robot_pressed_on_the_wall_at_zero_is_printed_at_zero_not_minus_zero(c
     assert json.loads(capsys.readouterr().out)["trials"][0]["y"] < 0.0
 
 
+def test_verify_prints_an_end_on_the_wall_at_zero_at_zero(capsys) -> None:
+    """cga verify's line of both end positions, for a trap-shadows cell that ends on y = 0
+    (in the simulator and the virtual RCX alike)."""
+    from tests.helpers import require_tool
+
+    require_tool("nqc")
+    cell = Path(__file__).parents[1] / "docs" / "results" / "trap-shadows" / "trap-shadows" / "cyclic-ga" / "run-01"
+    assert main(["verify", str(cell)]) == 0
+    out = capsys.readouterr().out
+    assert "simulator: (0.1151, 0.0000)" in out and "-0.0000" not in out
+
+
 def _run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "cga.cli", *args], capture_output=True, text=True, cwd=cwd)
 

@@ -551,11 +551,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _units(v: float) -> str:
-    """A coordinate to 0.01 unit.  A robot pressed against the wall at 0 may stand a rounding
-    error beyond it (-8.8e-14, inside the motion's tolerance ``EPS``), which would print as
-    "-0.00": a value that rounds to zero prints as 0.00."""
-    return f"{round(v, 2) + 0.0:.2f}"
+def _units(v: float, digits: int = 2) -> str:
+    """A coordinate to ``digits`` decimals (units).  A robot pressed against the wall at 0 may
+    stand a rounding error beyond it (-8.8e-14, inside the motion's tolerance ``EPS``), which
+    would print as "-0.00": a value that rounds to zero prints as 0.00."""
+    return f"{round(v, digits) + 0.0:.{digits}f}"
 
 
 def _simulate_task(args: argparse.Namespace, rec: Recorded, trials, name: str | None) -> int:  # type: ignore[no-untyped-def]
@@ -712,8 +712,8 @@ def _cmd_verify(args: argparse.Namespace) -> int:
               f"{v.opcodes} RCX opcodes run")
         print(f"max deviation: position {v.max_position:.3g} units, heading {v.max_heading_deg:.3g} deg "
               f"(tolerance {TOLERANCE:g})")
-        print(f"simulator: ({v.reference.x:.4f}, {v.reference.y:.4f}) at {v.reference.elapsed_s:.2f} s; "
-              f"virtual RCX: ({v.rcx.x:.4f}, {v.rcx.y:.4f}) at {v.rcx.elapsed_s:.2f} s")
+        print(f"simulator: ({_units(v.reference.x, 4)}, {_units(v.reference.y, 4)}) at {v.reference.elapsed_s:.2f} s; "
+              f"virtual RCX: ({_units(v.rcx.x, 4)}, {_units(v.rcx.y, 4)}) at {v.rcx.elapsed_s:.2f} s")
         if v.divergence:
             print(f"diverged: {v.divergence}")
         agree = agree and v.ok
