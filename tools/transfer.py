@@ -1,7 +1,7 @@
 """Studies' final controllers judged on another task: evolved on the model, run on the robot.
 
-    python tools/transfer.py docs/results/future-work-paper-2 docs/results/noisy --on noisy \\
-        --out docs/results/noisy/transfer
+    python tools/transfer.py docs/results/future-work-paper-2 docs/results/noisy-cga --on noisy \\
+        --out docs/results/noisy-cga/transfer
 
 Issue 23 asks whether programs evolved on a robot that is not the model (``noisy``) are more
 robust there than programs evolved on the model.  This takes every cell of the given finished
@@ -61,15 +61,14 @@ def measure(studies: list[Path], on: str, trials: int) -> dict[str, Any]:
         if not (study / "study.toml").is_file() or not (study / "comparison.md").is_file():
             _refuse(f"{study}: not a finished study folder (no study.toml or comparison.md)")
         config = tomllib.loads((study / "study.toml").read_text(encoding="utf-8"))
-        for evolved_on in config["tasks"]:
-            for method in config["methods"]:
-                for folder in sorted((study / evolved_on / method).glob("run-*")):
-                    record = json.loads((folder / "run.json").read_text(encoding="utf-8"))
-                    run = int(record["run"])
-                    judged = assess(load_recorded(folder).program, task, trials=trials, seed=run)[0]
-                    cells.append({"study": str(study), "evolved_on": evolved_on, "method": method, "run": run,
-                                  "seed": run, "successes": judged.success.successes,
-                                  "trials": judged.success.trials})
+        # the study's own order of tasks and methods, the order of its report
+        for evolved_on, method in itertools.product(config["tasks"], config["methods"]):
+            for folder in sorted((study / evolved_on / method).glob("run-*")):
+                run = int(json.loads((folder / "run.json").read_text(encoding="utf-8"))["run"])
+                judged = assess(load_recorded(folder).program, task, trials=trials, seed=run)[0]
+                cells.append({"study": str(study), "evolved_on": evolved_on, "method": method, "run": run,
+                              "seed": run, "successes": judged.success.successes,
+                              "trials": judged.success.trials})
     if not cells:
         _refuse(f"no cell in {', '.join(map(str, studies))}")
     return {"on": on, "trials": trials, "cells": cells}
@@ -183,8 +182,9 @@ def main() -> None:
     args.out.mkdir(parents=True)
     atomic_write_text(args.out / "transfer.json", json.dumps(rows, indent=1) + "\n")
     atomic_write_bytes(args.out / "transfer.png", plot(rows))
-    atomic_write_text(args.out / "transfer.md", table(rows))
-    sys.stdout.write(table(rows))
+    report = table(rows)
+    atomic_write_text(args.out / "transfer.md", report)
+    sys.stdout.write(report)
 
 
 if __name__ == "__main__":

@@ -155,6 +155,15 @@ class Marker:
         return json.dumps(data, indent=1) + "\n"
 
 
+def _enclosing(path: Path | str, itself: bool = True) -> Path | None:
+    """The nearest folder holding a marker at ``path`` (unless ``itself`` is False) or above it; None: none."""
+    here = Path(path).resolve()
+    for folder in (here, *here.parents) if itself else here.parents:
+        if (folder / MARKER).is_file():
+            return folder
+    return None
+
+
 def outside_results(path: Path | str, itself: bool = True) -> None:
     """Refuse a path the user named for a file or folder a command writes (``-o``, ``--plot``,
     ``--trajectory``, ``--programs``, a new ``--out``'s parent) where it lies in a cga results
@@ -165,11 +174,10 @@ def outside_results(path: Path | str, itself: bool = True) -> None:
     Raises:
         InputError: naming the path and the results folder it is in.
     """
-    here = Path(path).resolve()
-    for folder in (here, *here.parents) if itself else here.parents:
-        if (folder / MARKER).is_file():
-            raise InputError(str(path), "", f"is inside the cga results folder {folder}, which only the command "
-                                            "that made it writes; choose a path outside it")
+    folder = _enclosing(path, itself)
+    if folder is not None:
+        raise InputError(str(path), "", f"is inside the cga results folder {folder}, which only the command "
+                                        "that made it writes; choose a path outside it")
 
 
 def refuse_unfinished(path: Path | str, what: str) -> None:
@@ -181,15 +189,14 @@ def refuse_unfinished(path: Path | str, what: str) -> None:
     Raises:
         InputError: naming the path, the folder and how to continue it.
     """
-    here = Path(path).resolve()
-    for folder in (here, *here.parents):
-        if (folder / MARKER).is_file():
-            kind = KINDS[read_marker(folder).kind]  # type: ignore[union-attr]
-            if not (folder / kind.finished).exists():
-                raise InputError(str(path), "", f"lies in the unfinished cga results folder {folder}, which only "
-                                                f"its own command writes: its {what} are written when it finishes; "
-                                                f"{next_step(folder, kind)}")
-            return
+    folder = _enclosing(path)
+    if folder is None:
+        return
+    kind = KINDS[read_marker(folder).kind]  # type: ignore[union-attr]
+    if not (folder / kind.finished).exists():
+        raise InputError(str(path), "", f"lies in the unfinished cga results folder {folder}, which only "
+                                        f"its own command writes: its {what} are written when it finishes; "
+                                        f"{next_step(folder, kind)}")
 
 
 def read_marker(folder: Path) -> Marker | None:

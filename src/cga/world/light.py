@@ -208,13 +208,12 @@ def scene_readings(x: float, y: float, th: float, last, beam_angle: float, width
     """
     if out:
         return LIGHT_OUT_READING, LIGHT_OUT_READING, last
-    if shadows and in_shadow(x, y, width if corner == 1 or corner == 3 else 0.0,
-                             height if corner == 2 or corner == 3 else 0.0, rects, slabs):
+    flip_x = corner == 1 or corner == 3
+    flip_y = corner == 2 or corner == 3
+    if shadows and in_shadow(x, y, width if flip_x else 0.0, height if flip_y else 0.0, rects, slabs):
         return LIGHT_OUT_READING, LIGHT_OUT_READING, last
     if corner == 0:
         return readings_at(x, y, th, last, beam_angle, width, height, field)
-    flip_x = corner == 1 or corner == 3
-    flip_y = corner == 2 or corner == 3
     mx = width - x if flip_x else x
     my = height - y if flip_y else y
     if flip_x and flip_y:
