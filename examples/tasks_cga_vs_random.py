@@ -141,11 +141,18 @@ def main() -> int:
     results.sort(key=lambda r: (TASKS.index(r["task"]), r["method"], r["seed"]))
     wall = time.perf_counter() - t0
     atomic_write_text(args.out / "results.json", json.dumps({"wall_s": wall, "results": results}, indent=1) + "\n")
-    text = table(results) + f"\n{len(jobs)} runs, {wall:.0f} s wall with {args.workers} workers.\n"
+    workers = f"{args.workers} worker" + ("s" if args.workers != 1 else "")
+    text = table(results) + f"\n{len(jobs)} runs, {wall:.0f} s wall with {workers}.\n"
     atomic_write_text(args.out / "table.md", text)
     print(text)
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    try:
+        status = main()
+        sys.stdout.flush()
+    except BrokenPipeError:  # the reader of standard output quit (... --table R | head): say nothing more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        status = 141
+    raise SystemExit(status)
