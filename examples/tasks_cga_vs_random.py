@@ -40,7 +40,7 @@ import numpy as np
 
 from cga.experiments.experiment import run_seed
 from cga.scoring.fast import FastEvaluator
-from cga.files import atomic_write_text
+from cga.files import atomic_write_text, stdout_closed
 from cga.methods.ga import CyclicGA, GAConfig, random_population
 from cga.machine.program import Program
 from cga.randomness import draw_keys
@@ -152,7 +152,6 @@ if __name__ == "__main__":
     try:
         status = main()
         sys.stdout.flush()
-    except BrokenPipeError:  # the reader of standard output quit (... --table R | head): say nothing more
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        status = 141
+    except BrokenPipeError:  # the reader of standard output quit (... --table R | head)
+        status = stdout_closed()
     raise SystemExit(status)

@@ -1,7 +1,7 @@
 """Studies' final controllers judged on another task: evolved on the model, run on the robot.
 
-    python tools/transfer.py docs/results/future-work-paper-2 docs/results/noisy-cga --on noisy \\
-        --out docs/results/noisy-cga/transfer
+    python tools/transfer.py docs/results/future-work-paper-2 docs/results/noisy-cga-15 --on noisy \\
+        --out docs/results/noisy-cga-15/transfer
 
 Issue 23 asks whether programs evolved on a robot that is not the model (``noisy``) are more
 robust there than programs evolved on the model.  This takes every cell of the given finished

@@ -960,10 +960,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()
         return status
     except BrokenPipeError:
-        # The reader of standard output quit (cga decode P | head): say nothing more.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return 141
+        from cga.files import stdout_closed
+
+        return stdout_closed()
     except InputError as exc:
         print(f"cga: {exc}", file=sys.stderr)
         return 2

@@ -18,6 +18,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -184,3 +185,15 @@ def read_record(path: Path, fmt: str, version: int, what: str) -> dict[str, Any]
         raise InputError(where, "key 'version'", f"{what} format version {data.get('version')!r} "
                                                  f"is not supported (expected {version})")
     return data
+
+
+#: Exit status of a command whose standard output was closed by its reader (128 + SIGPIPE).
+CLOSED_STDOUT = 141
+
+
+def stdout_closed() -> int:
+    """After a ``BrokenPipeError``: the reader of standard output quit (``cga decode P |
+    head``).  Points standard output at the null device, so that the interpreter's last
+    flush says nothing more, and returns :data:`CLOSED_STDOUT`."""
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return CLOSED_STDOUT
