@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import signal
 import subprocess
@@ -61,11 +62,36 @@ def small_experiment():  # type: ignore[no-untyped-def]
                           baseline_programs=100, seed=7)
 
 
+@functools.cache
+def warm_for_forks() -> None:
+    """Give this process, once, what every ``cga`` command's process loads before it
+    works: the CLI's modules, pyplot (0.9 s to import), the machine-code kernels loaded
+    from numba's cache, and ``unseen``'s 200 hidden test layouts that judge every run
+    (0.6 s to generate).  All of them are caches of pure functions, so a forked command
+    computes exactly what a fresh one does; it only starts about 1 s sooner."""
+    import numpy as np
+
+    import cga.cli  # noqa: F401
+    from cga.methods.ga import random_population
+    from cga.scoring.fast import FastEvaluator
+    from cga.tasks import load_task
+    from cga.view.report import pyplot
+    from cga.world.arena import load_layout
+
+    pyplot()
+    load_task("unseen").trials(test=True)
+    fast = FastEvaluator(load_layout(2))
+    pop = random_population(np.random.default_rng(0), 2)
+    fast.raw(pop, np.zeros(2, dtype=np.uint64))
+    fast.run(Program.from_array(pop[0]), 0, record=True)
+
+
 class CliProcess:
     """``cga ARGS`` in a forked copy of the test process: a real process, which SIGKILL
     stops wherever it is (inside a write, between generations), but without a fresh
     interpreter's start-up (imports and the compiled kernels' load, about 1.5 s, which was
-    most of each kill of the kill -9 tests).  It quacks like :class:`subprocess.Popen`
+    most of each kill of the kill -9 tests), and from a parent warmed once
+    (:func:`warm_for_forks`), so without a first command's loads either.  It quacks like :class:`subprocess.Popen`
     as far as the tests use it (``pid``, ``poll``, ``wait``, ``send_signal``,
     ``returncode``, ``stderr.read()``); its stdout and stderr go to files, read with
     :meth:`output`.
@@ -79,6 +105,7 @@ class CliProcess:
         import sys
         import tempfile
 
+        warm_for_forks()
         self._out, self._err = tempfile.TemporaryFile(), tempfile.TemporaryFile()
         self.returncode: int | None = None
         sys.stdout.flush()

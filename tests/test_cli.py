@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from cga.cli import main
+from tests.helpers import run_cli
 
 DATA = Path(__file__).parent / "data"
 
@@ -73,7 +74,10 @@ def test_verify_prints_an_end_on_the_wall_at_zero_at_zero(capsys) -> None:
 
 
 def _run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "cga.cli", *args], capture_output=True, text=True, cwd=cwd)
+    """``cga ARGS`` in its own process, forked (:func:`tests.helpers.run_cli`: a fresh
+    interpreter's 1.5 s of loading was most of these tests; ``python -m cga.cli`` itself is
+    run by the tests of a closed pipe, of an unreachable scheduler and of the imports)."""
+    return run_cli(list(args), cwd=cwd)
 
 
 def test_bad_program_file_exits_2_with_one_line(tmp_path) -> None:

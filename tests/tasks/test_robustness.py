@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +15,7 @@ from cga.tasks.robustness import assess, assessment_trials
 from cga.stats import wilson_interval
 from cga.tasks import load_task
 from cga.world.arena import LIGHT, load_layout
+from tests.helpers import run_cli
 
 EVOLVED = parse_scheme_many((Path(__file__).parents[1] / "data" / "evolved.scm").read_text())
 
@@ -61,7 +61,7 @@ def test_the_noise_makes_a_difference_the_model_does_not_see() -> None:
 
 
 def _cga(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "cga.cli", *args], capture_output=True, text=True, timeout=600)
+    return run_cli(list(args))  # a forked process (tests.helpers), without an interpreter's start-up
 
 
 def test_cga_robustness_prints_json_and_plots_the_tracks(tmp_path: Path) -> None:
