@@ -243,11 +243,24 @@ def temporaries(out: Path) -> set[str]:
     return {str(p) for p in _files(out) if p.name.startswith(".") and p.name.endswith(".tmp")}
 
 
+def stop_in_write(write: int, env: dict[str, str] | None = None) -> dict[str, str]:
+    """The environment of a command that stops itself (SIGSTOP) inside its ``write``-th
+    atomic write, after the temporary file is written and before the rename
+    (:data:`cga.files.FAULT_STOP_IN_WRITE`; 0: it never stops)."""
+    from cga.files import FAULT_STOP_IN_WRITE
+
+    env = dict(os.environ if env is None else env)
+    env.pop(FAULT_STOP_IN_WRITE, None)
+    if write:
+        env[FAULT_STOP_IN_WRITE] = str(write)
+    return env
+
+
 def kill_after_progress(proc: CliProcess, out: Path, inside_write: bool, delay: float) -> bool:
-    """SIGKILL the command where the kill must land: ``inside_write``, the moment a new
-    temporary file of an atomic write shows under ``out`` (between its write and its
-    rename, a window that ``CGA_FAULT_WRITE_DELAY`` holds open); otherwise ``delay``
-    seconds after it next wrote a checkpoint or a run, once no write is under way.
+    """SIGKILL the command where the kill must land: ``inside_write``, once a temporary
+    file of an atomic write shows under ``out`` (started with :func:`stop_in_write`, the
+    command stops inside that write, so the kill lands there for certain); otherwise
+    ``delay`` seconds after it next wrote a checkpoint or a run, once no write is under way.
     False if it finished first.  The kill stops the command's pool workers too.  Killing relative to progress, not to the wall clock,
     keeps the test meaningful however fast the machine is."""
     before, writes = progress_files(out), temporaries(out)

@@ -18,9 +18,9 @@ from __future__ import annotations
 import errno
 import json
 import os
+import signal
 import sys
 import tempfile
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
@@ -93,9 +93,22 @@ def _file_mode() -> int:
     return 0o666 & ~mask
 
 
-#: Fault injection for the tests: seconds to wait between writing the temporary
-#: file and renaming it, to widen the window in which a kill lands mid-write.
-FAULT_WRITE_DELAY = "CGA_FAULT_WRITE_DELAY"
+#: Fault injection for the tests: a whole number k; the process stops itself (SIGSTOP)
+#: inside its k-th atomic write, between writing the temporary file and renaming it,
+#: so that the test's kill lands there for certain, without a window to wait for.
+FAULT_STOP_IN_WRITE = "CGA_FAULT_STOP_IN_WRITE"
+
+#: The atomic writes this process has made (what :data:`FAULT_STOP_IN_WRITE` counts).
+_writes = 0
+
+
+def _fault_stop() -> None:
+    """Stop this process here if :data:`FAULT_STOP_IN_WRITE` names this write."""
+    global _writes
+    _writes += 1
+    stop = os.environ.get(FAULT_STOP_IN_WRITE)
+    if stop and _writes == int(stop):
+        os.kill(os.getpid(), signal.SIGSTOP)
 
 
 def atomic_write_with(path: str | Path, write: Callable[[IO[bytes]], object]) -> None:
@@ -117,9 +130,7 @@ def atomic_write_with(path: str | Path, write: Callable[[IO[bytes]], object]) ->
             fh.flush()
             os.fchmod(fh.fileno(), _file_mode())
             os.fsync(fh.fileno())
-        delay = os.environ.get(FAULT_WRITE_DELAY)
-        if delay:
-            time.sleep(float(delay))
+        _fault_stop()
         os.replace(tmp, target)
         fsync_folder(target.parent)
     except BaseException as exc:

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from cga.cli import main
-from tests.helpers import CliProcess, kill_after_progress, run_cli
+from tests.helpers import CliProcess, kill_after_progress, run_cli, stop_in_write
 
 SMALL = ["--generations", "2", "--population", "8", "--quiet", "--workers", "1"]
 REPRO = ["reproduce", "--runs", "1", "--layouts", "1", "--baseline", "0", *SMALL]
@@ -418,7 +418,6 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
     folders = [tmp_path / f"f{i}" for i in range(3)]
     owner: dict[Path, tuple[str, int]] = {}     # folder -> the command (and task version) whose folder it is
     rng = np.random.default_rng(np.random.SeedSequence(int(os.environ.get("CGA_SEQUENCE_SEED", "9009"))))
-    env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.02"}
     counts = {"steps": 0, "refused": 0, "killed": 0, "killed inside a write": 0, "finished": 0,
               "task edits": 0, "resumed at the end": 0}
     for _ in range(int(os.environ.get("CGA_SEQUENCE_STEPS", "24"))):
@@ -453,11 +452,12 @@ def test_random_command_sequences_never_change_a_finished_folder_and_resume_to_t
             assert {f: _hashes(f) if f.exists() else None for f in folders} == before, argv
             counts["refused"] += 1
             continue
-        proc = CliProcess(_cga(*argv), env=env)
-        # Six commands in ten are killed: by a coin, inside an atomic write or a moment
-        # after a checkpoint (tests.helpers.kill_after_progress); the rest run to the end.
-        if rng.random() < 0.6 and kill_after_progress(proc, folder, bool(rng.random() < 0.5),
-                                                      float(rng.uniform(0.0, 0.3))):
+        # Six commands in ten are killed: by a coin, inside one of their first three atomic
+        # writes (where they stop themselves) or a moment after a checkpoint
+        # (tests.helpers.kill_after_progress); the rest run to the end.
+        kill, inside_write = bool(rng.random() < 0.6), bool(rng.random() < 0.5)
+        proc = CliProcess(_cga(*argv), env=stop_in_write(int(rng.integers(1, 4)) if kill and inside_write else 0))
+        if kill and kill_after_progress(proc, folder, inside_write, float(rng.uniform(0.0, 0.3))):
             counts["killed"] += 1
             counts["killed inside a write"] += any(folder.rglob(".*.tmp"))
         else:

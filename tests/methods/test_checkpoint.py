@@ -18,7 +18,7 @@ from cga.experiments.experiment import ExperimentConfig, RunTask, evolve_run, re
 from cga.scoring.fast import FastEvaluator
 from cga.methods.ga import CyclicGA, GAConfig
 from cga.world.arena import load_layout
-from tests.helpers import CliProcess, kill_after_progress, run_cli
+from tests.helpers import CliProcess, kill_after_progress, run_cli, stop_in_write
 
 SETTINGS = """seed = 5
 baseline_programs = 0
@@ -41,19 +41,20 @@ def _cga(*args: str) -> list[str]:
 
 def _kill_and_resume(first: list[str], resume: list[str], out: Path, kills: int, seed: int,
                      wait: tuple[float, float] = (0.0, 0.3)) -> tuple[int, int]:
-    """Start ``first``; SIGKILL it, by a seeded coin, inside its next atomic write or a
-    random ``wait`` after it next wrote a checkpoint; go on with ``resume`` until
-    ``kills`` kills are done, then let it finish.  Each command runs in a forked process
-    (:class:`tests.helpers.CliProcess`), so a kill costs no interpreter start-up.
+    """Start ``first``; SIGKILL it, by a seeded coin, inside one of its first three atomic
+    writes (which one also drawn) or a random ``wait`` after it next wrote a checkpoint;
+    go on with ``resume`` until ``kills`` kills are done, then let it finish.  Each command
+    runs in a forked process (:class:`tests.helpers.CliProcess`), so a kill costs no
+    interpreter start-up, and stops itself inside the write it is to be killed in
+    (:func:`tests.helpers.stop_in_write`), so no command waits for a kill.
     Returns (kills, kills that interrupted a write, as the temporary file they left shows)."""
-    env = {**os.environ, "CGA_FAULT_WRITE_DELAY": "0.03"}
     rng = np.random.default_rng(seed)
     done = in_write = 0
     cmd = first
     for _ in range(80):
-        proc = CliProcess(cmd, env=env)
+        inside_write = done < kills and bool(rng.random() < 0.5)
+        proc = CliProcess(cmd, env=stop_in_write(int(rng.integers(1, 4)) if inside_write else 0))
         if done < kills:
-            inside_write = bool(rng.random() < 0.5)
             if kill_after_progress(proc, out, inside_write, float(rng.uniform(*wait))):
                 done += 1
                 in_write += any(out.rglob(".*.tmp"))
@@ -76,7 +77,7 @@ def test_kill_9_at_random_moments_then_resume_is_byte_identical(tmp_path) -> Non
     out = tmp_path / "killed"
     kills, in_write = _kill_and_resume(_cga(*first, "--out", str(out)),
                                        _cga("evolve", "--resume", str(out), "--quiet", "--workers", "1"),
-                                       out, 12, 2026)
+                                       out, 12, 2026, wait=(0.0, 0.05))
     assert kills == 12
     assert in_write >= 2, "fewer than two kills landed inside a checkpoint write"
     assert kills - in_write >= 2, "fewer than two kills landed between writes"
