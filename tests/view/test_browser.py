@@ -297,3 +297,48 @@ def test_an_evolved_page_is_under_a_megabyte_and_programs_stay_plain_data(tmp_pa
     assert len(text.encode()) < 1 << 20
     assert not re.search(r"(src|href)=\"(https?:)?//", text) and "fetch(" not in text
     assert isinstance(rec.program, Program)
+
+
+def test_a_shadowed_tasks_replay_shades_where_the_model_hides_the_light(browser, tmp_path) -> None:
+    """A trap-shadows cell (issue 19's shadows): the page shades exactly the points from
+    which cga.world.light.in_shadow hides the light, checked on a grid of the arena away
+    from the edges of boxes and shadows, and says so in its legend; a page without
+    shadows shades nothing."""
+    from cga.world.light import in_shadow
+    from cga.world.motion import is_blocked
+
+    cell = Path(__file__).parents[2] / "docs" / "results" / "trap-shadows" / "trap-shadows" / "cyclic-ga" / "run-01"
+    rec = load_recorded(cell)
+    assert rec.arena.scene.shadows
+    arena = rec.arena
+    lx, ly = arena.light
+    points, shaded = [], []
+    for x in range(8, 300, 9):
+        for y in range(8, 300, 9):
+            near_edge = any(in_shadow(x + dx, y + dy, lx, ly, arena.rects, arena.slabs) != in_shadow(x, y, lx, ly, arena.rects, arena.slabs)
+                            or is_blocked(x + dx, y + dy, 300.0, 300.0, arena.rects, arena.slabs)
+                            for dx in (-3, 0, 3) for dy in (-3, 0, 3))
+            if not near_edge and math.hypot(x - arena.start[0], y - arena.start[1]) > 25 and math.hypot(x - lx, y - ly) > 25:
+                points.append((x, y))
+                shaded.append(in_shadow(x, y, lx, ly, arena.rects, arena.slabs))
+    assert 50 < sum(shaded) < len(shaded) - 50
+    colours = {}
+    for name, shadows in (("shadows", True), ("none", False)):
+        path = tmp_path / f"{name}.html"
+        if shadows:
+            assert main(["view", str(cell), "-o", str(path)]) == 0
+        else:
+            _write(replace(rec, arena=replace(arena, scene=replace(arena.scene, shadows=False))), path)
+        page = Page(browser, path)
+        colours[name] = page.page.evaluate("""(points) => {
+            const c = document.getElementById("arena"), g = c.getContext("2d");
+            return points.map(([x, y]) => { const [cx, cy] = cgaReplay.toCanvas(x, y);
+                const d = g.getImageData(Math.round(cx), Math.round(cy), 1, 1).data;
+                return "#" + [d[0], d[1], d[2]].map(v => v.toString(16).padStart(2, "0")).join(""); });
+        }""", points)
+        legend = page.page.locator("#legend").inner_text()
+        assert ("shadow (the light hidden)" in legend) == shadows
+        page.close(tmp_path / f"{name}.png")
+    assert [c for c, s in zip(colours["shadows"], shaded) if s] == ["#dcdce8"] * sum(shaded)
+    assert [c for c, s in zip(colours["shadows"], shaded) if not s] == ["#ffffff"] * (len(shaded) - sum(shaded))
+    assert colours["none"] == ["#ffffff"] * len(points)

@@ -129,6 +129,36 @@
   const scale = (canvas.width - 2 * MARGIN) / Math.max(D.arena.width, D.arena.height);
   function toCanvas(x, y) { return [MARGIN + x * scale, canvas.height - MARGIN - y * scale]; }
 
+  // Where the line to the light crosses a box or a wall, both sensors read the room's
+  // light only (cga.world.light.in_shadow).  That region is the union, over every edge of
+  // every box and wall, of the edge pushed away from the light past the arena's far side.
+  const SHADOW_COLOR = "#dcdce8";
+  function drawShadows(g, ax, ay) {
+    const [lx, ly] = D.arena.light;
+    const reach = 2 * Math.hypot(D.arena.width, D.arena.height);
+    const away = ([x, y]) => { const d = Math.hypot(x - lx, y - ly) || 1; return [x + reach * (x - lx) / d, y + reach * (y - ly) / d]; };
+    const boxes = D.arena.rects.map(([x0, y0, x1, y1]) => [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]);
+    g.save();
+    g.beginPath(); g.rect(ax, ay, D.arena.width * scale, D.arena.height * scale); g.clip();
+    g.fillStyle = SHADOW_COLOR;
+    // One path, every piece turning the same way, filled once: the non-zero rule gives their
+    // union, with no seams where pieces overlap.
+    g.beginPath();
+    for (const corners of boxes.concat(D.arena.walls || [])) {
+      corners.forEach((a, i) => {
+        const b = corners[(i + 1) % corners.length];
+        const quad = [a, b, away(b), away(a)].map(([x, y]) => toCanvas(x, y));
+        let area = 0;
+        quad.forEach(([x0, y0], k) => { const [x1, y1] = quad[(k + 1) % 4]; area += x0 * y1 - x1 * y0; });
+        if (area < 0) quad.reverse();
+        quad.forEach(([cx, cy], k) => { if (k) g.lineTo(cx, cy); else g.moveTo(cx, cy); });
+        g.closePath();
+      });
+    }
+    g.fill("nonzero");
+    g.restore();
+  }
+
   const background = document.createElement("canvas");
   background.width = canvas.width; background.height = canvas.height;
   (function drawBackground() {
@@ -137,6 +167,7 @@
     const [ax, ay] = toCanvas(0, D.arena.height);
     g.strokeStyle = "#000"; g.lineWidth = 2;
     g.strokeRect(ax, ay, D.arena.width * scale, D.arena.height * scale);
+    if (D.arena.shadows) drawShadows(g, ax, ay);
     g.fillStyle = "#8c8c8c";
     for (const [x0, y0, x1, y1] of D.arena.rects) {
       const [cx, cy] = toCanvas(x0, y1);
@@ -311,6 +342,11 @@
     }
   });
 
+  if (D.arena.shadows) {
+    const legend = document.getElementById("legend");
+    const sh = document.createElement("span"); sh.style.background = SHADOW_COLOR; legend.appendChild(sh);
+    legend.appendChild(document.createTextNode("shadow (the light hidden)"));
+  }
   tracks.forEach((tr, k) => {
     const o = document.createElement("option"); o.value = String(k); o.textContent = tr.name; ui.track.appendChild(o);
     const legend = document.getElementById("legend");

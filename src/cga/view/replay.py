@@ -160,6 +160,8 @@ def _world(arena: Arena, robot: RobotModel) -> dict[str, Any]:
         world["arena"]["walls"] = [[list(c) for c in corners] for corners in arena.wall_corners]
     if arena.goal != arena.light:  # a goal apart from the light (issue 19), likewise
         world["arena"]["goal"] = list(arena.goal)
+    if arena.scene.shadows:  # boxes and walls hide the light (cga.world.light.in_shadow): drawn
+        world["arena"]["shadows"] = True
     return world
 
 
