@@ -338,6 +338,8 @@ def test_a_shadowed_tasks_replay_shades_where_the_model_hides_the_light(browser,
         }""", points)
         legend = page.page.locator("#legend").inner_text()
         assert ("shadow (the light hidden)" in legend) == shadows
+        if shadows:  # this run ends pressed on the wall y = 0, a hair below it: 0.00, not -0.00
+            assert run_program(rec.program, arena, rec.robot, rec.key).y < 0.0 and "ending at (0.12, 0.00)" in page.page.locator("#ro-final").inner_text()
         page.close(tmp_path / f"{name}.png")
     assert [c for c, s in zip(colours["shadows"], shaded) if s] == ["#dcdce8"] * sum(shaded)
     assert [c for c, s in zip(colours["shadows"], shaded) if not s] == ["#ffffff"] * (len(shaded) - sum(shaded))

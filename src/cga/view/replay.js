@@ -249,14 +249,17 @@
     document.getElementById("note").textContent = tr.note || "";
     const r = tr.result;
     document.getElementById("ro-final").textContent =
-      (tr.task ? `${tr.task}, ending at (${r.x.toFixed(2)}, ${r.y.toFixed(2)}); ` :
-        `fitness ${r.fitness.toFixed(2)} at (${r.x.toFixed(2)}, ${r.y.toFixed(2)}); `) +
+      (tr.task ? `${tr.task}, ending at (${coord(r.x)}, ${coord(r.y)}); ` :
+        `fitness ${r.fitness.toFixed(2)} at (${coord(r.x)}, ${coord(r.y)}); `) +
       // a wall-following task's fitness is not about the light: its line says what it counts
       (tr.task && tr.task.includes("along the walls") ? "" :
         (r.reached ? `reached the light at ${r.time_to_light_s.toFixed(2)} s` : "never reached the light")) +
       (r.halted ? `; halted at ${r.elapsed_s.toFixed(2)} s` : "; ran to the timer");
   }
 
+  // A coordinate with two decimals; one that rounds to zero prints as 0.00, not -0.00
+  // (a robot pressed on the wall y = 0 ends a hair below it), as cga simulate prints it.
+  function coord(v) { const t = v.toFixed(2); return t === "-0.00" ? "0.00" : t; }
   function motorWord(m) { return m > 0 ? "forward" : (m < 0 ? "reverse" : "off"); }
   function fmtS(q) { return (q / Q / TICKS_PER_S).toFixed(2) + " s"; }
 
@@ -283,7 +286,7 @@
     const thDeg = ((p.th * 180 / Math.PI) % 360 + 360) % 360;
     const fitness = D.robot.max_fitness - (p.x * p.x + p.y * p.y);
     document.getElementById("ro-t").textContent = fmtS(q) + ` of ${fmtS(tr.end)}`;
-    document.getElementById("ro-xy").textContent = `${p.x.toFixed(2)}, ${p.y.toFixed(2)}`;
+    document.getElementById("ro-xy").textContent = `${coord(p.x)}, ${coord(p.y)}`;
     document.getElementById("ro-th").textContent = thDeg.toFixed(1) + " deg";
     document.getElementById("ro-light").textContent = prog.s1 === null ? "not read yet" : `${prog.s1} %, ${prog.s3} % (at ${fmtS(prog.lightAt)})`;
     document.getElementById("ro-bump").textContent = prog.bumper === null ? "not read yet" : `${prog.bumper ? "pressed" : "free"} (at ${fmtS(prog.bumpAt)})`;
