@@ -653,11 +653,29 @@ def test_a_lock_dies_with_a_killed_command_and_its_workers_do_not_keep_it(tmp_pa
 
 
 def test_default_folder_names_of_commands_started_in_the_same_second_differ(tmp_path) -> None:
-    at = int(time.time()) + 6  # both past their imports, even on a loaded machine
-    code = ("import sys, time\nfrom pathlib import Path\nfrom cga.experiments.experiment import run_folder_default\n"
-            f"time.sleep(max(0.0, {at} + 0.2 - time.time()))\n"
-            "print(run_folder_default(Path('results'), 1, 'evolve'))\n")
-    procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE) for _ in range(2)]
-    names = [p.communicate()[0].decode().strip() for p in procs]
+    """Two processes name their folders 0.2 s into the same second.  They are forks of this
+    one, with cga imported already, so the second they wait for can be the next one (fresh
+    interpreters needed six seconds of margin for their imports on a loaded machine)."""
+    from cga.experiments.experiment import run_folder_default
+
+    at = int(time.time()) + 1
+    pipes = []
+    for _ in range(2):
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child: name a folder at the agreed moment, never return into pytest
+            try:
+                time.sleep(max(0.0, at + 0.2 - time.time()))
+                os.write(w, str(run_folder_default(Path("results"), 1, "evolve")).encode())
+            finally:
+                os._exit(0)
+        os.close(w)
+        pipes.append((pid, r))
+    names = []
+    for pid, r in pipes:
+        with os.fdopen(r, "rb") as fh:
+            names.append(fh.read().decode())
+        os.waitpid(pid, 0)
+    assert time.time() < at + 1.0, "the machine was too slow to name both in the same second"
     assert names[0].startswith("results/evolve-seed1-") and names[0] != names[1]
     assert names[0].rsplit("-", 1)[0] == names[1].rsplit("-", 1)[0]  # the same second, told apart
