@@ -17,17 +17,14 @@ turn is what to quote, not a suite's wall time.
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import subprocess
 import sys
-import tarfile
 import tempfile
 import time
-from io import BytesIO
 from pathlib import Path
 
-from trees import ROOT, WARM_UP, load_average
+from trees import ROOT, Note, alternate, print_medians, tree_env, unpack
 
 #: The test files whose time issue 22's suite changes act on (forked commands from a warm
 #: parent, test_cli's commands forked, kills that stop in a write instead of slowed writes).
@@ -35,21 +32,11 @@ DEFAULT_FILES = ("tests/test_cli.py", "tests/tasks/test_robustness.py", "tests/m
                  "tests/experiments/test_folder.py", "tests/experiments/test_study.py")
 
 
-def old_checkout(rev: str, where: Path) -> Path:
-    """The tree of commit ``rev`` (the tests read the README, docs and examples too), unpacked under ``where``."""
-    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True, capture_output=True).stdout
-    with tarfile.open(fileobj=BytesIO(data)) as tar:
-        tar.extractall(where, filter="data")
-    return where
-
-
 def pytest_seconds(root: Path, test_file: str) -> float:
     """Wall seconds of ``pytest -q TEST_FILE`` in ``root`` with ``root/src`` on the path; fails if a test fails."""
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-    env["PYTHONPATH"] = f"{root / 'src'}{os.pathsep}{root}"
     t0 = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
-                           test_file], cwd=root, env=env, capture_output=True, text=True)
+                           test_file], cwd=root, env=tree_env(root / "src", root), capture_output=True, text=True)
     seconds = time.perf_counter() - t0
     if done.returncode != 0:
         raise SystemExit(f"{root}: {test_file} failed:\n{done.stdout[-3000:]}")
@@ -62,29 +49,18 @@ def main() -> None:
     ap.add_argument("--against", default="ea726bb", help="the old commit (default ea726bb, before these changes)")
     ap.add_argument("--repeats", type=int, default=3, help="alternations of old and new (default 3)")
     args = ap.parse_args()
+
+    def measure(_: str, src: Path, note: Note) -> None:
+        for f in args.files:
+            note(f, pytest_seconds(src.parent, f))
+
     with tempfile.TemporaryDirectory() as tmp:
-        trees = {"old": old_checkout(args.against, Path(tmp) / "old"), "new": ROOT}
-        for name, root in trees.items():
-            env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-            env["PYTHONPATH"] = str(root / "src")
-            t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-c", WARM_UP], env=env, check=True, capture_output=True)
-            print(f"{name}: compiled (or loaded) the kernels in {time.perf_counter() - t0:.0f} s", flush=True)
-        got: dict[str, dict[str, list[float]]] = {k: {f: [] for f in args.files} for k in trees}
-        for _ in range(args.repeats):
-            for name, root in trees.items():
-                for f in args.files:
-                    got[name][f].append(pytest_seconds(root, f))
-                print(name, {f: round(v[-1], 1) for f, v in got[name].items()}, flush=True)
-    print(f"median of {args.repeats}; old = {args.against}, new = this tree; wall seconds, one process each")
-    total = {k: 0.0 for k in trees}
-    for f in args.files:
-        o, n = statistics.median(got["old"][f]), statistics.median(got["new"][f])
-        total["old"] += o
-        total["new"] += n
-        print(f"{f:44s} old {o:7.1f}  new {n:7.1f}  old/new {o / n:5.2f}x")
-    print(f"{'together':44s} old {total['old']:7.1f}  new {total['new']:7.1f}  old/new {total['old'] / total['new']:5.2f}x")
-    print(load_average())
+        old = unpack(args.against, Path(tmp) / "old")  # the whole tree: the tests read the README, docs, examples
+        got = alternate({"old": old / "src", "new": ROOT / "src"}, args.repeats, measure)
+    print_medians(got, f"median of {args.repeats}; old = {args.against}, new = this tree; wall seconds of "
+                       "pytest, one process each")
+    old_s, new_s = (sum(statistics.median(v) for v in got[k].values()) for k in ("old", "new"))
+    print(f"{'together (the sum of the medians)':48s} old {old_s:10.4g}  new {new_s:10.4g}  old/new {old_s / new_s:6.2f}x")
 
 
 if __name__ == "__main__":

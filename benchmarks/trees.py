@@ -1,4 +1,4 @@
-"""Two trees of ``src/`` in one run: the helpers of ``benchmarks/exact.py`` and ``benchmarks/house.py``.
+"""Two trees of ``src/`` in one run: the helpers of ``benchmarks/exact.py``, ``house.py``, ``recorded.py`` and ``suite.py``.
 
 An old implementation stays runnable: ``git archive REV src`` is unpacked into a
 temporary folder, and each measurement runs in a fresh process with ``PYTHONPATH``
@@ -73,20 +73,31 @@ print(json.dumps({"kernel": out, "digest": digest.hexdigest()}))
 WARM_UP = FIND + 'find("cga.scoring.fast.evaluator", "cga.fast.evaluator").warm_up()  # relayer: keep\n'
 
 
-def old_tree(rev: str, where: Path) -> Path:
-    """``src`` of commit ``rev``, unpacked under ``where``."""
-    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "src"], check=True, capture_output=True).stdout
+def unpack(rev: str, where: Path, *paths: str) -> Path:
+    """``paths`` of commit ``rev`` (all of its tree if none), unpacked under ``where``; returns ``where``."""
+    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev, *paths], check=True, capture_output=True).stdout
     with tarfile.open(fileobj=BytesIO(data)) as tar:
         tar.extractall(where, filter="data")
-    return where / "src"
+    return where
+
+
+def old_tree(rev: str, where: Path) -> Path:
+    """``src`` of commit ``rev``, unpacked under ``where``."""
+    return unpack(rev, where, "src") / "src"
+
+
+def tree_env(*paths: Path) -> dict[str, str]:
+    """This process's environment with ``paths`` as ``PYTHONPATH``, and numba's in-tree cache
+    (no ``NUMBA_CACHE_DIR``), so that each tree keeps its own compiled kernels."""
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["PYTHONPATH"] = os.pathsep.join(str(p) for p in paths)
+    return env
 
 
 def run(src: Path, args: list[str]) -> tuple[float, str, str]:
     """``python ARGS`` with ``src`` on the path: wall seconds, stdout, stderr."""
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-    env["PYTHONPATH"] = str(src)
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, *args], env=env, check=True, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, *args], env=tree_env(src), check=True, capture_output=True, text=True)
     return time.perf_counter() - t0, out.stdout, out.stderr
 
 

@@ -243,13 +243,13 @@ def temporaries(out: Path) -> set[str]:
     return {str(p) for p in _files(out) if p.name.startswith(".") and p.name.endswith(".tmp")}
 
 
-def stop_in_write(write: int, env: dict[str, str] | None = None) -> dict[str, str]:
+def stop_in_write(write: int) -> dict[str, str]:
     """The environment of a command that stops itself (SIGSTOP) inside its ``write``-th
     atomic write, after the temporary file is written and before the rename
     (:data:`cga.files.FAULT_STOP_IN_WRITE`; 0: it never stops)."""
     from cga.files import FAULT_STOP_IN_WRITE
 
-    env = dict(os.environ if env is None else env)
+    env = dict(os.environ)
     env.pop(FAULT_STOP_IN_WRITE, None)
     if write:
         env[FAULT_STOP_IN_WRITE] = str(write)

@@ -664,18 +664,20 @@ def test_default_folder_names_of_commands_started_in_the_same_second_differ(tmp_
         r, w = os.pipe()
         pid = os.fork()
         if pid == 0:  # the child: name a folder at the agreed moment, never return into pytest
+            code = 1
             try:
                 time.sleep(max(0.0, at + 0.2 - time.time()))
                 os.write(w, str(run_folder_default(Path("results"), 1, "evolve")).encode())
+                code = 0
             finally:
-                os._exit(0)
+                os._exit(code)
         os.close(w)
         pipes.append((pid, r))
     names = []
     for pid, r in pipes:
         with os.fdopen(r, "rb") as fh:
             names.append(fh.read().decode())
-        os.waitpid(pid, 0)
+        assert os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]) == 0, "a child failed to name its folder"
     assert time.time() < at + 1.0, "the machine was too slow to name both in the same second"
     assert names[0].startswith("results/evolve-seed1-") and names[0] != names[1]
     assert names[0].rsplit("-", 1)[0] == names[1].rsplit("-", 1)[0]  # the same second, told apart

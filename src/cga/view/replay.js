@@ -345,14 +345,13 @@
     }
   });
 
+  const legend = document.getElementById("legend");
   if (D.arena.shadows) {
-    const legend = document.getElementById("legend");
     const sh = document.createElement("span"); sh.style.background = SHADOW_COLOR; legend.appendChild(sh);
     legend.appendChild(document.createTextNode("shadow (the light hidden)"));
   }
   tracks.forEach((tr, k) => {
     const o = document.createElement("option"); o.value = String(k); o.textContent = tr.name; ui.track.appendChild(o);
-    const legend = document.getElementById("legend");
     const sw = document.createElement("span"); sw.style.background = tr.color; legend.appendChild(sw);
     legend.appendChild(document.createTextNode(tr.name));
   });
