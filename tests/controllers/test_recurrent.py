@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from cga.controllers.reactive import MOTOR_SIGNS, STATES, ReactiveController, Sensing, listing_table, state_of
 from cga.controllers.reactive_executor import NetworkStep, run_reactive
-from cga.controllers.recurrent import (HEADER, NETWORK_SIZE, activate, check_network, check_networks, check_same_shape,
-                                       forward, pack)
+from cga.controllers.recurrent import (HEADER, NETWORK_SIZE, activate, check_network, check_networks,
+                                       forward, forward_error, pack)
 from cga.world.arena import load_layout
 from cga.world.robot import RobotModel
 
@@ -59,7 +61,7 @@ def _packed(**change: float) -> np.ndarray:
     (_packed(i3=1), "past the inputs"),                # a target that is an input
     (_packed(i9=5), "evaluated once"),                 # h evaluated twice
     (_packed(i4=9), "activations are ids"),
-    (_packed(i5=3), "aggregations"),                   # mean is not offered (2 is plain-sum)
+    (_packed(i5=4), "aggregations"),                   # no fifth aggregation (3 is plain-mean)
     (_packed(i6=3), "add up"),
     (_packed(i21=6), "source"),                        # a link from a value the network does not have
     (_packed(i4000=1.0), "past its last link"),
@@ -132,27 +134,44 @@ def test_forward_reads_the_values_of_this_step_and_plain_sum_adds_left_to_right(
     assert activate(net, np.zeros(6), np.zeros(6), 1, 50, True) == (0.0, 50.5)   # node 3 read node 5's old 0.0
 
 
-def test_a_batch_of_one_shape_is_checked_at_once() -> None:
+def test_a_batch_of_one_shape_is_checked_at_once_and_others_network_by_network() -> None:
     net = pack([(3, "tanh", "sum", 0.1, 1.0, [(0, 0.5)]), (4, "relu", "max", 0.0, 1.0, [(1, 1.0), (2, -1.0)])], 5)
     batch = np.tile(net, (3, 1))
     weight = HEADER + 6 * 2 + 1
     batch[1, weight] = -2.0                                      # other weights: the same shape
-    assert np.array_equal(check_same_shape(batch), batch)
-    other = batch.copy()
-    other[2, HEADER + 6 * 2] = 2.0                               # another source: not the same shape
-    with pytest.raises(ValueError, match="one shape"):
-        check_same_shape(other)
+    assert np.array_equal(check_networks(batch), batch)
     other = batch.copy()
     other[2, weight] = np.inf
     with pytest.raises(ValueError, match="finite"):
-        check_same_shape(other)
-    with pytest.raises(ValueError):
-        check_same_shape(np.zeros((0, NETWORK_SIZE)))
+        check_networks(other)
+    assert check_networks(np.zeros((0, NETWORK_SIZE))).shape == (0, NETWORK_SIZE)
     # a batch of several shapes is checked network by network, and a bad one is still refused
     mixed = np.stack([batch[0], pack([(3, "identity", "sum", 0.0, 1.0, [])], 5)])
-    assert np.array_equal(check_networks(mixed), mixed) and np.array_equal(check_networks(batch), batch)
+    assert np.array_equal(check_networks(mixed), mixed)
     mixed[1, 1] = 7.0                                            # evaluated nodes it does not hold
     with pytest.raises(ValueError):
         check_networks(mixed)
-    with pytest.raises(ValueError, match="finite"):
+    other = batch.copy()
+    other[2, HEADER + 6 * 2] = 9.0                               # another source, not a node: refused
+    with pytest.raises(ValueError, match="source"):
         check_networks(other)
+
+
+def test_the_error_bound_of_a_forward_read_grows_with_the_weights_and_refuses_a_read_out_of_order() -> None:
+    """:func:`forward_error` (issue 24): a few ulp for a small network, an output nothing
+    drives exact; along a chain it grows with the weights, past the guard; a node read
+    before it is evaluated gets no bound at all."""
+    small = pack([(5, "tanh", "plain-sum", 0.1, 1.0, [(0, 1.0), (1, -1.0)]),
+                  (3, "tanh", "plain-sum", 0.0, 1.0, [(5, 1.0)])], 6)
+    left, right = forward_error(small)
+    assert 1e-16 < left < 1e-12 and right == 0.0
+
+    def chain(weight: float) -> float:
+        nodes = [(5, "identity", "plain-sum", 0.0, 1.0, [(0, 1.0)])]
+        nodes += [(6 + k, "identity", "plain-sum", 0.0, 1.0, [(5 + k, weight)]) for k in range(3)]
+        return forward_error(pack(nodes + [(3, "tanh", "plain-sum", 0.0, 1.0, [(8, 1.0)])], 9))[0]
+
+    assert chain(1.0) < chain(10.0) < 1e-9 < chain(1e3)   # values of 1e9: beyond the guard
+    later = pack([(3, "tanh", "plain-sum", 0.0, 1.0, [(5, 1.0)]), (5, "identity", "plain-sum", 0.0, 1.0, [(0, 1.0)])],
+                 6)
+    assert forward_error(later) == (math.inf, math.inf)

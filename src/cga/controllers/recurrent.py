@@ -40,7 +40,7 @@ import sys
 import numpy as np
 
 __all__ = ["NETWORK_SIZE", "HEADER", "EVAL_FIELDS", "INPUT_VALUES", "OUTPUT_VALUES", "ACTIVATIONS",
-           "AGGREGATIONS", "COMPENSATED_SUM", "activate", "forward", "check_network", "check_same_shape", "check_networks", "pack", "network_lines"]
+           "AGGREGATIONS", "COMPENSATED_SUM", "activate", "forward", "forward_error", "check_network", "check_networks", "pack", "network_lines"]
 
 #: Floats in a packed network (32 kB): room for 200 evaluated nodes and 1,400 links.
 NETWORK_SIZE = 4096
@@ -55,8 +55,10 @@ OUTPUT_VALUES = (3, 4)
 #: ``plain-tanh``, ``tanh(z)``: the CMA-ES network's units (:mod:`cga.controllers.network`).
 ACTIVATIONS = ("tanh", "sigmoid", "relu", "identity", "plain-tanh")
 #: Aggregation ids, as neat-python names them, and ``plain-sum``: left to right from 0.0,
-#: never compensated, as the CMA-ES network's NumPy table adds (:mod:`cga.controllers.network`).
-AGGREGATIONS = ("sum", "max", "plain-sum")
+#: never compensated, as the NumPy tables add (the CMA-ES network's, :mod:`cga.controllers.network`,
+#: and feed-forward NEAT's, :func:`cga.methods.neat_method.tabulate_network`); ``plain-mean``:
+#: that sum divided by the number of links (0.0 for none), as feed-forward NEAT's table's ``mean``.
+AGGREGATIONS = ("sum", "max", "plain-sum", "plain-mean")
 #: Python 3.12's ``sum()`` of floats is compensated (Neumaier); neat-python's ``sum`` aggregation is ``sum()``.
 COMPENSATED_SUM = sys.version_info >= (3, 12)
 
@@ -83,7 +85,8 @@ def _activation(kind: int, z: float) -> float:
 def _aggregate(kind: int, net: np.ndarray, first: int, links: int, values: np.ndarray) -> float:
     """Aggregation ``kind`` (:data:`AGGREGATIONS`) of ``values[source] * weight`` over the
     ``links`` links at ``net[first:]``: ``sum()`` from 0 left to right (compensated where
-    Python's is; ``plain-sum`` never), or ``max()`` (the first of equals; 0.0 for none)."""
+    Python's is; ``plain-sum`` and ``plain-mean`` never), or ``max()`` (the first of equals;
+    0.0 for none); ``plain-mean`` divides the sum by ``links`` (0.0 for none)."""
     if kind == 1:
         best = 0.0
         for j in range(links):
@@ -104,6 +107,8 @@ def _aggregate(kind: int, net: np.ndarray, first: int, links: int, values: np.nd
         total = t
     if COMPENSATED_SUM and kind == 0 and compensation != 0.0 and math.isfinite(compensation):
         total += compensation
+    if kind == 3 and links > 0:
+        return total / links
     return total
 
 
@@ -150,6 +155,80 @@ def forward(net: np.ndarray, values: np.ndarray, s1: int, s3: int, bumped: bool)
     evaluated keeps what it holds: 0.0 from a zeroed buffer)."""
     _evaluate(net, values, values, s1, s3, bumped)
     return float(values[OUTPUT_VALUES[0]]), float(values[OUTPUT_VALUES[1]])
+
+
+#: The unit roundoff of float64: a correctly rounded operation is off by at most this fraction.
+_U = 2.0 ** -53
+#: How far a ``tanh`` may be from the true value, absolutely (its values lie in -1..1): 32
+#: units in the last place of 1.0, several times what the C library's and NumPy's are documented
+#: and measured to stray (at most 3 ulp apart, issue 24).
+_TANH_ERROR = 32 * 2.0 ** -52
+#: How far an ``exp`` may be from the true value, relatively: 32 units in the last place.
+_EXP_ERROR = 64 * _U
+
+
+def _activation_error(kind: int, error: float, bound: float) -> tuple[float, float]:
+    """Activation ``kind``'s output error and magnitude bounds from its input's (``error``
+    apart at most, each at most ``bound`` in size), every operation as :func:`_activation`
+    computes it, the ``tanh`` and ``exp`` of each side any within :data:`_TANH_ERROR` and
+    :data:`_EXP_ERROR` of the truth."""
+    if kind in (0, 4):   # tanh(fl(k z)); tanh is 1-Lipschitz
+        k = 2.5 if kind == 0 else 1.0
+        return k * error + 2.0 * _U * k * bound + 2.0 * _TANH_ERROR, 1.0
+    if kind == 1:        # 1 / (1 + exp(-fl(5 z))): each side's result is the true one's times
+        # (1 + eta), |eta| <= the exp's error, the addition's and the division's
+        eta = (_EXP_ERROR + 2.0 * _U) * (1.0 + 1e-6)
+        return 0.25 * (5.0 * error + 2.0 * _U * 5.0 * bound) + 2.0 * eta, 1.0
+    return error, bound  # relu and identity: 1-Lipschitz and exact
+
+
+def forward_error(net: np.ndarray) -> tuple[float, float]:
+    """Bounds on how far each output of :func:`forward` (the left's, the right's) may lie from
+    the same network computed with other ``tanh`` and ``exp`` functions (NumPy's, in a table
+    such as :func:`cga.methods.neat_method.tabulate_network`), the same operations otherwise,
+    on any reading: a forward error analysis in float64 (each operation off by at most
+    :data:`_U`, relatively), node by node, from each node's value bound and error bound (the
+    inputs exact, at most 1).  ``inf`` (or NaN) where the values may overflow, and for a
+    network that reads a node before evaluating it (not feed-forward in its order: with a
+    buffer kept from reading to reading, :func:`forward` reads the last reading's value there).
+
+    A sum of ``n`` terms computed from 0.0 left to right is within ``gamma_n = n u / (1 - n u)``
+    of its exact sum times the sum of the terms' sizes (Higham, *Accuracy and Stability of
+    Numerical Algorithms*, 2nd ed., eq. 4.4); the compensated ``sum`` is closer.  So two
+    such sums of terms ``p`` and ``p'`` differ by at most ``sum |p - p'| + 2 gamma_n sum |p|``.
+    """
+    net = check_network(net)
+    nodes, evaluated = int(net[0]), int(net[1])
+    error = [0.0] * nodes
+    bound = [1.0] * len(INPUT_VALUES) + [0.0] * (nodes - len(INPUT_VALUES))
+    row, link = HEADER, HEADER + EVAL_FIELDS * evaluated
+    pending = {int(t) for t in net[HEADER:link:EVAL_FIELDS]}   # nodes not evaluated yet
+    for _ in range(evaluated):
+        target, activation, aggregation, links = (int(v) for v in net[row:row + 4])
+        if any(int(net[link + 2 * j]) in pending for j in range(links)):
+            return math.inf, math.inf   # a node read before it is evaluated: forward() reads the last reading's
+        pending.discard(target)
+        bias, response = abs(float(net[row + 4])), abs(float(net[row + 5]))
+        sizes = [abs(float(net[link + 2 * j + 1])) * bound[int(net[link + 2 * j])] for j in range(links)]
+        apart = [abs(float(net[link + 2 * j + 1])) * error[int(net[link + 2 * j])] + 2.0 * _U * sizes[j]
+                 for j in range(links)]
+        if aggregation == 1:         # max: 1-Lipschitz in the largest difference
+            s_error = max(apart, default=0.0)
+            s_bound = (1.0 + _U) * max(sizes, default=0.0)
+        else:
+            gamma = links * _U / (1.0 - links * _U)
+            s_error = sum(apart) + 2.0 * gamma * (1.0 + _U) * sum(sizes)
+            s_bound = (1.0 + gamma) * (1.0 + _U) * sum(sizes)
+            if aggregation == 3 and links > 0:   # the sum / links
+                s_error, s_bound = (s_error + 2.0 * _U * s_bound) / links, (1.0 + _U) * s_bound / links
+        q_error = response * s_error + 2.0 * _U * response * s_bound      # fl(response * s)
+        q_bound = (1.0 + _U) * response * s_bound
+        z_bound = (1.0 + _U) * (bias + q_bound)                          # fl(bias + q)
+        z_error = q_error + 2.0 * _U * z_bound
+        error[target], bound[target] = _activation_error(activation, z_error, z_bound)
+        row += EVAL_FIELDS
+        link += 2 * links
+    return error[OUTPUT_VALUES[0]], error[OUTPUT_VALUES[1]]
 
 
 def _whole(value: float, low: int, high: int) -> bool:
@@ -230,25 +309,6 @@ def check_networks(nets: np.ndarray) -> np.ndarray:
                 raise ValueError("a packed network holds only finite values")
             return nets
     return np.ascontiguousarray([check_network(n) for n in nets], dtype=np.float64)
-
-
-def check_same_shape(nets: np.ndarray) -> np.ndarray:
-    """A batch ``(n, NETWORK_SIZE)`` of packed networks of one shape (they differ only in
-    biases, responses and link weights, all finite), checked as :func:`check_network`
-    checks the first: vectorized, so a batch of one method's networks costs one check.
-
-    Raises:
-        ValueError: naming what is wrong.
-    """
-    nets = np.ascontiguousarray(nets, dtype=np.float64)
-    if nets.ndim != 2 or nets.shape[1] != NETWORK_SIZE or not len(nets):
-        raise ValueError(f"expected packed networks (n, {NETWORK_SIZE}), n >= 1, got shape {nets.shape}")
-    same, values = _one_shape(nets, check_network(nets[0]))
-    if not same:
-        raise ValueError("the networks of a batch have one shape: they differ only in biases, responses and weights")
-    if not np.isfinite(values).all():
-        raise ValueError("a packed network holds only finite values")
-    return nets
 
 
 def pack(evals: list[tuple[int, str, str, float, float, list[tuple[int, float]]]], nodes: int) -> np.ndarray:

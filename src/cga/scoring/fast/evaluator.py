@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from cga.controllers.reactive import STATES, ReactiveController, Sensing, recurrent_arrays
-from cga.controllers.recurrent import check_networks, check_same_shape
+from cga.controllers.recurrent import check_networks
 from cga.world.evaluation import Evaluation, Event, fitness
 from cga.scoring.fast.kernel import OUT_FIELDS, POLICY_NETWORK, _N_OUT, _run, _run_reactive, _run_reactive_trials, _run_trials, world_params
 from cga.scoring.fast.memo import EvaluationMemo
@@ -321,14 +321,15 @@ class ReactiveEvaluator(_KernelTrials):
     def raw_policies(self, networks: np.ndarray, usable: np.ndarray, period: int, keys: np.ndarray,
                      tables: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
         """:meth:`raw` for policies given as feed-forward networks (``Sensing.READING``; issue 24):
-        ``networks`` ``(n, NETWORK_SIZE)`` of one shape (:func:`cga.controllers.network.policy_networks`),
-        each read at a state's first visit, its action held ``period`` ticks.  A network not
+        ``networks`` ``(n, NETWORK_SIZE)`` (CMA-ES's of one shape, :func:`cga.controllers.network.policy_networks`,
+        checked at once; NEAT's, :func:`cga.methods.neat_method.policies`, one by one), each read
+        at a state's first visit, its action held ``period`` ticks.  A network not
         ``usable``, or one whose output fell within the guard of a threshold, runs from its
         table: ``tables(rows)`` gives those rows' ``(actions, lengths)``.  So every result is
         the table's, bit for bit (``tests/scoring/fast/test_evaluator.py``)."""
         if self.sensing is not Sensing.READING:
             raise ValueError("policy networks are policy tables: a READING evaluator runs them")
-        nets = check_same_shape(networks)
+        nets = check_networks(networks)
         usable = np.asarray(usable, dtype=bool)
         keys = np.ascontiguousarray(keys, dtype=np.uint64)
         if usable.shape != (len(nets),) or keys.shape != (len(nets),):
