@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 
 from cga.config import build
-from cga.controllers.network import READINGS, action_index, motor_sign
+from cga.controllers.network import GUARD, READINGS, action_index, motor_sign
 from cga.errors import InputError
 from cga.controllers.reactive_executor import NetworkStep
-from cga.controllers.recurrent import NETWORK_SIZE, activate
+from cga.controllers.recurrent import NETWORK_SIZE, activate, forward, forward_error
 from cga.methods.neat_method import (NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod, config_text,
-                                     neat_method, private_random)
+                                     neat_method, private_random, readable, table_outputs, tabulate_network)
 from tests.methods.helpers import fingerprint
 from tests.methods.neuro import drive, evaluator_of, reactive_evaluate
 
@@ -76,7 +76,7 @@ def test_the_library_config_carries_the_settings() -> None:
     method = NEATMethod(NEATConfig(pop_size=40), np.random.SeedSequence(0))
     assert method.neat_config.pop_size == 40 and method.neat_config.genome_config.feed_forward
     assert len(method.population.population) == 40
-    assert method.ask()[0].shape == (40, 20402)
+    assert method.ask()[0].shape == (40, NETWORK_SIZE)
 
 
 @pytest.mark.parametrize("bad", [{"activation": "sin"}, {"aggregation": "product"}, {"pop_size": 1},
@@ -120,18 +120,45 @@ def test_settings_come_from_toml_with_unknown_keys_and_bad_values_named() -> Non
         build(NEATConfig, {"compatibility_threshold": 0.0}, "study.toml", "neat.")
 
 
+@pytest.mark.parametrize(("activation", "aggregation"), [("tanh", "sum"), ("sigmoid", "max"), ("tanh", "mean")])
+def test_the_kernels_read_of_a_network_is_within_its_error_bound_of_the_table(activation: str,
+                                                                             aggregation: str) -> None:
+    """:func:`forward` with the C library's tanh and exp (what the kernel compiles) against
+    the table's NumPy outputs on every sensor state of grown networks: many outputs differ
+    in their last bits, none by more than :func:`forward_error`'s bound, and the bound lies
+    far below the guard, so the kernel reads them all (issue 24)."""
+    method, genomes = _grown_genomes(activation, aggregation, 21, 4, feed_forward=True)
+    differ = 0
+    for genome in genomes:
+        net = method.encode([genome])[0]
+        assert int(net[1]) > 2 and np.array_equal(tabulate_network(net), _library_table(method, genome))
+        left, right = table_outputs(net)
+        bounds = forward_error(net)
+        assert max(bounds) < GUARD / 10 and readable(net)
+        values = np.zeros(int(net[0]))
+        for state in range(0, len(READINGS), 3):
+            s1, s3, bumped = READINGS[state]
+            read = forward(net, values, round(s1 * 100), round(s3 * 100), bumped > 0)
+            for out, table, bound in zip(read, (left[state], right[state]), bounds):
+                assert abs(out - table) <= bound
+                differ += out != table
+    assert differ > 100
+
+
 # ------------------------------------------------------------ recurrent NEAT (issue 24)
 
 
-def _grown_genomes(activation: str, aggregation: str, seed: int, count: int) -> tuple[object, list[object]]:
-    """The library's configuration with ``feed_forward = False``, and ``count`` genomes
-    mutated 40 times each (hidden nodes, cycles, self-loops), from a private generator."""
+def _grown_genomes(activation: str, aggregation: str, seed: int, count: int,
+                   feed_forward: bool = False) -> tuple[NEATMethod, list[object]]:
+    """The library's configuration with ``feed_forward = False`` (or True), and ``count``
+    genomes mutated 40 times each (hidden nodes; cycles and self-loops where recurrent),
+    from a private generator."""
     import neat
     import neat.nn
 
-    method = RecurrentNEATMethod(RecurrentNEATConfig(pop_size=2, activation=activation, aggregation=aggregation,
-                                                     node_add_prob=0.6, conn_add_prob=0.9),
-                                 np.random.SeedSequence(seed))
+    kind, settings = (NEATMethod, NEATConfig) if feed_forward else (RecurrentNEATMethod, RecurrentNEATConfig)
+    method = kind(settings(pop_size=2, activation=activation, aggregation=aggregation, node_add_prob=0.6,
+                           conn_add_prob=0.9), np.random.SeedSequence(seed))
     config = method.neat_config
     genomes = []
     with private_random(random.Random(seed)):

@@ -7,7 +7,9 @@ import random
 import numpy as np
 import pytest
 
+from cga.controllers.reactive import STATES, Sensing
 from cga.methods.checkpoint import load_checkpoint, save_checkpoint
+from cga.methods.neat_method import NEATMethod
 from cga.scoring.evaluator import ReactiveReferenceEvaluator
 from cga.scoring.fast.evaluator import ReactiveEvaluator
 from tests.methods.helpers import assert_same_state, fingerprint, through_npz
@@ -60,7 +62,9 @@ def test_the_record_of_a_step_is_the_best_so_far(make: MakeNeuro, reactive: Reac
     last = method.history[-1]
     again = evaluate(last.best_program[None], np.array([last.best_key], dtype=np.uint64))
     assert float(again.fitness[0]) == last.best
-    assert last.best_program.shape == method.shape and last.best_program.dtype == method.dtype
+    # what the method keeps: a controller of its batches; feed-forward NEAT's best as its policy table
+    shape, dtype = ((STATES[Sensing.READING],), np.int8) if type(method) is NEATMethod else (method.shape, method.dtype)
+    assert last.best_program.shape == shape and last.best_program.dtype == dtype
 
 
 def test_restore_through_npz_then_continue_equals_the_uninterrupted_run(make: MakeNeuro,

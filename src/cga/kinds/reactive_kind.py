@@ -61,8 +61,9 @@ Decode = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 Networks = Callable[[np.ndarray], np.ndarray]
 #: A policy method's batch ``(n, *shape)`` -> its policies as networks read at each decision
 #: (:func:`cga.controllers.network.policy_networks`: the packed networks ``(n, NETWORK_SIZE)`` and
-#: which may be read so) and the period (ticks) each action is held.
-Policies = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, int]]
+#: which may be read so) and the period (ticks) each action is held; None for a batch that
+#: runs as tables (feed-forward NEAT's best so far, kept as its table).
+Policies = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, int] | None]
 
 
 def same_networks(batch: np.ndarray) -> np.ndarray:
@@ -82,8 +83,9 @@ class _Decoded:
 
     def __call__(self, batch: np.ndarray, keys: np.ndarray) -> Scores:
         batch = np.asarray(batch)
-        if self.policies is not None:  # the compiled evaluator reads the policies at each decision
-            policy, usable, period = self.policies(batch)
+        read = None if self.policies is None else self.policies(batch)
+        if read is not None:  # the compiled evaluator reads the policies at each decision
+            policy, usable, period = read
             return self.inner.policy_scores(policy, usable, period, keys,  # type: ignore[no-any-return]
                                             lambda rows: self.decode(batch[rows]))
         actions, lengths = self.decode(batch)

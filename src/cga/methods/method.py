@@ -33,7 +33,7 @@ a run spends it exactly.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Generic, Protocol, TypeVar, runtime_checkable
 
@@ -130,9 +130,11 @@ class Incumbent:
         return float(self.scores.fitness[0])
 
     @classmethod
-    def of(cls, population: np.ndarray, keys: np.ndarray, scores: Scores, index: int) -> Incumbent:
-        """Program ``index`` of an evaluated batch."""
-        return cls(population[index].copy(), int(keys[index]),
+    def of(cls, population: np.ndarray, keys: np.ndarray, scores: Scores, index: int,
+           keep: Callable[[np.ndarray], np.ndarray] = np.copy) -> Incumbent:
+        """Program ``index`` of an evaluated batch (``keep`` of it: a copy, unless a method keeps
+        another form of it)."""
+        return cls(keep(population[index]), int(keys[index]),
                    Scores(*(np.asarray(v)[index:index + 1].copy() for v in scores)))
 
 
@@ -208,6 +210,11 @@ class IncumbentSearch(ABC, Generic[C]):
     def _choose(self, population: np.ndarray, scores: Scores) -> int | None:
         """The batch index of the next incumbent, or None to keep the present one."""
 
+    def _kept(self, controller: np.ndarray) -> np.ndarray:
+        """What the incumbent holds of the batch's ``controller`` it becomes: a copy (feed-forward
+        NEAT keeps its network's policy table, :class:`cga.methods.neat_method.NEATMethod`)."""
+        return controller.copy()
+
     @property
     def done(self) -> bool:
         """True once the budget is spent or a stop was requested."""
@@ -241,7 +248,7 @@ class IncumbentSearch(ABC, Generic[C]):
             raise ValueError(f"expected {len(population)} scores, got shape {f.shape}")
         chosen = self._choose(population, scores)
         if chosen is not None:
-            self.incumbent = Incumbent.of(population, keys, scores, chosen)
+            self.incumbent = Incumbent.of(population, keys, scores, chosen, self._kept)
         assert self.incumbent is not None
         self._pending = None
         self.evaluations += len(population)

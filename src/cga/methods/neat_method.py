@@ -16,10 +16,16 @@ speciation) from a :class:`neat.Config` that it writes from
   the other values are neat-python's example configuration for XOR
   (``config-feedforward``) except where :class:`NEATConfig` says why.
 
-Each genome's network (:meth:`neat.nn.FeedForwardNetwork.create`) is tabulated over
-the 20,402 sensor states, vectorized (:func:`tabulate_network`, proven equal to the
-library's ``activate`` on every state of sample genomes), so a batch is ``(n,
-20402)`` int8 policy tables and the compiled evaluator runs them.
+Each genome's network (:meth:`neat.nn.FeedForwardNetwork.create`) is packed
+(:func:`pack_network`, :mod:`cga.controllers.recurrent`), so a batch is ``(n,
+NETWORK_SIZE)`` float64, and its policy table over the 20,402 sensor states is the
+packed network tabulated, vectorized (:func:`tabulate_network`, proven equal to the
+library's ``activate`` on every state of sample genomes).  The compiled evaluator reads
+each network at a state's first visit instead of tabulating it (issue 24, "the study in
+half the time"; :func:`policies`), wherever :func:`cga.controllers.recurrent.forward_error`
+proves that the C library's ``tanh`` and ``exp`` give the table's actions (the rest run
+from their tables), so every result is the table's.  The best so far is kept as its
+table, which is what a run folder records.
 
 Randomness: neat-python draws from Python's global :mod:`random`.  This module
 never lets it: for building the first population and for each step's
@@ -30,8 +36,8 @@ seeded from the run's seed sequence (the step's generator,
 So two runs interleaved give the bytes of the two run one after the other (tested).
 
 Resume: :class:`cga.methods.replayed.ReplayedSearch` (replay with the recorded
-scores); a replayed step tabulates only the genome that becomes the best so far,
-the one the log keeps, so a resume costs the library's steps, not 22,464 tabulations.
+scores); a replayed step packs only the genome that becomes the best so far,
+the one the log keeps, so a resume costs the library's steps, not 22,464 packings.
 
 **Recurrent NEAT** (issue 24, :class:`RecurrentNEATMethod`, ``neat-recurrent``): the
 same settings and library with ``feed_forward = False``, so connections may form
@@ -56,16 +62,17 @@ from typing import Any
 
 import numpy as np
 
-from cga.controllers.network import INPUTS, OUTPUTS, READINGS, actions_of
+from cga.controllers.network import GUARD, INPUTS, OUTPUTS, READINGS, actions_of
 from cga.controllers.reactive import CONTROL_PERIOD_TICKS, STATES, Sensing, check_period, policy_arrays
-from cga.controllers.recurrent import AGGREGATIONS as RECURRENT_AGGREGATIONS
-from cga.controllers.recurrent import INPUT_VALUES, NETWORK_SIZE, OUTPUT_VALUES, pack
+from cga.controllers.recurrent import ACTIVATIONS as PACKED_ACTIVATIONS
+from cga.controllers.recurrent import AGGREGATIONS as PACKED_AGGREGATIONS
+from cga.controllers.recurrent import EVAL_FIELDS, HEADER, INPUT_VALUES, NETWORK_SIZE, OUTPUT_VALUES, forward_error, pack
 from cga.methods.method import PAPER_BUDGET, check_budget
 from cga.methods.replayed import ReplayedSearch, decode_recurrent
 
-__all__ = ["NEATConfig", "NEATMethod", "neat_method", "decode", "config_text", "tabulate_network", "private_random",
-           "ACTIVATIONS", "AGGREGATIONS", "RecurrentNEATConfig", "RecurrentNEATMethod", "recurrent_neat_method",
-           "pack_network"]
+__all__ = ["NEATConfig", "NEATMethod", "neat_method", "decode", "policies", "readable", "config_text", "tabulate_network", "table_outputs",
+           "private_random", "ACTIVATIONS", "AGGREGATIONS", "FORWARD_AGGREGATIONS", "RecurrentNEATConfig",
+           "RecurrentNEATMethod", "recurrent_neat_method", "pack_network"]
 
 _Array = np.ndarray
 
@@ -101,6 +108,11 @@ def _mean(inputs: list[_Array], size: int) -> _Array:
 
 #: The aggregations a network may use, as neat-python defines them, vectorized.
 AGGREGATIONS: dict[str, Callable[[list[_Array], int], _Array]] = {"sum": _sum, "max": _max, "mean": _mean}
+#: Each aggregation of a feed-forward network packed as its table computes it
+#: (:data:`cga.controllers.recurrent.AGGREGATIONS`: never compensated).
+FORWARD_AGGREGATIONS = {"sum": "plain-sum", "max": "max", "mean": "plain-mean"}
+#: The vectorized aggregation of each packed one a feed-forward network may use.
+_TABLE_AGGREGATIONS = {packed: AGGREGATIONS[name] for name, packed in FORWARD_AGGREGATIONS.items()}
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,12 +185,13 @@ class NEATConfig:
 @dataclass(frozen=True, slots=True)
 class RecurrentNEATConfig(NEATConfig):
     """Settings of recurrent NEAT: :class:`NEATConfig`'s, the same defaults; ``aggregation``
-    is ``sum`` or ``max`` (:data:`cga.controllers.recurrent.AGGREGATIONS`)."""
+    is ``sum`` or ``max`` (those of :data:`cga.controllers.recurrent.AGGREGATIONS`)."""
 
     def __post_init__(self) -> None:
         NEATConfig.__post_init__(self)
-        if self.aggregation not in RECURRENT_AGGREGATIONS:
-            raise ValueError(f"a recurrent network's aggregation must be one of {', '.join(RECURRENT_AGGREGATIONS)}")
+        offered = [name for name in AGGREGATIONS if name in PACKED_AGGREGATIONS]
+        if self.aggregation not in offered:
+            raise ValueError(f"a recurrent network's aggregation must be one of {', '.join(offered)}")
 
 
 def config_text(cfg: NEATConfig, feed_forward: bool = True) -> str:
@@ -265,44 +278,59 @@ def private_random(rnd: random.Random) -> Iterator[None]:
             setattr(module, attr, value)
 
 
-def tabulate_network(network: Any, activations: dict[Any, str], aggregations: dict[Any, str]) -> np.ndarray:
-    """A :class:`neat.nn.FeedForwardNetwork`'s policy table, ``(20402,)`` int8, from its
-    ``node_evals``, every sensor state at once.
+def tabulate_network(net: np.ndarray) -> np.ndarray:
+    """A packed feed-forward network's policy table, ``(20402,)`` int8: its outputs on every
+    sensor state (:func:`table_outputs`) thresholded (:func:`cga.controllers.network.actions_of`)."""
+    return actions_of(*table_outputs(net))
 
-    Args:
-        network: the library's network (inputs S1/100, S3/100, bumper; outputs left, right).
-        activations, aggregations: the name of each of the library's functions
-            (its configured ``activation_defs`` / ``aggregation_function_defs``).
 
-    Each node is ``activation(bias + response * aggregation(value_i * weight_i))``
-    in the library's order; a node without a value (an output no path reaches) is 0,
-    as in the library's ``activate``.
+def table_outputs(net: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A packed feed-forward network's two outputs (the left motor's, the right's) on every
+    sensor state at once, ``(20402,)`` float64 each (the network of :func:`pack_network`, its
+    aggregations :data:`FORWARD_AGGREGATIONS`).
+
+    Each evaluated node, in order, is ``activation(bias + response * aggregation(value_i *
+    weight_i))`` with :data:`ACTIVATIONS` and :data:`AGGREGATIONS` (NumPy's ``tanh`` and
+    ``exp``); a value not yet set (an output no path reaches) is 0, as in the library's
+    ``activate``.  The kernel's read of the same network (:func:`cga.controllers.recurrent.forward`)
+    makes the same operations in the same order but for the C library's ``tanh`` and ``exp``.
     """
     size = STATES[Sensing.READING]
-    values: dict[int, np.ndarray] = {k: READINGS[:, i] for i, k in enumerate(network.input_nodes)}
-    for node, act, agg, bias, response, links in network.node_evals:
-        inputs = [values.get(i, np.zeros(size)) * w for i, w in links]
-        s = AGGREGATIONS[aggregations[agg]](inputs, size)
-        values[node] = ACTIVATIONS[activations[act]](bias + response * s)
-    left, right = (values.get(k, np.zeros(size)) for k in network.output_nodes)
-    return actions_of(left, right)
+    values: dict[int, np.ndarray] = {k: READINGS[:, i] for i, k in enumerate(INPUT_VALUES)}
+    evaluated = int(net[1])
+    row, link = HEADER, HEADER + EVAL_FIELDS * evaluated
+    for _ in range(evaluated):
+        target, activation, aggregation, links = (int(v) for v in net[row:row + 4])
+        bias, response = float(net[row + 4]), float(net[row + 5])
+        inputs = [values.get(int(net[link + 2 * j]), np.zeros(size)) * float(net[link + 2 * j + 1])
+                  for j in range(links)]
+        try:
+            s = _TABLE_AGGREGATIONS[PACKED_AGGREGATIONS[aggregation]](inputs, size)
+            values[target] = ACTIVATIONS[PACKED_ACTIVATIONS[activation]](bias + response * s)
+        except KeyError as exc:
+            raise ValueError(f"a feed-forward NEAT network does not use {exc.args[0]}") from None
+        row += EVAL_FIELDS
+        link += 2 * links
+    left, right = (values.get(k, np.zeros(size)) for k in OUTPUT_VALUES)
+    return left, right
 
 
 class NEATMethod(ReplayedSearch[NEATConfig]):
     """NEAT behind the method interface: a step is one neat-python generation.
 
-    The batch is the population's genomes in the order of their keys, tabulated,
-    ``(n, 20402)`` int8; the library may change the population's size a little
-    from generation to generation (its spawn amounts are rounded), so a step
-    asks for what the population has, or what the budget has left.
+    The batch is the population's genomes in the order of their keys, packed, ``(n,
+    NETWORK_SIZE)`` float64 (:func:`pack_network`); the best so far is kept as its policy
+    table ``(20402,)`` int8 (:func:`tabulate_network`).  The library may change the
+    population's size a little from generation to generation (its spawn amounts are
+    rounded), so a step asks for what the population has, or what the budget has left.
 
     Args:
         config: the settings.
         seed: the run's seed sequence.
     """
 
-    shape: tuple[int, ...] = (STATES[Sensing.READING],)
-    dtype: type = np.int8
+    shape: tuple[int, ...] = (NETWORK_SIZE,)
+    dtype: type = np.float64
     #: Whether the library's networks are feed-forward (False: recurrent NEAT).
     feed_forward = True
 
@@ -317,7 +345,8 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
                                            neat.DefaultStagnation, str(path))
         genome = self.neat_config.genome_config
         self._activations = {genome.activation_defs.get(n): n for n in ACTIVATIONS}
-        self._aggregations = {genome.aggregation_function_defs.get(n): n for n in AGGREGATIONS}
+        self._aggregations = {genome.aggregation_function_defs.get(n): FORWARD_AGGREGATIONS[n] if self.feed_forward
+                              else n for n in AGGREGATIONS}
         # The first population: from the run's seed itself (the steps use its children).
         first = int(self.seed.generate_state(1, np.uint64)[0])
         with private_random(random.Random(first)):
@@ -328,19 +357,24 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
     def _size(self) -> int:
         return len(self.population.population)
 
-    def tables(self, genomes: list[Any]) -> np.ndarray:
-        """The policy tables of ``genomes`` (neat-python genomes of this run's configuration)."""
+    def encode(self, genomes: list[Any]) -> np.ndarray:
+        """The batch of ``genomes`` (neat-python genomes of this run's configuration): their
+        networks packed (:func:`pack_network`)."""
         import neat.nn  # type: ignore[import-untyped]
 
-        out = np.empty((len(genomes), STATES[Sensing.READING]), dtype=np.int8)
+        kind = neat.nn.FeedForwardNetwork if self.feed_forward else neat.nn.RecurrentNetwork
+        out = np.empty((len(genomes), NETWORK_SIZE))
         for i, genome in enumerate(genomes):
-            net = neat.nn.FeedForwardNetwork.create(genome, self.neat_config)
-            out[i] = tabulate_network(net, self._activations, self._aggregations)
+            out[i] = pack_network(kind.create(genome, self.neat_config), self._activations, self._aggregations)
         return out
 
-    def encode(self, genomes: list[Any]) -> np.ndarray:
-        """The batch of ``genomes``: their policy tables (:meth:`tables`)."""
-        return self.tables(genomes)
+    def tables(self, genomes: list[Any]) -> np.ndarray:
+        """The policy tables of ``genomes``: their packed networks tabulated."""
+        return np.array([tabulate_network(net) for net in self.encode(genomes)], dtype=np.int8)
+
+    def _kept(self, controller: np.ndarray) -> np.ndarray:
+        """The best so far as its policy table, what the run's folder records."""
+        return tabulate_network(controller)
 
     def _propose(self, rng: np.random.Generator, n: int) -> np.ndarray:
         self._step_seed = int(rng.integers(0, 2**63))
@@ -363,14 +397,37 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
             self.population.run(assigned, 1)
 
     def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """A batch of policy tables ``(n, 20402)`` as the reactive evaluator's ``(actions, lengths)``."""
+        """A batch (packed networks, or policy tables) as the reactive evaluator's ``(actions, lengths)``."""
         return decode(self.config, batch)
 
 
 def decode(settings: NEATConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Policy tables ``(n, 20402)`` as the reactive evaluator's ``(actions, lengths)``, each
+    """A search's batch of packed feed-forward networks ``(n, NETWORK_SIZE)`` float64, or the
+    policy tables ``(n, 20402)`` int8 of the best so far, as the reactive evaluator's
+    ``(actions, lengths)``: the tables (:func:`tabulate_network` of each network), each
     action held ``settings.period``."""
+    batch = np.asarray(batch)
+    if batch.dtype == np.float64:
+        batch = np.array([tabulate_network(net) for net in batch], dtype=np.int8).reshape(len(batch), -1)
     return policy_arrays(batch, settings.period)
+
+
+def readable(net: np.ndarray) -> bool:
+    """Whether the compiled evaluator may read the packed feed-forward network ``net`` at each
+    decision and get its table's actions: both outputs provably within
+    :data:`cga.controllers.network.GUARD` of the table's (:func:`cga.controllers.recurrent.forward_error`),
+    so an output the kernel decides (not within the guard of a threshold) is on the table's side."""
+    return max(forward_error(net)) < GUARD
+
+
+def policies(settings: NEATConfig, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray, int] | None:
+    """A search's batch of packed networks as the networks the compiled evaluator reads at
+    each decision instead of their tables, which of them it may read (:func:`readable`), and
+    the period; None for policy tables (the best so far), which run as tables."""
+    batch = np.asarray(batch)
+    if batch.dtype != np.float64:
+        return None
+    return batch, np.array([readable(net) for net in batch], dtype=bool), settings.period
 
 
 def neat_method(settings: NEATConfig, seed: np.random.SeedSequence, budget: int) -> NEATMethod:
@@ -379,14 +436,16 @@ def neat_method(settings: NEATConfig, seed: np.random.SeedSequence, budget: int)
 
 
 def pack_network(network: Any, activations: dict[Any, str], aggregations: dict[Any, str]) -> np.ndarray:
-    """A :class:`neat.nn.RecurrentNetwork`'s packed vector (:func:`cga.controllers.recurrent.pack`):
+    """A :class:`neat.nn.FeedForwardNetwork`'s or :class:`neat.nn.RecurrentNetwork`'s packed
+    vector (:func:`cga.controllers.recurrent.pack`):
     its inputs (S1/100, S3/100, bumper) are values 0-2, its outputs (left, right) 3 and 4,
     every other node the library names (evaluated, or a link's source) 5 on in the
     order of their keys; the evaluated nodes in the library's order.
 
     Args:
         network: the library's network.
-        activations, aggregations: the name of each of the library's functions.
+        activations, aggregations: the packed name of each of the library's functions
+            (:data:`cga.controllers.recurrent.ACTIVATIONS`, :data:`~cga.controllers.recurrent.AGGREGATIONS`).
     """
     index = {k: i for k, i in zip(network.input_nodes, INPUT_VALUES)} | dict(zip(network.output_nodes, OUTPUT_VALUES))
     others = {node for node, *_ in network.node_evals} | {i for *_, links in network.node_evals for i, _ in links}
@@ -400,22 +459,14 @@ def pack_network(network: Any, activations: dict[Any, str], aggregations: dict[A
 
 class RecurrentNEATMethod(NEATMethod):
     """Recurrent NEAT behind the method interface: :class:`NEATMethod` with the library's
-    ``feed_forward = False``; the batch is the genomes' packed networks ``(n,
-    NETWORK_SIZE)`` float64 (:func:`pack_network`)."""
+    ``feed_forward = False``; the batch is the genomes' packed recurrent networks ``(n,
+    NETWORK_SIZE)`` float64 (:func:`pack_network`), and the best so far is kept as its
+    packed network."""
 
-    shape = (NETWORK_SIZE,)
-    dtype = np.float64
     feed_forward = False
 
-    def encode(self, genomes: list[Any]) -> np.ndarray:
-        """The packed networks of ``genomes``."""
-        import neat.nn  # type: ignore[import-untyped]
-
-        out = np.empty((len(genomes), NETWORK_SIZE))
-        for i, genome in enumerate(genomes):
-            net = neat.nn.RecurrentNetwork.create(genome, self.neat_config)
-            out[i] = pack_network(net, self._activations, self._aggregations)
-        return out
+    def _kept(self, controller: np.ndarray) -> np.ndarray:
+        return controller.copy()
 
     def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A batch of packed networks as the reactive evaluator's ``(actions, lengths)`` (the

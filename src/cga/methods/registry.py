@@ -50,6 +50,7 @@ from cga.methods.map_elites import MapElites, MapElitesConfig
 from cga.methods.method import Method
 from cga.methods.neat_method import NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod
 from cga.methods.neat_method import decode as decode_tables
+from cga.methods.neat_method import policies as neat_policies
 from cga.methods.novelty_search import NoveltySearch, NoveltySearchConfig
 from cga.methods.random_search import RandomSearch, RandomSearchConfig
 from cga.methods.replayed import decode_recurrent
@@ -166,7 +167,8 @@ def _network_kind(settings: CMAESConfig) -> ReactiveKind:
 
 
 def _table_kind(settings: NEATConfig) -> ReactiveKind:
-    return ReactiveKind("policy-table", Sensing.READING, partial(decode_tables, settings))
+    return ReactiveKind("policy-table", Sensing.READING, partial(decode_tables, settings),
+                        policies=partial(neat_policies, settings))
 
 
 def _recurrent_network_kind(settings: CMAESConfig) -> ReactiveKind:

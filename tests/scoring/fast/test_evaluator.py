@@ -34,6 +34,9 @@ from cga.methods.cma_es import CMAESConfig
 from cga.methods.cma_es import decode as cma_decode
 from cga.methods.cma_es import policies as cma_policies
 from cga.methods.ga import Scores, random_population
+from cga.methods.neat_method import FORWARD_AGGREGATIONS, NEATConfig, tabulate_network
+from cga.methods.neat_method import decode as neat_decode
+from cga.methods.neat_method import policies as neat_policies
 from cga.machine.program import Program
 from cga.machine.programfile import parse_scheme_many
 from cga.randomness import draw_keys
@@ -610,14 +613,13 @@ def _policy_weights(rng: np.random.Generator, n: int) -> np.ndarray:
     return w
 
 
-def _check_policies(trials: Trials, weights: np.ndarray, keys: np.ndarray) -> tuple[int, int]:
-    """The networks read at each decision give their tables' result vectors, bit for bit;
-    how many controllers the kernel could not decide (an output on the guard), and the
-    controller-trials run."""
+def _check_policies(trials: Trials, read: tuple[np.ndarray, np.ndarray, int], actions: np.ndarray,
+                    lengths: np.ndarray, keys: np.ndarray) -> tuple[int, int]:
+    """The networks ``read`` at each decision (packed, usable, period) give their tables'
+    (``actions``, ``lengths``) result vectors, bit for bit; how many controllers the kernel
+    could not decide (an output on the guard), and the controller-trials run."""
     fast = ReactiveEvaluator(trials, Sensing.READING)
-    cfg = CMAESConfig()
-    actions, lengths = cma_decode(cfg, weights)
-    nets, usable, period = cma_policies(cfg, weights)
+    nets, usable, period = read
     handed: list[int] = []
 
     def tables(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -629,7 +631,16 @@ def _check_policies(trials: Trials, weights: np.ndarray, keys: np.ndarray) -> tu
     assert np.array_equal(got, want), np.argwhere((got != want).any(axis=-1))[:5]
     assert set(handed) >= set(np.flatnonzero(~usable).tolist())
     _same_scores(fast.policy_scores(nets, usable, period, keys, tables), fast(actions, lengths, keys))
-    return len(set(handed) & set(np.flatnonzero(usable).tolist())), len(weights) * trials.count
+    return len(set(handed) & set(np.flatnonzero(usable).tolist())), len(nets) * trials.count
+
+
+def _policy_cases() -> list[Trials]:
+    """The paper's layouts and timer, a noisy robot in several trials, the hard maze's walls,
+    the cue T-maze's hold and dark."""
+    cases = [Trials((load_layout(layout),), PAPER) for layout in ("1", "2", "3")]
+    return cases + [Task("t", generator=LayoutGenerator(seed=4, count=2, test_count=1),
+                         starts=((285.0, 285.0, 225.0), (285.0, 150.0, 180.0)), timer_ticks=1500, noise=NOISY).trials(),
+                    load_task("hard-maze").trials(), load_task("cue-tmaze").trials()]
 
 
 def test_a_policy_read_at_each_decision_gives_its_tables_results() -> None:
@@ -640,12 +651,59 @@ def test_a_policy_read_at_each_decision_gives_its_tables_results() -> None:
     output on a threshold run from their tables."""
     rng = np.random.default_rng(240)
     handed = total = 0
-    cases = [Trials((load_layout(layout),), PAPER) for layout in ("1", "2", "3")]
-    cases += [Task("t", generator=LayoutGenerator(seed=4, count=2, test_count=1),
-                   starts=((285.0, 285.0, 225.0), (285.0, 150.0, 180.0)), timer_ticks=1500, noise=NOISY).trials(),
-              load_task("hard-maze").trials(), load_task("cue-tmaze").trials()]
-    for trials in cases:
+    cfg = CMAESConfig()
+    for trials in _policy_cases():
         weights = _policy_weights(rng, 300)
-        h, t = _check_policies(trials, weights, draw_keys(rng, len(weights)))
+        h, t = _check_policies(trials, cma_policies(cfg, weights), *cma_decode(cfg, weights),
+                               draw_keys(rng, len(weights)))
         handed, total = handed + h, total + t
     assert total == 3000 and 0 < handed < 300, handed   # some undecided in the kernel, redone from the table
+
+
+def _forward_networks(rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` random packed feed-forward networks as NEAT's (:func:`cga.methods.neat_method.pack_network`):
+    up to 5 hidden nodes evaluated in order, then the outputs (one sometimes not), every
+    link from an input or a node evaluated before; NEAT's activations and its table's
+    aggregations; a tenth with weights far beyond the guard's bound, and a tenth whose left
+    output reads nothing and has its bias on a threshold."""
+    nets = np.empty((n, NETWORK_SIZE))
+    for i in range(n):
+        hidden = int(rng.integers(0, 6))
+        order = list(range(5, 5 + hidden)) + [int(o) for o in rng.permutation([3, 4])][: int(rng.integers(1, 3))]
+        scale = 1e6 if i < n // 10 else float(rng.choice([1.0, 3.0, 10.0]))
+        evals, ready = [], [0, 1, 2]
+        for target in order:
+            links = [(int(rng.choice(ready)), float(rng.normal(0.0, scale))) for _ in range(int(rng.integers(0, 5)))]
+            evals.append((target, str(rng.choice(["tanh", "sigmoid", "relu", "identity"], p=[0.55, 0.15, 0.15, 0.15])),
+                          str(rng.choice(list(FORWARD_AGGREGATIONS.values()))), float(rng.normal(0.0, 1.0)), 1.0,
+                          links))
+            ready.append(target)
+        if n // 10 <= i < n // 5:
+            evals = [e for e in evals if e[0] != 3] + [(3, "tanh", "plain-sum", math.atanh(THRESHOLD) / 2.5, 1.0, [])]
+        nets[i] = pack(evals, 5 + hidden)
+    return nets
+
+
+def _neat_tables(nets: np.ndarray) -> np.ndarray:
+    """The policy tables of packed feed-forward networks (the form NEAT keeps its best in)."""
+    return np.array([tabulate_network(net) for net in nets], dtype=np.int8)
+
+
+def test_a_neat_network_read_at_each_decision_gives_its_tables_results() -> None:
+    """The compiled evaluator reads a feed-forward NEAT network at each state's first visit
+    instead of tabulating it (issue 24); on 2,000 controller-trials of every kind of trial
+    its results equal the table's (:func:`cga.methods.neat_method.tabulate_network`), bit for
+    bit, with the networks beyond the error bound's reach and those with an output on a
+    threshold run from their tables."""
+    rng = np.random.default_rng(241)
+    settings = NEATConfig()
+    handed = total = unread = 0
+    for trials in _policy_cases():
+        nets = _forward_networks(rng, 200)
+        read = neat_policies(settings, nets)
+        assert read is not None and neat_policies(settings, _neat_tables(nets)) is None
+        unread += int((~read[1]).sum())
+        h, t = _check_policies(trials, read, *neat_decode(settings, nets), draw_keys(rng, len(nets)))
+        handed, total = handed + h, total + t
+    assert total == 2000 and 0 < handed < 6 * 200 and 6 * 10 <= unread < 6 * 200, (handed, unread)
+
