@@ -16,7 +16,7 @@ from cga.config import build
 from cga.controllers.network import GUARD, READINGS, action_index, motor_sign
 from cga.errors import InputError
 from cga.controllers.reactive_executor import NetworkStep
-from cga.controllers.recurrent import NETWORK_SIZE, activate, forward, forward_error
+from cga.controllers.recurrent import NETWORK_SIZE, activate, forward, forward_error, pack
 from cga.methods.neat_method import (NEATConfig, NEATMethod, RecurrentNEATConfig, RecurrentNEATMethod, config_text,
                                      neat_method, private_random, readable, table_outputs, tabulate_network)
 from tests.methods.helpers import fingerprint
@@ -143,6 +143,9 @@ def test_the_kernels_read_of_a_network_is_within_its_error_bound_of_the_table(ac
                 assert abs(out - table) <= bound
                 differ += out != table
     assert differ > 100
+    cma_like = pack([(3, "plain-tanh", "plain-sum", 0.0, 1.0, [(0, 1.0)])], 5)     # not a NEAT unit
+    with pytest.raises(ValueError, match="does not use plain-tanh"):
+        tabulate_network(cma_like)
 
 
 # ------------------------------------------------------------ recurrent NEAT (issue 24)
