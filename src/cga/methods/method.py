@@ -116,7 +116,8 @@ class Incumbent:
     """The one program a search keeps, with the key and the scores of its evaluation.
 
     Attributes:
-        program: ``(7, 7)`` int16.
+        program: the controller kept: ``(7, 7)`` int16 for machine code, a method's own
+            array otherwise (feed-forward NEAT's: its policy table).
         key: the key it was evaluated with.
         scores: its scores, arrays of length 1 (fitness as Equation (1), §IV.B).
     """
