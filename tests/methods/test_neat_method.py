@@ -47,9 +47,9 @@ def test_tables_equal_the_librarys_activate_on_every_state(activation: str, aggr
                        np.random.SeedSequence(0))
     for m, genome in [(method, genomes[0]), (method, genomes[1]),
                       (first, next(iter(first.population.population.values())))]:
-        table = m.tables([genome])[0]
+        table = tabulate_network(m.encode([genome])[0])
         assert np.array_equal(table, _library_table(m, genome))
-    assert len(np.unique(method.tables(genomes))) > 1
+    assert len(np.unique([tabulate_network(net) for net in method.encode(genomes)])) > 1
 
 
 def test_two_runs_interleaved_give_the_bytes_of_the_two_in_turn() -> None:

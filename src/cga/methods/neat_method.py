@@ -368,13 +368,10 @@ class NEATMethod(ReplayedSearch[NEATConfig]):
             out[i] = pack_network(kind.create(genome, self.neat_config), self._activations, self._aggregations)
         return out
 
-    def tables(self, genomes: list[Any]) -> np.ndarray:
-        """The policy tables of ``genomes``: their packed networks tabulated."""
-        return np.array([tabulate_network(net) for net in self.encode(genomes)], dtype=np.int8)
-
     def _kept(self, controller: np.ndarray) -> np.ndarray:
-        """The best so far as its policy table, what the run's folder records."""
-        return tabulate_network(controller)
+        """The best so far as the run's folder records it: a feed-forward network's policy
+        table, a recurrent network as packed."""
+        return tabulate_network(controller) if self.feed_forward else controller.copy()
 
     def _propose(self, rng: np.random.Generator, n: int) -> np.ndarray:
         self._step_seed = int(rng.integers(0, 2**63))
@@ -464,9 +461,6 @@ class RecurrentNEATMethod(NEATMethod):
     packed network."""
 
     feed_forward = False
-
-    def _kept(self, controller: np.ndarray) -> np.ndarray:
-        return controller.copy()
 
     def decode(self, batch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A batch of packed networks as the reactive evaluator's ``(actions, lengths)`` (the
