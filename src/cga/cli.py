@@ -362,12 +362,11 @@ def _settings(args: argparse.Namespace, kind: FolderKind, **extra: object):  # t
 
 
 def _progress(quiet: bool, label: str):  # type: ignore[no-untyped-def]
-    from cga.progress import Progress
+    from cga.progress import Forecast, Progress
     from cga.view.report import count
 
-    def make(total: int, runs: int):  # type: ignore[no-untyped-def]
-        bar = Progress(total, f"{label} ({count(runs, 'run')})", enabled=not quiet)
-        return bar.advance
+    def make(total: int, runs: int, forecast: Forecast | None = None) -> Progress:
+        return Progress(total, f"{label} ({count(runs, 'run')})", enabled=not quiet, forecast=forecast)
 
     return make
 

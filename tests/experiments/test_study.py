@@ -11,8 +11,9 @@ import pytest
 
 from cga.cli import main
 from cga.errors import InputError
-from cga.experiments.comparison import compare
+from cga.experiments.comparison import compare, timed_cells
 from cga.methods.registry import method_entry
+from cga.progress import Forecast, Progress
 from cga.experiments.study import QUICK_BUDGET, QUICK_JUDGE_KEYS, QUICK_RUNS, StudyConfig, cell_seed, load_study, study_cells, task_key
 from tests.helpers import run_cli
 from tests.methods.test_checkpoint import _cga, _hashes, _kill_and_resume
@@ -106,12 +107,51 @@ def test_common_random_numbers_the_gas_generation_0_is_the_first_batch_of_the_ot
 TINY = 'seed = 2\nruns = 2\nbudget = 192\ntasks = ["paper-3"]\ncheckpoint_every = 1\n' + METHODS
 
 
+class _Bars:
+    """A progress factory that keeps what the study handed it (the bar itself draws nothing)."""
+
+    def __init__(self) -> None:
+        self.made: list[tuple[int, int, Forecast | None, Progress]] = []
+
+    def __call__(self, total: int, runs: int, forecast: Forecast | None = None) -> Progress:
+        bar = Progress(total, "compare", enabled=False, forecast=forecast)
+        self.made.append((total, runs, forecast, bar))
+        return bar
+
+
+TINY_BARS = _Bars()
+
+
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory: pytest.TempPathFactory) -> tuple[StudyConfig, Path]:
     folder = tmp_path_factory.mktemp("tiny")
     config = load_study(_study(folder, TINY))
-    compare(config, folder / "out")
+    compare(config, folder / "out", progress=TINY_BARS)
     return config, folder / "out"
+
+
+def test_the_progress_bar_is_told_each_cells_method_and_wall_time(tiny) -> None:
+    # (the bar's forecast of the time left is by method: issue 24's study read "~4 h left"
+    # early in a 95-minute study when it counted evaluations alone)
+    config, out = tiny
+    [(total, runs, forecast, bar)] = TINY_BARS.made
+    cells = study_cells(config, out)
+    assert (total, runs) == (config.budget * len(cells), len(cells)) and bar.done == total
+    # run by run: run 1 of every method, then run 2 (the order of the timing.csv's lines)
+    assert forecast is not None and forecast.kinds == tuple(f"paper-3/{m}" for m in config.methods) * 2
+    assert forecast.units == (config.budget,) * len(cells) and forecast.workers == 1 and forecast.noun == "method"
+    timed = timed_cells(out / "timing.csv")
+    assert [m for m, _ in timed] == list(forecast.kinds)
+    assert sorted(round(w, 3) for w in forecast.wall.values()) == sorted(w for _, w in timed)
+    assert forecast.seconds_left(total) == (0.0, 0)
+
+
+def test_a_resumed_study_times_its_methods_from_the_cells_timing_csv_holds(tmp_path) -> None:
+    timing = tmp_path / "timing.csv"
+    timing.write_text("what,task,method,run,wall_s\ncell,paper-3,cyclic-ga,1,2.500\ncell,paper-3,neat,1,8.0\n"
+                      "invocation,,,,11.0\ncell,paper-3,neat,2,nan\ncell,paper-3,neat,3,x\ncell,paper-3,neat\n")
+    assert timed_cells(timing) == [("paper-3/cyclic-ga", 2.5), ("paper-3/neat", 8.0)]
+    assert timed_cells(tmp_path / "none.csv") == []
 
 
 def test_a_study_writes_a_run_folder_per_cell_and_the_report(tiny) -> None:

@@ -33,6 +33,10 @@ seeds, the software versions), written last.
 
 :func:`compare` is ``cga compare``: it claims the folder, runs the cells that are not
 finished (:func:`cga.experiments.study.evolve_cell`), then writes this report and the front page.
+The cells run by run index: run 1 of every task and method, then run 2, and so on, so
+that a study stopped early holds the same runs of every method, and the progress bar
+has timed every task and method after the first round (its
+:class:`cga.progress.Forecast`; the cells' results do not depend on the order).
 """
 
 from __future__ import annotations
@@ -42,9 +46,10 @@ import json
 import math
 import platform
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 from pathlib import Path
 
 import numpy as np
@@ -85,7 +90,10 @@ from cga.experiments.study import (
 )
 from cga.view.frontpage import write_front_page
 
-__all__ = ["compare", "CellResult", "Comparison", "Row", "read_cell", "rows", "write_report", "CSV_HEADER", "versions",
+
+if TYPE_CHECKING:
+    from cga.progress import MakeProgress
+__all__ = ["compare", "timed_cells", "CellResult", "Comparison", "Row", "read_cell", "rows", "write_report", "CSV_HEADER", "versions",
            "ERT_KEY", "POWER_RATES", "ALPHA"]
 
 #: Spawn-key entry of the ERT bootstrap's streams: ``SeedSequence(seed, spawn_key=(ERT_KEY,
@@ -495,9 +503,26 @@ def _archives(out: Path, cells: Sequence[Cell]) -> str:
     return "\n".join(report_archives(out, runs))
 
 
+def timed_cells(timing: Path) -> list[tuple[str, float]]:
+    """``("task/method", wall seconds)`` of each cell ``timing.csv`` holds (those of earlier
+    invocations of a resumed study); a line that is not a cell's whole row is passed over
+    (the file is only the progress bar's guide here, never a result)."""
+    rows = []
+    if timing.exists():
+        for row in csv.reader(timing.read_text(errors="replace").splitlines()):
+            if len(row) == 5 and row[0] == "cell":
+                try:
+                    wall_s = float(row[4])
+                except ValueError:
+                    continue
+                if math.isfinite(wall_s) and wall_s >= 0:
+                    rows.append((f"{row[1]}/{row[2]}", wall_s))
+    return rows
+
+
 @holding
 def compare(config: StudyConfig, out: Path, workers: int = 1,
-            progress: Callable[[int, int], Callable[[int], None]] | None = None,
+            progress: MakeProgress | None = None,
             executor: Executor | None = None, resume: bool = False, memo: bool = True) -> Path:
     """Run the study into ``out`` (claimed first: a new folder, or with ``resume`` an
     unfinished study with the same settings), then write the report; returns the
@@ -513,19 +538,33 @@ def compare(config: StudyConfig, out: Path, workers: int = 1,
     out = taken.folder
     atomic_write_text(out / "study.toml", text)
     cells = study_cells(config, out, memo)
-    todo = [c for c in cells if not (Path(c.folder) / "run.json").exists()]
-    tick = progress(config.budget * len(todo), len(todo)) if progress else (lambda n: None)
+    # (run 1 of every task and method first, then run 2, ...: stable, so task by task and method by method within a run)
+    todo = sorted((c for c in cells if not (Path(c.folder) / "run.json").exists()), key=lambda c: c.run)
     timing = out / "timing.csv"
     if not timing.exists():
         append_line(timing, "what,task,method,run,wall_s\n")
+    bar = None
+    if progress:
+        forecast = None
+        if executor is None:  # (a cluster runs as many at once as it has workers, unknown here)
+            from cga.progress import Forecast
+
+            forecast = Forecast([f"{c.task_name}/{c.method}" for c in todo], [config.budget] * len(todo), workers,
+                                "method" if len(config.tasks) == 1 else "task-method pair")
+            for kind, wall_s in timed_cells(timing):  # a resumed study's finished cells
+                forecast.timed(kind, config.budget, wall_s)
+        bar = progress(config.budget * len(todo), len(todo), forecast=forecast)
 
     def on_done(i: int, result: CellOutput) -> None:
         cell = todo[i]
         Path(cell.folder).mkdir(parents=True, exist_ok=True)
         write_run_files(Path(cell.folder), result.files)
         append_line(timing, f"cell,{cell.task_name},{cell.method},{cell.run},{result.wall_s:.3f}\n")
+        if bar is not None:
+            bar.finished(i, result.wall_s)
 
-    gather([Job(evolve_cell, (c,), config.budget) for c in todo], executor, tick, on_done, workers=workers)
+    gather([Job(evolve_cell, (c,), config.budget) for c in todo], executor, bar.advance if bar else (lambda n: None),
+           on_done, workers=workers)
     report = write_report(config, out, cells)
     write_front_page(out)  # the report's tables and plots, a link to every cell's replay
     append_line(timing, f"invocation,,,,{time.monotonic() - t0:.3f}\n")

@@ -30,11 +30,11 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from cga.experiments.baseline import BASELINE_PARTS, BaselineResult, merge_baselines, random_baseline
 from cga.config import to_toml
@@ -63,6 +63,9 @@ from cga.world.arena import PAPER_LAYOUTS, Arena, builtin_layout, builtin_layout
 
 # The settings (cga.experiments.settings), the names of one run (cga.experiments.run), the baseline (cga.experiments.baseline), the jobs (cga.experiments.jobs) and the
 # tables (cga.experiments.summary) are re-exported: they were this module's before it was split.
+
+if TYPE_CHECKING:
+    from cga.progress import MakeProgress
 __all__ = [
     "ExperimentConfig", "Plan", "load_settings", "plan", "open_folder", "claimed_tasks", "plan_claimed", "execute", "reproduce",
     "run_folder_default", "replace_config",
@@ -152,14 +155,14 @@ def plan_claimed(config: ExperimentConfig, taken: Claim, arenas: dict[str, Arena
 
 
 def execute(plans: Sequence[Plan], workers: int = 1,
-            progress: Callable[[int, int], Callable[[int], None]] | None = None,
+            progress: MakeProgress | None = None,
             executor: Executor | None = None,
             tally: MemoTally | None = None) -> list[tuple[list[RunResult], list[BaselineResult]]]:
     """Do the jobs of several plans together, write each run as it finishes, then the
     summaries; ``tally`` counts what the memo found in the runs done now."""
     jobs = [j for p in plans for j in p.jobs]
     owner = [(k, i) for k, p in enumerate(plans) for i in range(len(p.jobs))]
-    tick = progress(sum(j.units for j in jobs), sum(len(p.todo) for p in plans)) if progress else (lambda n: None)
+    tick = progress(sum(j.units for j in jobs), sum(len(p.todo) for p in plans)).advance if progress else (lambda n: None)
 
     robustness: dict[str, tuple[str, str]] = {}
 
@@ -187,7 +190,7 @@ def execute(plans: Sequence[Plan], workers: int = 1,
 
 @holding
 def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
-              progress: Callable[[int, int], Callable[[int], None]] | None = None,
+              progress: MakeProgress | None = None,
               executor: Executor | None = None, resume: bool = False, memo: bool = True,
               tally: MemoTally | None = None) -> tuple[list[RunResult], list[BaselineResult]]:
     """The paper's protocol: every layout x every run, plus the random baselines.
@@ -199,7 +202,7 @@ def reproduce(config: ExperimentConfig, out: Path, workers: int = 1,
         config: the experiment.
         out: the results folder.
         workers: local processes (1: in this process).
-        progress: ``progress(total_units, runs) -> tick`` makes the progress counter.
+        progress: ``progress(total_units, runs)`` makes the progress counter (:class:`cga.progress.Progress`).
         executor: any ``concurrent.futures.Executor`` (a Dask cluster's) instead of
             local processes.
         resume: ``out`` must be an unfinished experiment; its recorded layouts are used.

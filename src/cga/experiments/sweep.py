@@ -30,11 +30,10 @@ from __future__ import annotations
 import copy
 import itertools
 import math
-from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from cga.config import build, parse_toml
 from cga.errors import InputError
@@ -45,6 +44,9 @@ from cga.experiments.folder import SWEEP, SWEEP_POINT, claim, holding
 from cga.view.report import count, write_tables
 from cga.view.frontpage import write_front_page
 
+
+if TYPE_CHECKING:
+    from cga.progress import MakeProgress
 __all__ = ["Sweep", "MAX_POINTS", "load_sweep", "run_sweep"]
 
 #: The most points a sweep may have (counted before any is built): each is a folder
@@ -128,7 +130,7 @@ def load_sweep(path: str | Path) -> Sweep:
 
 @holding
 def run_sweep(sweep: Sweep, out: Path, workers: int = 1,
-              progress: Callable[[int, int], Callable[[int], None]] | None = None,
+              progress: MakeProgress | None = None,
               executor: Executor | None = None, resume: bool = False) -> Path:
     """Run every point (reusing finished runs) and write the combined table.
 
