@@ -253,6 +253,13 @@ def test_show_says_what_a_study_folder_holds(tiny, capsys) -> None:
     text = capsys.readouterr().out
     assert f"{out}: study, finished" in text and "6 cell folders begun, 6 finished" in text
     assert "paper-3/random-search/run-02: finished, fitness" in text
+    for method in config.methods:   # a line per task and method, from its run.json files and timing.csv
+        found = [json.loads((out / "paper-3" / method / f"run-0{r}" / "run.json").read_text()) for r in (1, 2)]
+        searched = sum(d["search_success"] for d in found)
+        judged = sorted(d["success_probability"] for d in found)
+        line = next(x for x in text.splitlines() if x.startswith(f"paper-3/{method}: "))
+        assert line.startswith(f"paper-3/{method}: 2 of 2 runs finished, search success {searched} of 2, "
+                               f"judged success median {(judged[0] + judged[1]) / 2:.0%}, a cell takes "), line
 
 
 def test_the_first_success_counts_evaluations_across_batches_and_survives_a_resume(tmp_path) -> None:

@@ -9,6 +9,7 @@ no numba, scipy or matplotlib, so it answers at once.
 from __future__ import annotations
 
 import json
+import tomllib
 from pathlib import Path
 
 from cga.errors import InputError
@@ -47,6 +48,62 @@ def _run_progress(run: Path, generations: int | None) -> str:
         except (OSError, ValueError, KeyError, TypeError):
             parts.append("checkpoint unreadable")
     return ", ".join(parts) if parts else "not started"
+
+
+def _median(values: list[float]) -> float:
+    ordered = sorted(values)
+    mid = len(ordered) // 2
+    return ordered[mid] if len(ordered) % 2 else 0.5 * (ordered[mid - 1] + ordered[mid])
+
+
+def _study_so_far(folder: Path, cells: list[Path]) -> list[str]:
+    """A line per task and method of a study: its finished runs of the study's ``runs``,
+    and what they show so far (search success, judged and test success medians, the
+    median wall time of a cell from ``timing.csv``).  Descriptive only: the report
+    (``comparison.md``), written when every cell is done, holds the tests."""
+    try:
+        runs: object = tomllib.loads((folder / "study.toml").read_text(encoding="utf-8")).get("runs")
+    except (OSError, ValueError):
+        runs = None
+    walls: dict[str, list[float]] = {}
+    try:
+        for row in (folder / "timing.csv").read_text(encoding="utf-8", errors="replace").splitlines():
+            fields = row.split(",")
+            if len(fields) == 5 and fields[0] == "cell":
+                try:
+                    walls.setdefault(f"{fields[1]}/{fields[2]}", []).append(float(fields[4]))
+                except ValueError:
+                    pass
+    except OSError:
+        pass
+    records: dict[str, list[dict[str, object]]] = {}
+    for cell in cells:
+        key = f"{cell.parent.parent.name}/{cell.parent.name}"
+        records.setdefault(key, [])
+        try:
+            data = json.loads((cell / "run.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(data, dict) and data.get("format") == "cga-study-run":
+            records[key].append(data)
+    lines = []
+    for key, found in records.items():
+        of = f" of {runs}" if isinstance(runs, int) else ""
+        words = [f"{len(found)}{of} runs finished"]
+        try:
+            if found:
+                words.append(f"search success {sum(bool(d['search_success']) for d in found)} of {len(found)}")
+                judged = [float(d["success_probability"]) for d in found]  # type: ignore[arg-type]
+                words.append(f"judged success median {_median(judged):.0%}")
+                tests = [float(d["test_success"]) for d in found if d.get("test_success") is not None]  # type: ignore[arg-type]
+                if tests:
+                    words.append(f"test success median {_median(tests):.0%}")
+        except (KeyError, TypeError, ValueError):
+            words.append("(a run.json unreadable)")
+        if walls.get(key):
+            words.append(f"a cell takes {_median(walls[key]):.0f} s (median)")
+        lines.append(f"{key}: " + ", ".join(words))
+    return lines
 
 
 def _holdings(folder: Path) -> str:
@@ -120,6 +177,7 @@ def describe(folder: Path) -> list[str]:
         cells = sorted(p for p in folder.glob("*/*/run-*") if p.is_dir())
         done = sum((p / "run.json").is_file() for p in cells)
         lines.append(f"settings: study.toml; {len(cells)} cell folders begun, {done} finished")
+        lines += _study_so_far(folder, cells)
         lines += [f"{p.relative_to(folder)}: {_run_progress(p, None)}" for p in cells]
     elif (folder / "settings.toml").is_file():
         config = load_settings(folder / "settings.toml")
