@@ -11,9 +11,10 @@ import pytest
 
 from cga.cli import main
 from cga.errors import InputError
-from cga.experiments.comparison import compare, timed_cells
+from cga.experiments.comparison import compare
 from cga.methods.registry import method_entry
 from cga.progress import Forecast, Progress
+from cga.experiments.timing import timed_cells
 from cga.experiments.study import QUICK_BUDGET, QUICK_JUDGE_KEYS, QUICK_RUNS, StudyConfig, cell_seed, load_study, study_cells, task_key
 from tests.helpers import run_cli
 from tests.methods.test_checkpoint import _cga, _hashes, _kill_and_resume
@@ -144,14 +145,6 @@ def test_the_progress_bar_is_told_each_cells_method_and_wall_time(tiny) -> None:
     assert [m for m, _ in timed] == list(forecast.kinds)
     assert sorted(round(w, 3) for w in forecast.wall.values()) == sorted(w for _, w in timed)
     assert forecast.seconds_left(total) == (0.0, 0)
-
-
-def test_a_resumed_study_times_its_methods_from_the_cells_timing_csv_holds(tmp_path) -> None:
-    timing = tmp_path / "timing.csv"
-    timing.write_text("what,task,method,run,wall_s\ncell,paper-3,cyclic-ga,1,2.500\ncell,paper-3,neat,1,8.0\n"
-                      "invocation,,,,11.0\ncell,paper-3,neat,2,nan\ncell,paper-3,neat,3,x\ncell,paper-3,neat\n")
-    assert timed_cells(timing) == [("paper-3/cyclic-ga", 2.5), ("paper-3/neat", 8.0)]
-    assert timed_cells(tmp_path / "none.csv") == []
 
 
 def test_a_study_writes_a_run_folder_per_cell_and_the_report(tiny) -> None:

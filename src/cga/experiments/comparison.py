@@ -61,6 +61,7 @@ from cga.methods.map_elites import report_archives
 from cga.methods.registry import PAPER_METHOD
 from cga.view.report import csv_table, figure_bytes, markdown_table, pyplot
 from cga.experiments.run import layout_slug, write_run_files
+from cga.experiments.timing import TIMING_HEADER, cell_line, timed_cells
 from cga.stats import (
     SuccessRate,
     a12_magnitude,
@@ -93,7 +94,7 @@ from cga.view.frontpage import write_front_page
 
 if TYPE_CHECKING:
     from cga.progress import MakeProgress
-__all__ = ["compare", "timed_cells", "CellResult", "Comparison", "Row", "read_cell", "rows", "write_report", "CSV_HEADER", "versions",
+__all__ = ["compare", "CellResult", "Comparison", "Row", "read_cell", "rows", "write_report", "CSV_HEADER", "versions",
            "ERT_KEY", "POWER_RATES", "ALPHA"]
 
 #: Spawn-key entry of the ERT bootstrap's streams: ``SeedSequence(seed, spawn_key=(ERT_KEY,
@@ -503,23 +504,6 @@ def _archives(out: Path, cells: Sequence[Cell]) -> str:
     return "\n".join(report_archives(out, runs))
 
 
-def timed_cells(timing: Path) -> list[tuple[str, float]]:
-    """``("task/method", wall seconds)`` of each cell ``timing.csv`` holds (those of earlier
-    invocations of a resumed study); a line that is not a cell's whole row is passed over
-    (the file is only the progress bar's guide here, never a result)."""
-    rows = []
-    if timing.exists():
-        for row in csv.reader(timing.read_text(errors="replace").splitlines()):
-            if len(row) == 5 and row[0] == "cell":
-                try:
-                    wall_s = float(row[4])
-                except ValueError:
-                    continue
-                if math.isfinite(wall_s) and wall_s >= 0:
-                    rows.append((f"{row[1]}/{row[2]}", wall_s))
-    return rows
-
-
 @holding
 def compare(config: StudyConfig, out: Path, workers: int = 1,
             progress: MakeProgress | None = None,
@@ -542,7 +526,7 @@ def compare(config: StudyConfig, out: Path, workers: int = 1,
     todo = sorted((c for c in cells if not (Path(c.folder) / "run.json").exists()), key=lambda c: c.run)
     timing = out / "timing.csv"
     if not timing.exists():
-        append_line(timing, "what,task,method,run,wall_s\n")
+        append_line(timing, TIMING_HEADER)
     bar = None
     if progress:
         forecast = None
@@ -559,7 +543,7 @@ def compare(config: StudyConfig, out: Path, workers: int = 1,
         cell = todo[i]
         Path(cell.folder).mkdir(parents=True, exist_ok=True)
         write_run_files(Path(cell.folder), result.files)
-        append_line(timing, f"cell,{cell.task_name},{cell.method},{cell.run},{result.wall_s:.3f}\n")
+        append_line(timing, cell_line(cell.task_name, cell.method, cell.run, result.wall_s))
         if bar is not None:
             bar.finished(i, result.wall_s)
 

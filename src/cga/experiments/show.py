@@ -15,6 +15,7 @@ from pathlib import Path
 from cga.errors import InputError
 from cga.experiments.folder import EVOLVE, KINDS, MARKER, STUDY, SWEEP, SWEEP_POINT, read_marker
 from cga.experiments.settings import load_settings
+from cga.experiments.timing import timed_cells
 from cga.world.arena import layout_slug
 
 __all__ = ["describe"]
@@ -66,16 +67,8 @@ def _study_so_far(folder: Path, cells: list[Path]) -> list[str]:
     except (OSError, ValueError):
         runs = None
     walls: dict[str, list[float]] = {}
-    try:
-        for row in (folder / "timing.csv").read_text(encoding="utf-8", errors="replace").splitlines():
-            fields = row.split(",")
-            if len(fields) == 5 and fields[0] == "cell":
-                try:
-                    walls.setdefault(f"{fields[1]}/{fields[2]}", []).append(float(fields[4]))
-                except ValueError:
-                    pass
-    except OSError:
-        pass
+    for key, wall_s in timed_cells(folder / "timing.csv"):
+        walls.setdefault(key, []).append(wall_s)
     records: dict[str, list[dict[str, object]]] = {}
     for cell in cells:
         key = f"{cell.parent.parent.name}/{cell.parent.name}"
