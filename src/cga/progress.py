@@ -11,7 +11,7 @@ tqdm does the rates, smoothing and terminal redraws.  Two things are ours:
   seconds, so logs stay short and readable.
 * A plan of jobs of several kinds (a study's methods) gets a :class:`Forecast`: the
   time left from the jobs of each kind finished so far.  Counting evaluations alone,
-  a study's bar read "~4:07:47 left" five minutes into a study of about 95 minutes:
+  a study's bar read "~4:07:47 left" five minutes into a study that took 74 minutes:
   its methods differ several times over in the cost of an evaluation, and a run's
   evaluations get cheaper as it goes (the memo finds more of them).
 """
