@@ -91,9 +91,9 @@ from cga.experiments.study import (
 )
 from cga.view.frontpage import write_front_page
 
-
 if TYPE_CHECKING:
     from cga.progress import MakeProgress
+
 __all__ = ["compare", "CellResult", "Comparison", "Row", "read_cell", "rows", "write_report", "CSV_HEADER", "versions",
            "ERT_KEY", "POWER_RATES", "ALPHA"]
 

@@ -61,11 +61,11 @@ from cga.experiments.summary import LAYOUT_COLUMNS, by_layout, layout_row, write
 from cga.tasks import Task, load_task, task_from_text
 from cga.world.arena import PAPER_LAYOUTS, Arena, builtin_layout, builtin_layout_text, layout_from_text, load_layout
 
-# The settings (cga.experiments.settings), the names of one run (cga.experiments.run), the baseline (cga.experiments.baseline), the jobs (cga.experiments.jobs) and the
-# tables (cga.experiments.summary) are re-exported: they were this module's before it was split.
-
 if TYPE_CHECKING:
     from cga.progress import MakeProgress
+
+# The settings (cga.experiments.settings), the names of one run (cga.experiments.run), the baseline (cga.experiments.baseline), the jobs (cga.experiments.jobs) and the
+# tables (cga.experiments.summary) are re-exported: they were this module's before it was split.
 __all__ = [
     "ExperimentConfig", "Plan", "load_settings", "plan", "open_folder", "claimed_tasks", "plan_claimed", "execute", "reproduce",
     "run_folder_default", "replace_config",

@@ -44,9 +44,9 @@ from cga.experiments.folder import SWEEP, SWEEP_POINT, claim, holding
 from cga.view.report import count, write_tables
 from cga.view.frontpage import write_front_page
 
-
 if TYPE_CHECKING:
     from cga.progress import MakeProgress
+
 __all__ = ["Sweep", "MAX_POINTS", "load_sweep", "run_sweep"]
 
 #: The most points a sweep may have (counted before any is built): each is a folder
