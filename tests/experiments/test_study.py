@@ -255,6 +255,24 @@ def test_show_says_what_a_study_folder_holds(tiny, capsys) -> None:
                                f"judged success median {(judged[0] + judged[1]) / 2:.0%}, a cell takes "), line
 
 
+
+def test_show_reads_a_studys_results_copied_without_the_marker(tiny, tmp_path, capsys) -> None:
+    # (docs/results/ holds studies so, committed without cga-folder.json)
+    import shutil
+
+    from cga.experiments.folder import MARKER
+
+    config, out = tiny
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy, ignore=shutil.ignore_patterns(MARKER))
+    assert main(["show", str(copy)]) == 0
+    text = capsys.readouterr().out
+    assert f"{copy}: a study's results without its {MARKER}" in text and "6 finished cells" in text
+    assert all(f"paper-3/{m}: 2 of 2 runs finished" in text for m in config.methods)
+    (copy / "study.toml").unlink()   # no study: still refused, one line, exit 2
+    assert main(["show", str(copy)]) == 2 and "holds no" in capsys.readouterr().err
+
+
 def test_the_first_success_counts_evaluations_across_batches_and_survives_a_resume(tmp_path) -> None:
     from cga.methods.ga import Scores
     from cga.experiments.study import SEARCH_FILE, _FirstSuccess

@@ -151,10 +151,16 @@ def describe(folder: Path) -> list[str]:
     marker = read_marker(folder)
     if marker is None:
         inside = _run_of(folder)
-        if inside is None:
-            raise InputError(str(folder), "", f"holds no {MARKER}: not a results folder of this cga, nor a run "
-                                              "folder inside one")
-        return _describe_run(folder, inside)
+        if inside is not None:
+            return _describe_run(folder, inside)
+        cells = sorted(p for p in folder.glob("*/*/run-*") if (p / "run.json").is_file())
+        if (folder / "study.toml").is_file() and cells:
+            # a study's results as committed (docs/results/...): the files without the folder's marker
+            return [f"{folder}: a study's results without its {MARKER} (a copy, as committed; nothing to resume)",
+                    f"settings: study.toml; {len(cells)} finished cells", *_study_so_far(folder, cells),
+                    f"holds: {_holdings(folder)}"]
+        raise InputError(str(folder), "", f"holds no {MARKER}: not a results folder of this cga, nor a run "
+                                          "folder inside one")
     kind = KINDS[marker.kind]
     finished = (folder / kind.finished).exists()
     lines = [f"{folder}: {kind.name}, {'finished' if finished else 'unfinished'}"
