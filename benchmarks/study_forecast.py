@@ -2,7 +2,8 @@
 
     python benchmarks/study_forecast.py docs/results/unseen-starts-plain/timing.csv [--workers 2] [--order runs]
 
-Replays the study's cells, in ``cga compare``'s order (``--order``), on ``--workers`` workers that each take the next cell when free,
+Replays the study's cells (its tasks' and methods' order from the ``study.toml`` beside
+``timing.csv``), in ``cga compare``'s order (``--order``), on ``--workers`` workers that each take the next cell when free,
 each cell taking the wall time ``timing.csv`` records and counting its evaluations
 evenly over it.  At each tenth of the replayed study it prints the true time left, the
 bar's :class:`cga.progress.Forecast` (each method's cost from its finished cells) and
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import csv
 import heapq
+import tomllib
 from pathlib import Path
 
 from tqdm import tqdm
@@ -33,8 +35,11 @@ def main() -> None:
                          "cells: task by task, method by method, run by run (its order before)")
     args = ap.parse_args()
     rows = [r for r in csv.DictReader(args.timing.open()) if r["what"] == "cell"]
-    cell = {"runs": lambda r: (int(r["run"]), r["task"], _method_order(rows, r["method"])),
-            "cells": lambda r: (r["task"], _method_order(rows, r["method"]), int(r["run"]))}[args.order]
+    # the study's own order of tasks and methods, from the study.toml beside timing.csv
+    study = tomllib.loads((args.timing.parent / "study.toml").read_text())
+    task, method = {t: i for i, t in enumerate(study["tasks"])}, {m: i for i, m in enumerate(study["methods"])}
+    cell = {"runs": lambda r: (int(r["run"]), task[r["task"]], method[r["method"]]),
+            "cells": lambda r: (task[r["task"]], method[r["method"]], int(r["run"]))}[args.order]
     order = sorted(rows, key=cell)
     walls = [float(r["wall_s"]) for r in order]
     kinds = [f"{r['task']}/{r['method']}" for r in order]
@@ -63,12 +68,6 @@ def main() -> None:
         rate = (total - done) / (done / now)
         print(f"{tqdm.format_interval(now):>7} | {tqdm.format_interval(end - now):>9} | {words} | "
               f"~{tqdm.format_interval(rate)} left")
-
-
-def _method_order(rows: list[dict[str, str]], method: str) -> int:
-    """The method's place in the study (first seen in ``timing.csv``'s header order of cells)."""
-    seen = list(dict.fromkeys(r["method"] for r in rows))
-    return seen.index(method)
 
 
 if __name__ == "__main__":

@@ -61,7 +61,7 @@ from cga.methods.map_elites import report_archives
 from cga.methods.registry import PAPER_METHOD
 from cga.view.report import csv_table, figure_bytes, markdown_table, pyplot
 from cga.experiments.run import layout_slug, write_run_files
-from cga.experiments.timing import TIMING_HEADER, cell_line, timed_cells
+from cga.experiments.timing import TIMING_HEADER, cell_line, invocation_line, timed_cells
 from cga.stats import (
     SuccessRate,
     a12_magnitude,
@@ -551,5 +551,5 @@ def compare(config: StudyConfig, out: Path, workers: int = 1,
            on_done, workers=workers)
     report = write_report(config, out, cells)
     write_front_page(out)  # the report's tables and plots, a link to every cell's replay
-    append_line(timing, f"invocation,,,,{time.monotonic() - t0:.3f}\n")
+    append_line(timing, invocation_line(time.monotonic() - t0))
     return report

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import tomllib
+from statistics import median
 from pathlib import Path
 
 from cga.errors import InputError
@@ -51,12 +52,6 @@ def _run_progress(run: Path, generations: int | None) -> str:
     return ", ".join(parts) if parts else "not started"
 
 
-def _median(values: list[float]) -> float:
-    ordered = sorted(values)
-    mid = len(ordered) // 2
-    return ordered[mid] if len(ordered) % 2 else 0.5 * (ordered[mid - 1] + ordered[mid])
-
-
 def _study_so_far(folder: Path, cells: list[Path]) -> list[str]:
     """A line per task and method of a study: its finished runs of the study's ``runs``,
     and what they show so far (search success, judged and test success medians, the
@@ -87,14 +82,14 @@ def _study_so_far(folder: Path, cells: list[Path]) -> list[str]:
             if found:
                 words.append(f"search success {sum(bool(d['search_success']) for d in found)} of {len(found)}")
                 judged = [float(d["success_probability"]) for d in found]  # type: ignore[arg-type]
-                words.append(f"judged success median {_median(judged):.0%}")
+                words.append(f"judged success median {median(judged):.0%}")
                 tests = [float(d["test_success"]) for d in found if d.get("test_success") is not None]  # type: ignore[arg-type]
                 if tests:
-                    words.append(f"test success median {_median(tests):.0%}")
+                    words.append(f"test success median {median(tests):.0%}")
         except (KeyError, TypeError, ValueError):
             words.append("(a run.json unreadable)")
         if walls.get(key):
-            words.append(f"a cell takes {_median(walls[key]):.0f} s (median)")
+            words.append(f"a cell takes {median(walls[key]):.0f} s (median)")
         lines.append(f"{key}: " + ", ".join(words))
     return lines
 

@@ -13,7 +13,7 @@ import csv
 import math
 from pathlib import Path
 
-__all__ = ["TIMING_HEADER", "cell_line", "timed_cells"]
+__all__ = ["TIMING_HEADER", "cell_line", "invocation_line", "timed_cells"]
 
 #: The first line of ``timing.csv``.
 TIMING_HEADER = "what,task,method,run,wall_s\n"
@@ -22,6 +22,11 @@ TIMING_HEADER = "what,task,method,run,wall_s\n"
 def cell_line(task: str, method: str, run: int, wall_s: float) -> str:
     """The line of a finished cell (seconds to the millisecond)."""
     return f"cell,{task},{method},{run},{wall_s:.3f}\n"
+
+
+def invocation_line(wall_s: float) -> str:
+    """The line of one ``cga compare`` from start to end (seconds to the millisecond)."""
+    return f"invocation,,,,{wall_s:.3f}\n"
 
 
 def timed_cells(timing: Path) -> list[tuple[str, float]]:
