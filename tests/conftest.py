@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,16 @@ from cga.machine.program import Program
 from cga.world.arena import Arena, load_layout
 
 DATA = Path(__file__).parent / "data"
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Move what the session holds once collected (modules, numba's compiled kernels, the
+    test items) out of the garbage collector's sight: its full collections then walk only
+    what the tests make.  The differential tests make millions of short-lived event tuples,
+    and each full collection walked everything, about a quarter of their time
+    (``benchmarks/suite.py``).  Nothing a test checks depends on when garbage is collected."""
+    gc.collect()
+    gc.freeze()
 
 
 @pytest.fixture

@@ -183,14 +183,18 @@ def test_play_advances_time_at_the_chosen_speed_and_pause_stops_it(browser, tmp_
     path = tmp_path / "evolved.html"
     _write(rec, path)
     page = Page(browser, path)
-    clock = "[performance.now(), cgaReplay.state().now_s]"
+    # The page's clock read between two readings of the wall clock: the wall time between
+    # the page's two readings lies between the inner and the outer difference, whatever
+    # pause (the browser's garbage collector, a loaded machine) falls between the calls.
+    clock = "(() => { const a = performance.now(); const t = cgaReplay.state().now_s; return [a, t, performance.now()]; })()"
     for speed in (1, 10, 100):
         page.page.evaluate(f"cgaReplay.seek(5); cgaReplay.setSpeed({speed}); cgaReplay.play()")
-        wall0, t0 = page.page.evaluate(clock)
+        before0, t0, after0 = page.page.evaluate(clock)
         drawn0 = page.state()["t_s"]
         page.page.wait_for_timeout(400)
-        wall1, t1 = page.page.evaluate(clock)
-        assert (t1 - t0) / ((wall1 - wall0) / 1000.0) == pytest.approx(speed, rel=0.01)
+        before1, t1, after1 = page.page.evaluate(clock)
+        inner, outer = (before1 - after0) / 1000.0, (after1 - before0) / 1000.0
+        assert inner > 0.3 and speed * inner * (1 - 1e-9) <= t1 - t0 <= speed * outer * (1 + 1e-9), (speed, t1 - t0)
         assert page.state()["t_s"] > drawn0  # frames were drawn while playing
         page.page.evaluate("cgaReplay.pause()")
     paused = page.state()

@@ -55,13 +55,42 @@ PAPER = RobotModel()
 EVOLVED = parse_scheme_many((Path(__file__).parents[2] / "data" / "evolved.scm").read_text())
 
 
-def _check(programs: list[Program], arena: Arena, robot: RobotModel, keys: np.ndarray) -> int:
+def _same_record(fast: tuple[Evaluation, np.ndarray], ref: Evaluation) -> bool:
+    """The kernel's recorded run (:meth:`FastEvaluator.run_rows`) is the reference's: every
+    field, and every event's every field (as floats: the kinds, genes and motor signs are
+    small integers), bit for bit."""
+    evaluation, rows = fast
+    assert ref.events is not None
+    return evaluation == dataclasses.replace(ref, events=None) and np.array_equal(
+        rows, np.array(ref.events, dtype=np.float64).reshape(-1, 7))
+
+
+def test_a_recorded_run_of_rows_is_the_run_with_events(figure1: Program) -> None:
+    fast = FastEvaluator(load_layout("2"))
+    evaluation, rows = fast.run_rows(figure1, 7)
+    events = fast.run(figure1, 7, record=True)
+    assert len(rows) > 10 and events.events is not None
+    assert dataclasses.replace(events, events=None) == evaluation
+    assert [tuple(map(float, e)) for e in events.events] == [tuple(r) for r in rows.tolist()]
+    assert _same_record((evaluation, rows), events)
+    wrong = rows.copy()
+    wrong[3, 2] = np.nextafter(wrong[3, 2], np.inf)  # one event's x, one ulp off
+    assert not _same_record((evaluation, wrong), events)
+    with pytest.raises(RuntimeError, match="raise max_events"):
+        fast.run_rows(figure1, 7, max_events=4)
+
+
+def _check(programs: list[Program], arena: Arena, robot: RobotModel, keys: np.ndarray,
+           runs: list[Evaluation] | None = None) -> int:
+    """Every program's recorded run and batch result equal to the reference's; the
+    reference's runs appended to ``runs`` if given."""
     fast = FastEvaluator(arena, robot)
     batch = fast.raw(np.stack([p.to_array() for p in programs]), keys)[:, 0]
     for i, (program, key) in enumerate(zip(programs, keys)):
         ref = run_program(program, arena, robot, int(key), record=True)
-        rec = fast.run(program, int(key), record=True)
-        assert rec == ref, f"program {i} in {arena.name}: recorded run differs"
+        if runs is not None:
+            runs.append(ref)
+        assert _same_record(fast.run_rows(program, int(key)), ref), f"program {i} in {arena.name}: recorded run differs"
         x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, :11]
         assert (x, y) == (ref.x, ref.y), f"program {i} in {arena.name}: batch pose differs"
         assert math.degrees(th) % 360.0 == ref.heading_deg
@@ -200,8 +229,7 @@ def _check_trials(programs: list[Program], trials: Trials, keys: np.ndarray) -> 
         refs = run_trials(program, trials, int(key), record=True)
         runs.append(refs)
         for t, ref in enumerate(refs):
-            rec = fast.run(program, int(key), record=True, trial=t)
-            assert rec == ref, f"program {i}, trial {t}: recorded run differs"
+            assert _same_record(fast.run_rows(program, int(key), trial=t), ref), f"program {i}, trial {t}: recorded run differs"
             x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, t, :11]
             assert (x, y, dmin, clock) == (ref.x, ref.y, ref.min_distance, ref.time_ticks), (i, t)
             assert (ttl if ttl >= 0 else None) == ref.time_to_light
@@ -336,7 +364,7 @@ def _check_reactive(sensing: Sensing, actions: np.ndarray, lengths: np.ndarray, 
         controller = ReactiveController(sensing, actions[i], lengths[i], None if nets is None else nets[i])
         runs.append(run_trials(controller, trials, int(keys[i]), record=True))
         for t, ref in enumerate(runs[-1]):
-            assert fast.run(controller, int(keys[i]), record=True, trial=t) == ref, (i, t)
+            assert _same_record(fast.run_rows(controller, int(keys[i]), trial=t), ref), (i, t)
             x, y, th, clock, dmin, ttl, halted, contacts, branches, executed, draws = batch[i, t, :11]
             assert (x, y, dmin, clock) == (ref.x, ref.y, ref.min_distance, ref.time_ticks), (i, t)
             assert math.degrees(th) % 360.0 == ref.heading_deg
@@ -488,9 +516,8 @@ def test_walls_as_segments_in_random_layouts() -> None:
         arena = _walled_layout(rng, i)
         programs = [Program.from_array(p) for p in random_population(rng, 7)] + EVOLVED[i :: 70][:1]
         keys = draw_keys(rng, len(programs))
-        n += _check(programs, arena, SHORT, keys)
+        n += _check(programs, arena, SHORT, keys, runs)
         arenas += [arena] * len(programs)
-        runs += [run_program(p, arena, SHORT, int(k), record=True) for p, k in zip(programs, keys)]
     assert n >= 560
     assert _wall_contacts(arenas, runs) >= 200
 

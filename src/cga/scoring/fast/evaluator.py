@@ -148,15 +148,20 @@ class _KernelTrials:
         return state
 
 
+def _rows(out: np.ndarray, ev: np.ndarray, max_events: int) -> np.ndarray:
+    """The event rows that the kernel wrote into ``ev`` for the result vector ``out``."""
+    if out[12]:
+        raise RuntimeError(f"more than {max_events} events; raise max_events")
+    return ev[: int(out[11])]
+
+
 def _evaluation(out: np.ndarray, ev: np.ndarray, record: bool, max_events: int,
                 goal: tuple[float, float] = (0.0, 0.0)) -> Evaluation:
     """The :class:`Evaluation` of one kernel result vector and its events; Equation (1)
     measured to ``goal`` (the trial's scene's, issue 19)."""
-    if record and out[12]:
-        raise RuntimeError(f"more than {max_events} events; raise max_events")
     events = None
     if record:
-        rows = ev[: int(out[11])]
+        rows = _rows(out, ev, max_events)
         t, _, x, y, th, _, _ = rows.T.tolist()  # Python floats, column by column
         kind, a, b = rows[:, [1, 5, 6]].astype(np.int64).T.tolist()
         events = tuple(map(Event, t, kind, x, y, th, a, b))
@@ -258,13 +263,27 @@ class FastEvaluator(_KernelTrials):
             max_events: int = 200_000, trial: int = 0) -> Evaluation:
         """Evaluate one program in one trial, with its events if asked (same record as
         :func:`cga.machine.executor.run_program` with the trial's arena, key and noise)."""
-        ev = np.empty((max_events if record else 0, 7))  # the kernel writes the rows it reports
+        out, ev = self._kernel_run(program, key, max_events if record else 0, trial)
+        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
+
+    def run_rows(self, program: Program, key: int = 0, max_events: int = 200_000,
+                 trial: int = 0) -> tuple[Evaluation, np.ndarray]:
+        """:meth:`run` with ``record``, its events left as the kernel's ``(n, 7)`` rows (columns
+        t, kind, x, y, th, a, b of :class:`cga.world.evaluation.Event`, as floats), and the
+        evaluation without them: for comparing long trajectories at array speed."""
+        out, ev = self._kernel_run(program, key, max_events, trial)
+        return _evaluation(out, ev, False, max_events, self.trials.arenas[trial].scene.goal), _rows(out, ev, max_events)
+
+    def _kernel_run(self, program: Program, key: int, max_events: int, trial: int) -> tuple[np.ndarray, np.ndarray]:
+        """The kernel's result vector and event buffer of one program in one trial (no
+        events written with ``max_events`` 0)."""
+        ev = np.empty((max_events, 7))  # the kernel writes the rows it reports
         out = np.zeros(_N_OUT)
         rects, slabs, start, params, iparams, field, noise, buf = self._trial(trial)
         _run(program.to_array(), self._table, rects, slabs, start, params, iparams, field, noise,
-             np.uint64(trial_key(key, trial)), ev, out, np.zeros(49, dtype=np.int8), not record, buf,
+             np.uint64(trial_key(key, trial)), ev, out, np.zeros(49, dtype=np.int8), max_events == 0, buf,
              np.empty((7, 5)), np.empty((7, 14), dtype=np.int64), np.zeros(7, dtype=np.bool_), np.uint64(0), 0)
-        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
+        return out, ev
 
 
 class ReactiveEvaluator(_KernelTrials):
@@ -361,15 +380,27 @@ class ReactiveEvaluator(_KernelTrials):
             max_events: int = 200_000, trial: int = 0) -> Evaluation:
         """One controller in one trial, with its events if asked (the record of
         :func:`cga.controllers.reactive_executor.run_reactive` in the trial's arena, with its key and noise)."""
+        out, ev = self._kernel_run(controller, key, max_events if record else 0, trial)
+        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
+
+    def run_rows(self, controller: ReactiveController, key: int = 0, max_events: int = 200_000,
+                 trial: int = 0) -> tuple[Evaluation, np.ndarray]:
+        """:meth:`run` with ``record``, its events left as rows (as :meth:`FastEvaluator.run_rows`)."""
+        out, ev = self._kernel_run(controller, key, max_events, trial)
+        return _evaluation(out, ev, False, max_events, self.trials.arenas[trial].scene.goal), _rows(out, ev, max_events)
+
+    def _kernel_run(self, controller: ReactiveController, key: int, max_events: int,
+                    trial: int) -> tuple[np.ndarray, np.ndarray]:
+        """The kernel's result vector and event buffer of one controller in one trial."""
         if controller.sensing != self.sensing:
             raise ValueError(f"this evaluator runs {self.sensing.name} controllers, not {controller.sensing.name}")
-        ev = np.empty((max_events if record else 0, 7))  # the kernel writes the rows it reports
+        ev = np.empty((max_events, 7))  # the kernel writes the rows it reports
         out = np.zeros(_N_OUT)
         rects, slabs, start, params, iparams, field, noise, buf = self._trial(trial)
         network = np.zeros(1) if controller.network is None else controller.network
         _run_reactive(controller.actions, controller.lengths, network, int(self.sensing), rects, slabs, start, params,
                       iparams, field, noise, np.uint64(trial_key(key, trial)), ev, out, buf)
-        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
+        return out, ev
 
 
 def run_program_fast(program: Program, arena: Arena, robot: RobotModel | None = None,
