@@ -9,6 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cga.experiments.comparison import compare
+from cga.experiments.study import load_study
+from cga.methods.registry import method_entry
 from cga.scoring.evaluator import PooledEvaluator
 from cga.experiments.experiment import ExperimentConfig, RunTask, evolve_run, replace_config, reproduce
 from cga.scoring.fast import FastEvaluator
@@ -52,3 +55,27 @@ def test_dask_local_cluster_gives_byte_identical_results(tmp_path) -> None:
         with distributed.Client(cluster) as client:
             reproduce(SMALL, tmp_path / "dask", executor=client.get_executor())
     assert _hashes(tmp_path / "serial") == _hashes(tmp_path / "dask")
+
+
+#: A study of a GA, random search and a network method (when its extra is installed), two runs each.
+STUDY = ('seed = 5\nruns = 2\nbudget = 192\ntasks = ["paper-3"]\ncheckpoint_every = 1\n'
+         'methods = ["cyclic-ga", "random-search", "cma-es"]\n')
+
+
+def test_a_study_on_a_dask_cluster_is_byte_identical_to_a_serial_one(tmp_path) -> None:
+    """``cga compare --scheduler``: every cell sent to the cluster's worker processes, the
+    folder the same bytes as a serial run's but the wall times (``docs/cluster.md``)."""
+    distributed = pytest.importorskip("distributed")
+    text = STUDY if not method_entry("cma-es").missing() else STUDY.replace(', "cma-es"', "")
+    (tmp_path / "study.toml").write_text(text)
+    config = load_study(tmp_path / "study.toml")
+    compare(config, tmp_path / "serial")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            compare(config, tmp_path / "dask", executor=client.get_executor())
+    serial, dask = _hashes(tmp_path / "serial"), _hashes(tmp_path / "dask")
+    assert len(serial) > 20 and any("cyclic-ga/run-02" in name for name in serial)
+    serial.pop("timing.csv")
+    dask.pop("timing.csv")
+    assert serial == dask
