@@ -19,8 +19,9 @@ def pytest_collection_finish(session: pytest.Session) -> None:
     """Move what the session holds once collected (modules, numba's compiled kernels, the
     test items) out of the garbage collector's sight: its full collections then walk only
     what the tests make.  The differential tests make millions of short-lived event tuples,
-    and each full collection walked everything, about a quarter of their time
-    (``benchmarks/suite.py``).  Nothing a test checks depends on when garbage is collected."""
+    and each full collection walked everything: the plain light test alone took 35.6 s
+    before and 26.6 s after (means of 2; ``benchmarks/suite.py`` measures whole files).
+    Nothing a test checks depends on when garbage is collected."""
     gc.collect()
     gc.freeze()
 
