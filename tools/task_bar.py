@@ -21,8 +21,9 @@ from pathlib import Path
 from typing import Any
 
 from cga.files import atomic_write_text
+from cga.methods.registry import PAPER_METHOD
 
-PAPER_METHOD = "cyclic-ga"
+#: The method that stands for chance (issue 19's bar).
 CHANCE = "random-search"
 
 

@@ -72,10 +72,11 @@ def test_a_study_on_a_dask_cluster_is_byte_identical_to_a_serial_one(tmp_path) -
     compare(config, tmp_path / "serial")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
-        with distributed.Client(cluster) as client:
+        with distributed.Client(cluster) as client, distributed.get_task_stream(client) as stream:
             compare(config, tmp_path / "dask", executor=client.get_executor())
     serial, dask = _hashes(tmp_path / "serial"), _hashes(tmp_path / "dask")
     assert len(serial) > 20 and any("cyclic-ga/run-02" in name for name in serial)
+    assert len(stream.data) >= 2 * len(config.methods)  # every cell ran on the cluster, not in this process
     serial.pop("timing.csv")
     dask.pop("timing.csv")
     assert serial == dask

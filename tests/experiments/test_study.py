@@ -255,7 +255,6 @@ def test_show_says_what_a_study_folder_holds(tiny, capsys) -> None:
                                f"judged success median {(judged[0] + judged[1]) / 2:.0%}, a cell takes "), line
 
 
-
 def test_show_reads_a_studys_results_copied_without_the_marker(tiny, tmp_path, capsys) -> None:
     # (docs/results/ holds studies so, committed without cga-folder.json)
     import shutil

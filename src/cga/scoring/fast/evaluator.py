@@ -147,6 +147,14 @@ class _KernelTrials:
         state["_pool"] = None
         return state
 
+    def _recorded(self, out: np.ndarray, ev: np.ndarray, record: bool, max_events: int, trial: int) -> Evaluation:
+        """The :class:`Evaluation` of one run in ``trial`` (its events if ``record``)."""
+        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
+
+    def _rows_of(self, out: np.ndarray, ev: np.ndarray, max_events: int, trial: int) -> tuple[Evaluation, np.ndarray]:
+        """What ``run_rows`` returns for one run in ``trial``."""
+        return self._recorded(out, ev, False, max_events, trial), _rows(out, ev, max_events)
+
 
 def _rows(out: np.ndarray, ev: np.ndarray, max_events: int) -> np.ndarray:
     """The event rows that the kernel wrote into ``ev`` for the result vector ``out``."""
@@ -264,15 +272,14 @@ class FastEvaluator(_KernelTrials):
         """Evaluate one program in one trial, with its events if asked (same record as
         :func:`cga.machine.executor.run_program` with the trial's arena, key and noise)."""
         out, ev = self._kernel_run(program, key, max_events if record else 0, trial)
-        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
+        return self._recorded(out, ev, record, max_events, trial)
 
     def run_rows(self, program: Program, key: int = 0, max_events: int = 200_000,
                  trial: int = 0) -> tuple[Evaluation, np.ndarray]:
         """:meth:`run` with ``record``, its events left as the kernel's ``(n, 7)`` rows (columns
         t, kind, x, y, th, a, b of :class:`cga.world.evaluation.Event`, as floats), and the
         evaluation without them: for comparing long trajectories at array speed."""
-        out, ev = self._kernel_run(program, key, max_events, trial)
-        return _evaluation(out, ev, False, max_events, self.trials.arenas[trial].scene.goal), _rows(out, ev, max_events)
+        return self._rows_of(*self._kernel_run(program, key, max_events, trial), max_events, trial)
 
     def _kernel_run(self, program: Program, key: int, max_events: int, trial: int) -> tuple[np.ndarray, np.ndarray]:
         """The kernel's result vector and event buffer of one program in one trial (no
@@ -381,13 +388,12 @@ class ReactiveEvaluator(_KernelTrials):
         """One controller in one trial, with its events if asked (the record of
         :func:`cga.controllers.reactive_executor.run_reactive` in the trial's arena, with its key and noise)."""
         out, ev = self._kernel_run(controller, key, max_events if record else 0, trial)
-        return _evaluation(out, ev, record, max_events, self.trials.arenas[trial].scene.goal)
+        return self._recorded(out, ev, record, max_events, trial)
 
     def run_rows(self, controller: ReactiveController, key: int = 0, max_events: int = 200_000,
                  trial: int = 0) -> tuple[Evaluation, np.ndarray]:
         """:meth:`run` with ``record``, its events left as rows (as :meth:`FastEvaluator.run_rows`)."""
-        out, ev = self._kernel_run(controller, key, max_events, trial)
-        return _evaluation(out, ev, False, max_events, self.trials.arenas[trial].scene.goal), _rows(out, ev, max_events)
+        return self._rows_of(*self._kernel_run(controller, key, max_events, trial), max_events, trial)
 
     def _kernel_run(self, controller: ReactiveController, key: int, max_events: int,
                     trial: int) -> tuple[np.ndarray, np.ndarray]:
